@@ -1,0 +1,46 @@
+cmake_minimum_required(VERSION 3.25)
+project(rapport VERSION 0.1.0 LANGUAGES CXX C)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE RelWithDebInfo CACHE STRING "" FORCE)
+endif()
+
+option(RAPPORT_WERROR "Treat warnings as errors" OFF)
+set(RAPPORT_SANITIZE "" CACHE STRING "Sanitizer build: '', 'asan' (ASan+UBSan) or 'tsan'")
+option(RAPPORT_BUILD_TESTS "Build tests and benchmarks" ON)
+
+include(cmake/RapportWarnings.cmake)
+include(cmake/RapportSanitizers.cmake)
+
+find_package(OpenCV 4.6 REQUIRED COMPONENTS core imgproc imgcodecs calib3d objdetect video)
+find_package(Threads REQUIRED)
+find_package(tomlplusplus REQUIRED)
+find_package(nlohmann_json REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(SYSTEMD REQUIRED IMPORTED_TARGET libsystemd)
+
+# Where the daemon looks for its shipped data (FCL files, models) when
+# nothing else is configured; the source tree is the fallback for a dev build.
+set(RAPPORT_SOURCE_DIR "${CMAKE_SOURCE_DIR}")
+set(RAPPORT_DATADIR "${CMAKE_INSTALL_PREFIX}/share/rapportd" CACHE PATH "Installed data directory")
+
+add_subdirectory(hal)
+add_subdirectory(realtime)
+add_subdirectory(perception)
+add_subdirectory(drivers)
+add_subdirectory(daemon)
+add_subdirectory(tools)
+add_subdirectory(config)
+add_subdirectory(packaging)
+
+if(RAPPORT_BUILD_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED)
+  find_package(benchmark REQUIRED)
+  add_subdirectory(tests)
+endif()

@@ -1,0 +1,49 @@
+// Stereo calibration: intrinsics, extrinsics and rectification maps.
+#pragma once
+
+#include <string>
+
+#include <opencv2/core.hpp>
+
+#include "rapport/hal/status.hpp"
+
+namespace rapport::hal {
+
+// Maps produced once at start, used per frame with cv::remap.
+struct RectificationMaps {
+  cv::Mat left_x, left_y, right_x, right_y;  // CV_16SC2 / CV_16UC1 fixed point
+  bool identity = true;                       // already-rectified source: skip remap
+};
+
+// Calibration of a stereo pair. fx, fy, cx, cy and baseline describe the
+// rectified pair (what disparity and depth use). The raw per-camera matrices
+// are optional: when empty the pair is taken as already rectified.
+struct StereoCalibration {
+  cv::Size image_size{320, 240};
+  double fx = 400.0, fy = 400.0, cx = 159.5, cy = 119.5;
+  double baseline_m = 0.12;
+
+  // Raw camera model (optional). R, T: pose of the right camera w.r.t. the left.
+  cv::Mat K_left, D_left, K_right, D_right, R, T;
+
+  // An ideal, already-rectified pair (synthetic world).
+  static StereoCalibration ideal(cv::Size size, double focal_px, double baseline_m);
+
+  bool has_raw_model() const noexcept { return !K_left.empty() && !K_right.empty(); }
+  Status validate() const;
+
+  // Z = f*b/d. Callers mark d <= 0 as invalid before calling.
+  double depth_from_disparity(double disparity_px) const noexcept {
+    return fx * baseline_m / disparity_px;
+  }
+  double disparity_from_depth(double depth_m) const noexcept { return fx * baseline_m / depth_m; }
+
+  Result<RectificationMaps> rectification_maps() const;
+
+  // OpenCV FileStorage YAML (keys: image_width, image_height, fx, fy, cx, cy,
+  // baseline_m, and optionally K_left, D_left, K_right, D_right, R, T).
+  Status write_yaml(const std::string& path) const;
+  static Result<StereoCalibration> read_yaml(const std::string& path);
+};
+
+}  // namespace rapport::hal

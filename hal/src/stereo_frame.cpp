@@ -1,0 +1,59 @@
+#include "rapport/hal/stereo_frame.hpp"
+
+#include <ctime>
+
+namespace rapport::hal {
+
+namespace {
+std::int64_t read_clock(clockid_t id) noexcept {
+  timespec ts{};
+  clock_gettime(id, &ts);
+  return static_cast<std::int64_t>(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec;
+}
+}  // namespace
+
+Timestamp now() noexcept { return {read_clock(CLOCK_MONOTONIC), read_clock(CLOCK_REALTIME)}; }
+
+const char* to_string(ArmState s) noexcept {
+  switch (s) {
+    case ArmState::Down: return "down";
+    case ArmState::Raised: return "raised";
+    case ArmState::Extended: return "extended";
+    case ArmState::Waving: return "waving";
+  }
+  return "?";
+}
+
+const char* to_string(HeadMotion m) noexcept {
+  switch (m) {
+    case HeadMotion::None: return "none";
+    case HeadMotion::Nod: return "nod";
+    case HeadMotion::Shake: return "shake";
+  }
+  return "?";
+}
+
+void StereoFrame::allocate(cv::Size size, bool with_truth) {
+  left.create(size, CV_8UC3);
+  right.create(size, CV_8UC3);
+  if (with_truth) truth.depth_m.create(size, CV_32FC1);
+}
+
+bool StereoFrame::allocated_for(cv::Size size) const noexcept {
+  return left.size() == size && right.size() == size && left.type() == CV_8UC3 &&
+         right.type() == CV_8UC3;
+}
+
+void StereoFrame::copy_from(const StereoFrame& other) {
+  other.left.copyTo(left);
+  other.right.copyTo(right);
+  sequence = other.sequence;
+  capture = other.capture;
+  source_id = other.source_id;
+  truth.valid = other.truth.valid;
+  truth.count = other.truth.count;
+  truth.people = other.truth.people;
+  if (!other.truth.depth_m.empty()) other.truth.depth_m.copyTo(truth.depth_m);
+}
+
+}  // namespace rapport::hal
