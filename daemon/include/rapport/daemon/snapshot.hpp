@@ -1,0 +1,78 @@
+// What the pipeline publishes for the status thread. Both types are trivially
+// copyable and fixed-size, so publishing them never allocates: the pipeline
+// writes a StatusSnapshot into a triple buffer and pushes one FrameReport per
+// processed frame into an SPSC queue; the status thread only reads.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <type_traits>
+
+#include "rapport/hal/frame_source.hpp"
+
+namespace rapport::daemon {
+
+inline constexpr int kMaxPeople = 4;
+
+// Stage names as they appear in STATUS: index i is stage i of the scheduler.
+inline constexpr int kStageCount = 8;
+inline constexpr std::array<const char*, kStageCount> kStageNames = {
+    "acquire", "detect", "track0", "track1", "track2", "track3", "cues", "publish"};
+
+struct StageStats {
+  float p50_ms = 0.f;
+  float p99_ms = 0.f;
+  float max_ms = 0.f;
+  std::uint64_t overruns = 0;  // times the stage exceeded its budget
+};
+
+// One tracked person as the protocol shows it (filled once tracking lands).
+struct PersonReport {
+  std::int32_t id = 0;
+  float head_px[2] = {0.f, 0.f};
+  std::int32_t face_rect[4] = {0, 0, 0, 0};  // x, y, w, h
+  float position_m[3] = {0.f, 0.f, 0.f};     // camera frame: x right, y down, z forward
+  float distance_m = 0.f;
+  float angle_deg = 0.f;
+  float confidence = 0.f;
+  float occluded_fraction = 0.f;
+  std::uint32_t age_frames = 0;
+  float interest = 0.f;
+  float human_response = 0.f;
+};
+
+struct StatusSnapshot {
+  std::uint64_t sequence = 0;         // last processed frame's sequence number
+  std::int64_t start_mono_ns = 0;     // daemon start, CLOCK_MONOTONIC
+  std::int64_t updated_mono_ns = 0;   // when this snapshot was written
+  char source_kind[16] = {};
+  hal::SourceState source_state = hal::SourceState::Closed;
+  char source_error[160] = {};        // empty unless the source failed
+  std::uint64_t captured = 0;
+  std::uint64_t processed = 0;
+  std::uint64_t dropped = 0;          // camera found no free buffer
+  std::uint64_t skipped = 0;          // pipeline passed over an older frame
+  float fps = 0.f;                    // processed frames per second, recent
+  float budget_ms = 0.f;              // the frame budget, 1/fps
+  StageStats frame{};
+  std::array<StageStats, kStageCount> stages{};
+  std::uint64_t deadline_misses = 0;
+  double allocations_per_frame = 0.0;  // pipeline thread, steady state (after warm-up)
+  std::uint64_t tracker_budget_cuts = 0;
+  std::int32_t people_count = 0;
+  std::array<PersonReport, kMaxPeople> people{};
+};
+
+struct FrameReport {
+  std::uint64_t sequence = 0;
+  std::int64_t capture_wall_ns = 0;
+  float frame_ms = 0.f;               // pipeline time for this frame
+  float latency_ms = 0.f;             // capture to end of processing
+  std::int32_t people_count = 0;
+  std::array<PersonReport, kMaxPeople> people{};
+};
+
+static_assert(std::is_trivially_copyable_v<StatusSnapshot>);
+static_assert(std::is_trivially_copyable_v<FrameReport>);
+
+}  // namespace rapport::daemon
