@@ -9,6 +9,9 @@ if(NOT CMAKE_BUILD_TYPE)
   set(CMAKE_BUILD_TYPE RelWithDebInfo CACHE STRING "" FORCE)
 endif()
 
+# Every executable in one place: scripts and tests find them in build/<variant>/bin.
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+
 option(RAPPORT_WERROR "Treat warnings as errors" OFF)
 set(RAPPORT_SANITIZE "" CACHE STRING "Sanitizer build: '', 'asan' (ASan+UBSan) or 'tsan'")
 option(RAPPORT_BUILD_TESTS "Build tests and benchmarks" ON)

@@ -59,6 +59,9 @@ struct StatusSnapshot {
   std::uint64_t deadline_misses = 0;
   double allocations_per_frame = 0.0;  // pipeline thread, steady state (after warm-up)
   std::uint64_t tracker_budget_cuts = 0;
+  std::uint64_t reports_dropped = 0;  // FRAME reports the status thread had no room for
+  std::uint64_t record_dropped = 0;   // frames the recorder could not keep up with
+  std::uint64_t record_errors = 0;    // frames the recorder failed to write
   std::int32_t people_count = 0;
   std::array<PersonReport, kMaxPeople> people{};
 };

@@ -1,0 +1,47 @@
+// The daemon's data path: camera thread -> FrameRing -> pipeline thread ->
+// (snapshot, frame reports) -> status thread; optionally camera -> recorder.
+#pragma once
+
+#include <atomic>
+#include <cstdint>
+#include <memory>
+#include <thread>
+
+#include "rapport/daemon/config.hpp"
+#include "rapport/daemon/snapshot.hpp"
+#include "rapport/hal/frame_source.hpp"
+
+namespace rapport::daemon {
+
+class Pipeline {
+ public:
+  Pipeline(const Config& config, std::unique_ptr<hal::FrameSource> source);
+  ~Pipeline();
+  Pipeline(const Pipeline&) = delete;
+  Pipeline& operator=(const Pipeline&) = delete;
+
+  // Opens the source, preallocates every buffer and starts the threads.
+  Status start();
+  void request_stop() noexcept;
+  void join();
+
+  // Readable from any thread.
+  std::uint64_t heartbeat() const noexcept;  // advances while the pipeline loop runs
+  std::uint64_t processed() const noexcept;
+  std::uint64_t deadline_misses() const noexcept;
+  bool finished() const noexcept;            // --frames reached
+  hal::SourceState source_state() const noexcept;
+
+  // For the status thread only (single reader each).
+  void read_snapshot(StatusSnapshot& out);
+  bool pop_report(FrameReport& out);
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+// Builds the configured frame source (not started).
+Result<std::unique_ptr<hal::FrameSource>> make_source(const Config& config);
+
+}  // namespace rapport::daemon

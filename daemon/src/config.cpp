@@ -1,0 +1,322 @@
+#include "rapport/daemon/config.hpp"
+
+#include <unistd.h>
+
+#include <cstdlib>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <set>
+#include <sstream>
+
+#include <toml++/toml.h>
+
+namespace rapport::daemon {
+
+const char* to_string(SourceKind k) noexcept {
+  switch (k) {
+    case SourceKind::Synthetic: return "synthetic";
+    case SourceKind::Replay: return "replay";
+    case SourceKind::Aravis: return "aravis";
+  }
+  return "?";
+}
+
+const char* to_string(LogLevel l) noexcept {
+  switch (l) {
+    case LogLevel::Error: return "error";
+    case LogLevel::Warning: return "warning";
+    case LogLevel::Notice: return "notice";
+    case LogLevel::Info: return "info";
+    case LogLevel::Debug: return "debug";
+  }
+  return "?";
+}
+
+namespace {
+
+// Reads one TOML table against a fixed set of keys. Every read records the key
+// as known, and finish() rejects what was never read: typos become errors.
+class Section {
+ public:
+  Section(const toml::table& root, std::string name, const std::string& origin)
+      : name_(std::move(name)), origin_(origin) {
+    if (const toml::node* n = root.get(name_)) {
+      table_ = n->as_table();
+      if (!table_) fail(*n, name_, "must be a table");
+    }
+  }
+  // A nested table such as [realtime.camera]; `name` is its dotted name.
+  Section(const toml::table* table, std::string name, const std::string& origin)
+      : name_(std::move(name)), origin_(origin), table_(table) {}
+
+  template <typename T>
+  void get(const char* key, T& out) {
+    known_.insert(key);
+    if (!table_ || !error_.empty()) return;
+    const toml::node* n = table_->get(key);
+    if (!n) return;
+    if constexpr (std::is_same_v<T, bool>) {
+      if (auto v = n->value_exact<bool>()) out = *v; else fail(*n, key, "must be true or false");
+    } else if constexpr (std::is_same_v<T, std::string>) {
+      if (auto v = n->value_exact<std::string>()) out = *v; else fail(*n, key, "must be a string");
+    } else if constexpr (std::is_floating_point_v<T>) {
+      if (auto v = n->value<double>()) out = static_cast<T>(*v); else fail(*n, key, "must be a number");
+    } else {
+      if (auto v = n->value_exact<int64_t>()) out = static_cast<T>(*v); else fail(*n, key, "must be an integer");
+    }
+  }
+
+  // A number that must lie in [lo, hi].
+  template <typename T>
+  void get_in(const char* key, T& out, double lo, double hi) {
+    get(key, out);
+    if (!error_.empty() || !table_) return;
+    if (const toml::node* n = table_->get(key)) {
+      const double v = static_cast<double>(out);
+      if (!(v >= lo && v <= hi)) {
+        std::ostringstream m;
+        m << "must be between " << lo << " and " << hi;
+        fail(*n, key, m.str());
+      }
+    }
+  }
+
+  // A string that must be one of `choices`; returns its index, or -1 if absent.
+  int get_choice(const char* key, std::initializer_list<const char*> choices) {
+    std::string s;
+    get(key, s);
+    if (!error_.empty() || !table_ || !table_->get(key)) return -1;
+    int i = 0;
+    std::string list;
+    for (const char* c : choices) {
+      if (s == c) return i;
+      list += (i ? ", " : "") + std::string(c);
+      ++i;
+    }
+    fail(*table_->get(key), key, "must be one of " + list + " (got '" + s + "')");
+    return -1;
+  }
+
+  const toml::table* subtable(const char* key) {
+    known_.insert(key);
+    if (!table_) return nullptr;
+    const toml::node* n = table_->get(key);
+    if (!n) return nullptr;
+    if (!n->is_table()) fail(*n, key, "must be a table");
+    return n->as_table();
+  }
+
+  void fail(const toml::node& n, const std::string& key, const std::string& reason) {
+    if (!error_.empty()) return;
+    const auto& src = n.source();
+    std::ostringstream m;
+    m << origin_ << ":" << src.begin.line << ":" << src.begin.column << ": [" << name_ << "] "
+      << (key == name_ ? "" : key + ": ") << reason;
+    error_ = m.str();
+  }
+
+  std::string finish() {
+    if (error_.empty() && table_) {
+      for (const auto& [k, v] : *table_) {
+        if (!known_.count(std::string(k.str()))) {
+          fail(v, std::string(k.str()), "unknown key");
+          break;
+        }
+      }
+    }
+    return error_;
+  }
+
+ private:
+  std::string name_;
+  const std::string& origin_;
+  const toml::table* table_ = nullptr;
+  std::set<std::string> known_;
+  std::string error_;
+};
+
+std::string read_thread_rt(Section& parent, const char* key, ThreadRt& rt,
+                           const std::string& origin) {
+  const toml::table* t = parent.subtable(key);
+  if (!t) return {};
+  Section sub(t, std::string("realtime.") + key, origin);
+  sub.get_in("priority", rt.priority, 0, 99);
+  sub.get_in("cpu", rt.cpu, -1, 1023);
+  return sub.finish();
+}
+
+}  // namespace
+
+Result<Config> parse_config(std::string_view text, const std::string& origin) {
+  toml::table root;
+  try {
+    root = toml::parse(text, origin);
+  } catch (const toml::parse_error& e) {
+    std::ostringstream m;
+    m << origin << ":" << e.source().begin.line << ":" << e.source().begin.column << ": "
+      << e.description();
+    return Result<Config>::error(m.str());
+  }
+
+  Config c;
+  c.origin = origin;
+  const std::set<std::string> sections = {"source", "pipeline", "realtime", "status", "log", "record"};
+  for (const auto& [k, v] : root) {
+    if (!sections.count(std::string(k.str()))) {
+      std::ostringstream m;
+      m << origin << ":" << v.source().begin.line << ":" << v.source().begin.column
+        << ": unknown section or key '" << k.str() << "'";
+      return Result<Config>::error(m.str());
+    }
+  }
+
+  std::string err;
+  {
+    Section s(root, "source", origin);
+    int kind = s.get_choice("kind", {"synthetic", "replay", "aravis"});
+    if (kind >= 0) c.source.kind = static_cast<SourceKind>(kind);
+    s.get("scenario", c.source.scenario);
+    int64_t seed = -1;
+    s.get_in("seed", seed, 0, 9.0e18);
+    if (seed >= 0) c.source.seed = static_cast<uint64_t>(seed);
+    int pace = s.get_choice("pace", {"realtime", "fast"});
+    if (pace >= 0) c.source.realtime_pace = pace == 0;
+    s.get("replay_dir", c.source.replay_dir);
+    int rpace = s.get_choice("replay_pace", {"recorded", "fast"});
+    if (rpace >= 0) c.source.replay_recorded_speed = rpace == 0;
+    s.get("loop", c.source.replay_loop);
+    s.get("camera", c.source.camera);
+    s.get("calibration", c.source.calibration);
+    s.get_in("retry_s", c.source.retry_s, 0.0, 3600.0);
+    err = s.finish();
+  }
+  if (err.empty()) {
+    Section s(root, "pipeline", origin);
+    s.get_in("fps", c.pipeline.fps, 1.0, 120.0);
+    s.get_in("ring_buffers", c.pipeline.ring_buffers, 3, 64);
+    s.get_in("acquire_ms", c.pipeline.acquire_ms, 0.0, 1000.0);
+    s.get_in("detect_ms", c.pipeline.detect_ms, 0.0, 1000.0);
+    s.get_in("tracker_ms", c.pipeline.tracker_ms, 0.0, 1000.0);
+    s.get_in("cues_ms", c.pipeline.cues_ms, 0.0, 1000.0);
+    s.get_in("publish_ms", c.pipeline.publish_ms, 0.0, 1000.0);
+    s.get_in("warmup_frames", c.pipeline.warmup_frames, 0, 100000);
+    err = s.finish();
+  }
+  if (err.empty()) {
+    Section s(root, "realtime", origin);
+    s.get("lock_memory", c.realtime.lock_memory);
+    err = read_thread_rt(s, "camera", c.realtime.camera, origin);
+    if (err.empty()) err = read_thread_rt(s, "pipeline", c.realtime.pipeline, origin);
+    if (err.empty()) err = s.finish();
+  }
+  if (err.empty()) {
+    Section s(root, "status", origin);
+    s.get("socket", c.status.socket);
+    std::string mode;
+    s.get("mode", mode);
+    if (!mode.empty()) {
+      char* end = nullptr;
+      unsigned long m = std::strtoul(mode.c_str(), &end, 8);
+      if (*end != '\0' || m > 0777)
+        err = origin + ": [status] mode: must be an octal file mode such as \"0660\" (got '" + mode + "')";
+      else
+        c.status.mode = static_cast<unsigned>(m);
+    }
+    s.get_in("max_clients", c.status.max_clients, 1, 1024);
+    if (err.empty()) err = s.finish();
+  }
+  if (err.empty()) {
+    Section s(root, "log", origin);
+    int lvl = s.get_choice("level", {"error", "warning", "notice", "info", "debug"});
+    if (lvl >= 0) c.log_level = static_cast<LogLevel>(lvl + 3);
+    err = s.finish();
+  }
+  if (err.empty()) {
+    Section s(root, "record", origin);
+    s.get("dir", c.record.dir);
+    s.get_in("buffers", c.record.buffers, 3, 256);
+    err = s.finish();
+  }
+  if (!err.empty()) return Result<Config>::error(err);
+  if (auto v = validate(c); !v) return Result<Config>::error(origin + ": " + v.message());
+  return c;
+}
+
+Result<Config> load_config(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return Result<Config>::error(path + ": cannot open: " + std::strerror(errno));
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  return parse_config(ss.str(), path);
+}
+
+Status validate(const Config& c) {
+  const auto& p = c.pipeline;
+  const double budget_ms = 1000.0 / p.fps;
+  const double sum = p.acquire_ms + p.detect_ms + 4 * p.tracker_ms + p.cues_ms + p.publish_ms;
+  if (sum > budget_ms + 1e-9) {
+    std::ostringstream m;
+    m << "[pipeline] stage budgets (acquire + detect + 4 x tracker + cues + publish = " << sum
+      << " ms) exceed the frame budget 1000/fps = " << budget_ms << " ms";
+    return Status::error(m.str());
+  }
+  if (c.source.kind == SourceKind::Replay && c.source.replay_dir.empty())
+    return Status::error("[source] replay_dir: required when kind = \"replay\"");
+  if (c.realtime.camera.cpu >= 0 && c.realtime.camera.cpu >= static_cast<int>(sysconf(_SC_NPROCESSORS_CONF)))
+    return Status::error("[realtime.camera] cpu: no such CPU on this machine");
+  if (c.realtime.pipeline.cpu >= 0 && c.realtime.pipeline.cpu >= static_cast<int>(sysconf(_SC_NPROCESSORS_CONF)))
+    return Status::error("[realtime.pipeline] cpu: no such CPU on this machine");
+  return Status::ok();
+}
+
+Status apply_source_override(Config& c, const std::string& spec) {
+  const auto colon = spec.find(':');
+  const std::string kind = spec.substr(0, colon);
+  const std::string arg = colon == std::string::npos ? "" : spec.substr(colon + 1);
+  if (kind == "synthetic") {
+    c.source.kind = SourceKind::Synthetic;
+    if (!arg.empty()) c.source.scenario = arg;
+  } else if (kind == "replay") {
+    if (arg.empty()) return Status::error("--source replay:DIR needs a directory");
+    c.source.kind = SourceKind::Replay;
+    c.source.replay_dir = arg;
+  } else if (kind == "aravis") {
+    c.source.kind = SourceKind::Aravis;
+    c.source.camera = arg;
+  } else {
+    return Status::error("--source: unknown source '" + spec +
+                         "' (expected synthetic[:SCENARIO], replay:DIR or aravis[:CAMERA])");
+  }
+  return Status::ok();
+}
+
+Status apply_fault(Config& c, const std::string& spec) {
+  const auto eq = spec.find('=');
+  const std::string name = spec.substr(0, eq);
+  const std::string value = eq == std::string::npos ? "" : spec.substr(eq + 1);
+  if (name == "stall-pipeline-after") {
+    char* end = nullptr;
+    long long n = std::strtoll(value.c_str(), &end, 10);
+    if (value.empty() || *end != '\0' || n < 0)
+      return Status::error("--fault stall-pipeline-after=N needs a frame count N >= 0");
+    c.fault.stall_pipeline_after = n;
+    return Status::ok();
+  }
+  return Status::error("--fault: unknown fault '" + name + "' (known: stall-pipeline-after=N)");
+}
+
+std::string resolve_socket_path(const Config& c) {
+  if (!c.status.socket.empty()) return c.status.socket;
+  if (const char* rd = std::getenv("RUNTIME_DIRECTORY"); rd && *rd) {
+    std::string dir(rd);
+    dir = dir.substr(0, dir.find(':'));  // systemd may list several
+    return dir + "/status.sock";
+  }
+  if (::access("/run", W_OK) == 0) return "/run/rapportd/status.sock";
+  if (const char* xdg = std::getenv("XDG_RUNTIME_DIR"); xdg && *xdg)
+    return std::string(xdg) + "/rapportd/status.sock";
+  return "/tmp/rapportd/status.sock";
+}
+
+}  // namespace rapport::daemon

@@ -1,0 +1,245 @@
+// rapportd: the supervisor. The main thread owns signals, sd_notify and the
+// watchdog; the work happens on the camera, pipeline and status threads.
+#include <signal.h>
+#include <sysexits.h>
+#include <unistd.h>
+
+#include <cinttypes>
+#include <cstdio>
+#include <filesystem>
+#include <thread>
+
+#include <CLI/CLI.hpp>
+
+#include "rapport/daemon/config.hpp"
+#include "rapport/daemon/log.hpp"
+#include "rapport/daemon/notify.hpp"
+#include "rapport/daemon/pipeline.hpp"
+#include "rapport/daemon/status_server.hpp"
+#include "rapport/realtime/rt_setup.hpp"
+
+#ifndef RAPPORT_VERSION
+#define RAPPORT_VERSION "0.0.0"
+#endif
+
+namespace {
+
+using namespace rapport;
+using namespace rapport::daemon;
+
+constexpr const char* kDefaultConfig = "/etc/rapportd/rapportd.toml";
+
+struct Cli {
+  std::string config_path;
+  bool check_config = false;
+  std::string source, scenario, status_socket, record, log_level;
+  std::vector<std::string> faults;
+  std::int64_t frames = -1;
+  bool fast = false;
+};
+
+std::int64_t mono_ns() {
+  timespec ts{};
+  clock_gettime(CLOCK_MONOTONIC, &ts);
+  return static_cast<std::int64_t>(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec;
+}
+
+// Loads the file (or the built-in defaults) and applies the command line.
+Result<Config> build_config(const Cli& cli) {
+  std::string path = cli.config_path;
+  if (path.empty() && std::filesystem::exists(kDefaultConfig)) path = kDefaultConfig;
+  Result<Config> loaded = path.empty() ? Result<Config>(Config{}) : load_config(path);
+  if (!loaded) return loaded;
+  Config c = std::move(loaded.value());
+  if (!cli.source.empty())
+    if (auto s = apply_source_override(c, cli.source); !s) return Result<Config>(s);
+  if (!cli.scenario.empty()) {
+    c.source.kind = SourceKind::Synthetic;
+    c.source.scenario = cli.scenario;
+  }
+  if (cli.fast) {
+    c.source.realtime_pace = false;
+    c.source.replay_recorded_speed = false;
+  }
+  if (!cli.status_socket.empty()) c.status.socket = cli.status_socket;
+  if (!cli.record.empty()) c.record.dir = cli.record;
+  if (cli.frames >= 0) c.max_frames = cli.frames;
+  for (const auto& f : cli.faults)
+    if (auto s = apply_fault(c, f); !s) return Result<Config>(s);
+  if (!cli.log_level.empty()) {
+    const char* names[] = {"error", "warning", "notice", "info", "debug"};
+    bool found = false;
+    for (int i = 0; i < 5; ++i)
+      if (cli.log_level == names[i]) { c.log_level = static_cast<LogLevel>(i + 3); found = true; }
+    if (!found) return Result<Config>::error("--log-level: must be error, warning, notice, info or debug");
+  }
+  if (auto s = validate(c); !s) return Result<Config>::error(c.origin + ": " + s.message());
+  return c;
+}
+
+std::string status_line(const Pipeline& p, double fps) {
+  char buf[160];
+  std::snprintf(buf, sizeof buf, "%.1f fps, %" PRIu64 " frames, %" PRIu64 " deadline misses, source %s",
+                fps, p.processed(), p.deadline_misses(), hal::to_string(p.source_state()));
+  return buf;
+}
+
+void reload(const Cli& cli, Config& current) {
+  notify::reloading();
+  auto next = build_config(cli);
+  if (!next) {
+    LOG_ERROR("SIGHUP: keeping the running configuration: %s", next.message().c_str());
+  } else {
+    log::set_level(next->log_level);
+    LOG_NOTICE("SIGHUP: reloaded %s (log level %s); source, pipeline, realtime and status "
+               "settings take effect at the next restart",
+               next->origin.c_str(), to_string(next->log_level));
+    current.log_level = next->log_level;
+  }
+}
+
+int run(const Cli& cli) {
+  auto cfg = build_config(cli);
+  if (!cfg) {
+    LOG_ERROR("%s", cfg.message().c_str());
+    return EX_CONFIG;
+  }
+  Config config = std::move(cfg.value());
+  log::set_level(config.log_level);
+
+  auto source = make_source(config);
+  if (!source) {
+    LOG_ERROR("%s: %s", config.origin.c_str(), source.message().c_str());
+    return EX_CONFIG;
+  }
+  if (cli.check_config) {
+    std::printf("%s: configuration OK (source %s)\n", config.origin.c_str(), to_string(config.source.kind));
+    return 0;
+  }
+
+  // Every thread inherits this mask; only the main thread takes signals.
+  sigset_t signals;
+  sigemptyset(&signals);
+  sigaddset(&signals, SIGTERM);
+  sigaddset(&signals, SIGINT);
+  sigaddset(&signals, SIGHUP);
+  pthread_sigmask(SIG_BLOCK, &signals, nullptr);
+  signal(SIGPIPE, SIG_IGN);
+
+  if (config.realtime.lock_memory)
+    if (auto s = realtime::lock_memory(); !s)
+      LOG_WARN("memory not locked, page faults may stall frames: %s", s.message().c_str());
+
+  Pipeline pipeline(config, std::move(source.value()));
+  StatusServerOptions so;
+  so.socket_path = resolve_socket_path(config);
+  so.mode = config.status.mode;
+  so.max_clients = config.status.max_clients;
+  so.release = RAPPORT_VERSION;
+  StatusServer server(
+      so, [&pipeline](StatusSnapshot& s) { pipeline.read_snapshot(s); },
+      [&pipeline](FrameReport& r) { return pipeline.pop_report(r); });
+  if (auto s = server.open(); !s) {
+    LOG_ERROR("status socket: %s", s.message().c_str());
+    return EX_UNAVAILABLE;
+  }
+  if (auto s = pipeline.start(); !s) {
+    LOG_ERROR("%s", s.message().c_str());
+    return EX_UNAVAILABLE;
+  }
+  std::atomic<bool> status_stop{false};
+  std::thread status_thread([&] {
+    (void)realtime::set_thread_name("rapport-status");
+    server.run(status_stop);
+  });
+  LOG_INFO("rapportd %s: source %s, status socket %s", RAPPORT_VERSION, to_string(config.source.kind),
+           server.socket_path().c_str());
+
+  const auto wd_usec = notify::watchdog_usec();
+  const std::int64_t wd_period_ns = wd_usec ? static_cast<std::int64_t>(*wd_usec) * 1000 / 2 : 0;
+  if (wd_usec) LOG_INFO("watchdog: pinging every %.0f ms while the pipeline progresses", wd_period_ns / 1e6);
+  std::int64_t next_ping = mono_ns();
+  std::uint64_t last_heartbeat = pipeline.heartbeat();
+  bool ready = false;
+  std::int64_t next_status = mono_ns() + 5'000'000'000;
+  std::uint64_t status_frames = 0;
+  std::int64_t status_since = mono_ns();
+  double fps = 0.0;
+  int exit_code = 0;
+
+  for (;;) {
+    std::int64_t wait_ns = 100'000'000;
+    if (wd_period_ns) wait_ns = std::min(wait_ns, std::max<std::int64_t>(next_ping - mono_ns(), 1'000'000));
+    timespec timeout{0, static_cast<long>(wait_ns)};
+    const int sig = sigtimedwait(&signals, nullptr, &timeout);
+    if (sig == SIGTERM || sig == SIGINT) {
+      LOG_INFO("%s: stopping", sig == SIGTERM ? "SIGTERM" : "SIGINT");
+      break;
+    }
+    if (sig == SIGHUP) {
+      reload(cli, config);
+      notify::ready(status_line(pipeline, fps));
+    }
+    const std::int64_t now = mono_ns();
+    if (!ready && pipeline.processed() > 0) {
+      ready = true;
+      notify::ready(status_line(pipeline, fps));
+      LOG_INFO("ready: first frame processed");
+    }
+    if (wd_period_ns && now >= next_ping) {
+      const std::uint64_t hb = pipeline.heartbeat();
+      // No progress, no ping: systemd then restarts a stalled daemon.
+      if (hb != last_heartbeat) notify::watchdog();
+      last_heartbeat = hb;
+      next_ping = now + wd_period_ns;
+    }
+    if (now >= next_status) {
+      const std::uint64_t n = pipeline.processed();
+      fps = static_cast<double>(n - status_frames) * 1e9 / static_cast<double>(now - status_since);
+      status_frames = n;
+      status_since = now;
+      notify::status(status_line(pipeline, fps));
+      next_status = now + 5'000'000'000;
+    }
+    if (pipeline.finished()) {
+      LOG_INFO("processed %" PRIu64 " frames (--frames): stopping", pipeline.processed());
+      break;
+    }
+  }
+
+  notify::stopping();
+  pipeline.request_stop();
+  status_stop.store(true, std::memory_order_relaxed);
+  pipeline.join();
+  status_thread.join();
+  server.close();
+  LOG_INFO("stopped after %" PRIu64 " frames, %" PRIu64 " deadline misses", pipeline.processed(),
+           pipeline.deadline_misses());
+  return exit_code;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"rapportd: sees who around the robot wants to interact"};
+  Cli cli;
+  app.add_option("-c,--config", cli.config_path, std::string("TOML configuration (default ") + kDefaultConfig +
+                                                     " if present, else built-in defaults)");
+  app.add_flag("--check-config", cli.check_config, "validate the configuration and exit");
+  app.add_option("--source", cli.source, "synthetic[:SCENARIO] | replay:DIR | aravis[:CAMERA]");
+  app.add_option("--scenario", cli.scenario, "synthetic world scenario (TOML)");
+  app.add_option("--status-socket", cli.status_socket, "status socket path");
+  app.add_option("--frames", cli.frames, "stop after N processed frames and exit 0")->check(CLI::NonNegativeNumber);
+  app.add_flag("--fast", cli.fast, "synthetic and replay sources run as fast as possible");
+  app.add_option("--record", cli.record, "record every captured frame into DIR");
+  app.add_option("--log-level", cli.log_level, "error | warning | notice | info | debug");
+  app.add_option("--fault", cli.faults, "test-only fault injection, e.g. stall-pipeline-after=N");
+  app.set_version_flag("-V,--version", std::string("rapportd ") + RAPPORT_VERSION);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    const int rc = app.exit(e);
+    return rc == 0 ? 0 : EX_USAGE;
+  }
+  return run(cli);
+}

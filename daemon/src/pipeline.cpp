@@ -1,0 +1,380 @@
+#include "rapport/daemon/pipeline.hpp"
+
+#include <time.h>
+
+#include <cstring>
+#include <optional>
+
+#include <opencv2/imgproc.hpp>
+
+#include "rapport/daemon/log.hpp"
+#include "rapport/drivers/recording.hpp"
+#include "rapport/realtime/alloc_counter.hpp"
+#include "rapport/realtime/budget_scheduler.hpp"
+#include "rapport/realtime/frame_ring.hpp"
+#include "rapport/realtime/rt_setup.hpp"
+#include "rapport/realtime/spsc_queue.hpp"
+#include "rapport/realtime/triple_buffer.hpp"
+
+namespace rapport::daemon {
+
+namespace rt = rapport::realtime;
+
+namespace {
+
+constexpr auto kIdleWait = std::chrono::milliseconds(10);
+constexpr std::int64_t kIdleSnapshotNs = 100'000'000;
+
+// A source failure travels from the camera thread to the pipeline thread as a
+// fixed-size message, so the snapshot can show it without sharing a string.
+struct SourceError {
+  char text[sizeof(StatusSnapshot::source_error)] = {};
+};
+
+void sleep_ns(std::int64_t ns) {
+  timespec ts{static_cast<time_t>(ns / 1'000'000'000), static_cast<long>(ns % 1'000'000'000)};
+  nanosleep(&ts, nullptr);
+}
+
+StageStats to_stats(const rt::StageSummary& s) {
+  return {static_cast<float>(s.p50_ns / 1e6), static_cast<float>(s.p99_ns / 1e6),
+          static_cast<float>(s.max_ns / 1e6), s.overruns};
+}
+
+rt::BudgetConfig budget_from(const PipelineConfig& p) {
+  rt::BudgetConfig b;
+  b.fps = p.fps;
+  b.stage_budget_ms = {p.acquire_ms, p.detect_ms, p.tracker_ms, p.tracker_ms,
+                       p.tracker_ms, p.tracker_ms, p.cues_ms,   p.publish_ms};
+  return b;
+}
+
+void apply_rt(const char* name, const ThreadRt& cfg) {
+  (void)rt::set_thread_name(name);
+  if (cfg.priority <= 0 && cfg.cpu < 0) return;
+  rt::ThreadRtConfig c;
+  c.enable_fifo = cfg.priority > 0;
+  c.priority = cfg.priority;
+  c.cpu = cfg.cpu;
+  if (auto s = rt::apply_thread_rt(c); !s)
+    LOG_WARN("%s thread: real-time setup not permitted, running without it: %s", name,
+             s.message().c_str());
+}
+
+}  // namespace
+
+struct Pipeline::Impl {
+  Config cfg;
+  std::unique_ptr<hal::FrameSource> source;
+  rt::FrameRing ring;
+  rt::FrameRing record_ring;
+  rt::BudgetScheduler sched;
+  hal::RectificationMaps maps;
+  hal::StereoFrame rectified;  // scratch for sources that need rectification
+
+  rt::TripleBuffer<StatusSnapshot> snapshots;
+  rt::SpscQueue<FrameReport, 64> reports;
+  rt::SpscQueue<SourceError, 4> source_errors;
+  std::optional<drivers::RecordingWriter> recorder;
+
+  std::thread camera_thread, pipeline_thread, record_thread;
+  std::atomic<bool> stop{false};
+  std::atomic<bool> camera_done{false};
+  std::atomic<bool> finished{false};
+
+  // Written by the pipeline thread, read anywhere. Relaxed: they are counters
+  // for supervision, never used to publish other data.
+  std::atomic<std::uint64_t> heartbeat{0};
+  std::atomic<std::uint64_t> processed{0};
+  std::atomic<std::uint64_t> deadline_misses{0};
+  std::atomic<std::uint64_t> report_drops{0};
+  std::atomic<std::uint64_t> record_drops{0};   // camera thread
+  std::atomic<std::uint64_t> record_errors{0};  // recorder thread
+
+  // Pipeline-thread state.
+  std::uint64_t steady_frames = 0, steady_allocations = 0;
+  std::int64_t last_snapshot_ns = 0;
+  std::int64_t fps_window_start = 0;
+  std::uint64_t fps_window_frames = 0;
+  float fps = 0.f;
+  char source_error[sizeof(StatusSnapshot::source_error)] = {};
+  std::int64_t start_ns = 0;
+  std::uint64_t last_sequence = 0;
+
+  Impl(const Config& c, std::unique_ptr<hal::FrameSource> s)
+      : cfg(c), source(std::move(s)), sched(budget_from(c.pipeline)) {}
+
+  void camera_loop();
+  void pipeline_loop();
+  void record_loop();
+  void process(hal::StereoFrame& frame, FrameReport& report);
+  void write_snapshot(std::int64_t now);
+  void post_source_error(const std::string& text);
+};
+
+void Pipeline::Impl::post_source_error(const std::string& text) {
+  SourceError e;
+  std::snprintf(e.text, sizeof e.text, "%s", text.c_str());
+  (void)source_errors.try_push(e);  // a full queue keeps the earlier messages
+}
+
+void Pipeline::Impl::camera_loop() {
+  apply_rt("rapport-camera", cfg.realtime.camera);
+  rt::prefault_stack();
+  hal::StereoFrame* held = nullptr;  // a free buffer kept until a grab fills it
+  const cv::Size size = source->frame_size();
+  while (!stop.load(std::memory_order_relaxed)) {
+    const hal::SourceState st = source->state();
+    if (st == hal::SourceState::EndOfStream) {
+      sleep_ns(10'000'000);
+      continue;
+    }
+    if (st == hal::SourceState::Failed) {
+      if (cfg.source.retry_s <= 0) {
+        sleep_ns(10'000'000);
+        continue;
+      }
+      // Wait out the retry period in small steps so a stop request is seen.
+      for (std::int64_t t = 0; t < static_cast<std::int64_t>(cfg.source.retry_s * 1e9) &&
+                               !stop.load(std::memory_order_relaxed);
+           t += 10'000'000)
+        sleep_ns(10'000'000);
+      if (stop.load(std::memory_order_relaxed)) break;
+      source->stop();
+      Status s = source->open();
+      if (s && source->frame_size() != size)
+        s = Status::error("the source came back with another frame size");
+      if (s) s = source->start();
+      if (s) {
+        LOG_NOTICE("source %.*s: recovered", static_cast<int>(source->kind().size()),
+                   source->kind().data());
+        post_source_error("");
+      } else {
+        post_source_error(s.message());
+      }
+      continue;
+    }
+    if (!held) held = ring.acquire_or_scratch();
+    const hal::GrabStatus g = source->grab(*held);
+    if (g == hal::GrabStatus::Ok) {
+      if (!cfg.record.dir.empty()) {
+        if (hal::StereoFrame* r = record_ring.try_acquire()) {
+          r->copy_from(*held);
+          record_ring.publish(r);
+        } else {
+          record_drops.fetch_add(1, std::memory_order_relaxed);
+        }
+      }
+      if (ring.is_scratch(held)) ring.count_drop(); else ring.publish(held);
+      held = nullptr;
+    } else if (g == hal::GrabStatus::EndOfStream) {
+      LOG_NOTICE("source %.*s: end of stream", static_cast<int>(source->kind().size()),
+                 source->kind().data());
+    } else if (g == hal::GrabStatus::Error) {
+      const std::string why = source->last_error();
+      LOG_ERROR("source %.*s failed: %s", static_cast<int>(source->kind().size()),
+                source->kind().data(), why.c_str());
+      post_source_error(why);
+    }
+  }
+  // The held buffer is simply not published; the ring owns it.
+  camera_done.store(true, std::memory_order_release);
+}
+
+void Pipeline::Impl::process(hal::StereoFrame& frame, FrameReport& report) {
+  {
+    auto t = sched.stage(rt::Stage::Acquire);
+    if (!maps.identity) {
+      cv::remap(frame.left, rectified.left, maps.left_x, maps.left_y, cv::INTER_LINEAR);
+      cv::remap(frame.right, rectified.right, maps.right_x, maps.right_y, cv::INTER_LINEAR);
+      std::swap(frame.left, rectified.left);  // swaps headers: both stay preallocated
+      std::swap(frame.right, rectified.right);
+    }
+  }
+  // Detection, tracking and cues plug in here (issues 4, 5); each runs in its
+  // stage and, for trackers, within the slot's allowance.
+  { auto t = sched.stage(rt::Stage::Detect); }
+  { auto t = sched.stage(rt::Stage::Cues); }
+  {
+    auto t = sched.stage(rt::Stage::Publish);
+    report.sequence = frame.sequence;
+    report.capture_wall_ns = frame.capture.wall_ns;
+    report.people_count = 0;
+  }
+}
+
+void Pipeline::Impl::write_snapshot(std::int64_t now) {
+  StatusSnapshot& s = snapshots.write_buffer();
+  s.sequence = last_sequence;
+  s.start_mono_ns = start_ns;
+  s.updated_mono_ns = now;
+  std::snprintf(s.source_kind, sizeof s.source_kind, "%.*s",
+                static_cast<int>(source->kind().size()), source->kind().data());
+  s.source_state = source->state();
+  std::memcpy(s.source_error, source_error, sizeof s.source_error);
+  const rt::FrameRingCounters c = ring.counters();
+  s.captured = c.produced;
+  s.dropped = c.dropped;
+  s.skipped = c.skipped;
+  s.processed = processed.load(std::memory_order_relaxed);
+  s.fps = fps;
+  s.budget_ms = static_cast<float>(sched.frame_budget_ns() / 1e6);
+  s.frame = to_stats(sched.frame_summary());
+  for (std::size_t i = 0; i < rt::kStageCount; ++i)
+    s.stages[i] = to_stats(sched.stage_summary(static_cast<rt::Stage>(i)));
+  s.deadline_misses = sched.deadline_misses();
+  s.allocations_per_frame =
+      steady_frames ? static_cast<double>(steady_allocations) / static_cast<double>(steady_frames) : 0.0;
+  s.tracker_budget_cuts = sched.tracker_budget_cuts();
+  s.reports_dropped = report_drops.load(std::memory_order_relaxed);
+  s.record_dropped = record_drops.load(std::memory_order_relaxed);
+  s.record_errors = record_errors.load(std::memory_order_relaxed);
+  snapshots.publish();
+  last_snapshot_ns = now;
+}
+
+void Pipeline::Impl::pipeline_loop() {
+  apply_rt("rapport-pipe", cfg.realtime.pipeline);
+  rt::prefault_stack();
+  FrameReport report;
+  SourceError err;
+  const std::int64_t stall_after = cfg.fault.stall_pipeline_after;
+  while (!stop.load(std::memory_order_relaxed)) {
+    heartbeat.fetch_add(1, std::memory_order_relaxed);
+    if (stall_after >= 0 && processed.load(std::memory_order_relaxed) >= static_cast<std::uint64_t>(stall_after)) {
+      // Fault injection: stop making progress (no heartbeat), stay stoppable.
+      while (!stop.load(std::memory_order_relaxed)) sleep_ns(10'000'000);
+      break;
+    }
+    while (source_errors.try_pop(err)) std::memcpy(source_error, err.text, sizeof source_error);
+
+    if (!ring.wait_for_frame(kIdleWait)) {
+      const std::int64_t now = rt::now_ns();
+      if (now - last_snapshot_ns > kIdleSnapshotNs) write_snapshot(now);
+      continue;
+    }
+    hal::StereoFrame* frame = ring.acquire_latest();
+    if (!frame) continue;
+
+    const std::uint64_t allocs_before = rt::thread_allocations();
+    sched.begin_frame();
+    process(*frame, report);
+    const std::int64_t frame_ns = sched.end_frame();
+    const std::int64_t capture_mono = frame->capture.mono_ns;
+    last_sequence = frame->sequence;
+    ring.release(frame);
+
+    const std::int64_t now = rt::now_ns();
+    report.frame_ms = static_cast<float>(frame_ns / 1e6);
+    report.latency_ms = static_cast<float>((now - capture_mono) / 1e6);
+    if (!reports.try_push(report)) report_drops.fetch_add(1, std::memory_order_relaxed);
+
+    const std::uint64_t n = processed.fetch_add(1, std::memory_order_relaxed) + 1;
+    deadline_misses.store(sched.deadline_misses(), std::memory_order_relaxed);
+    if (fps_window_start == 0) fps_window_start = now;
+    if (++fps_window_frames >= 15 || now - fps_window_start > 2'000'000'000) {
+      fps = static_cast<float>(fps_window_frames * 1e9 / static_cast<double>(now - fps_window_start));
+      fps_window_start = now;
+      fps_window_frames = 0;
+    }
+    write_snapshot(now);
+    // Counted after the snapshot so its cost is included in the frame's.
+    if (n > static_cast<std::uint64_t>(cfg.pipeline.warmup_frames)) {
+      steady_allocations += rt::thread_allocations() - allocs_before;
+      ++steady_frames;
+    }
+    if (cfg.max_frames > 0 && n >= static_cast<std::uint64_t>(cfg.max_frames)) {
+      finished.store(true, std::memory_order_release);
+      break;
+    }
+  }
+}
+
+void Pipeline::Impl::record_loop() {
+  (void)rt::set_thread_name("rapport-record");
+  // Drain everything before leaving: a stopped daemon loses no recorded frame.
+  for (;;) {
+    const bool camera_stopped = camera_done.load(std::memory_order_acquire);
+    hal::StereoFrame* f = record_ring.acquire_next();
+    if (!f) {
+      if (camera_stopped) break;
+      (void)record_ring.wait_for_frame(kIdleWait);
+      continue;
+    }
+    if (Status s = recorder->write(*f); !s) {
+      if (record_errors.fetch_add(1, std::memory_order_relaxed) == 0)
+        LOG_ERROR("recording: %s", s.message().c_str());
+    }
+    record_ring.release(f);
+  }
+  if (Status s = recorder->close(); !s) LOG_ERROR("recording: %s", s.message().c_str());
+  LOG_INFO("recording: %zu frames written to %s, %llu dropped", recorder->frames_written(),
+           recorder->dir().c_str(),
+           static_cast<unsigned long long>(record_drops.load(std::memory_order_relaxed)));
+}
+
+Pipeline::Pipeline(const Config& config, std::unique_ptr<hal::FrameSource> source)
+    : impl_(std::make_unique<Impl>(config, std::move(source))) {}
+
+Pipeline::~Pipeline() {
+  request_stop();
+  join();
+}
+
+Status Pipeline::start() {
+  Impl& m = *impl_;
+  m.start_ns = rt::now_ns();
+  if (!m.sched.config_was_valid())
+    return Status::error("[pipeline] stage budgets do not fit the frame budget");
+  if (Status s = m.source->open(); !s) return Status::error("source: " + s.message());
+  const hal::StereoCalibration& calib = m.source->calibration();
+  auto maps = calib.rectification_maps();
+  if (!maps) return Status::error("calibration: " + maps.message());
+  m.maps = std::move(maps.value());
+  const cv::Size size = m.source->frame_size();
+  const bool truth = m.source->provides_truth();
+  if (!m.maps.identity) m.rectified.allocate(size, false);
+  if (!m.ring.init(static_cast<std::uint32_t>(m.cfg.pipeline.ring_buffers), size, truth))
+    return Status::error("cannot allocate the frame ring");
+  if (!m.cfg.record.dir.empty()) {
+    auto w = drivers::RecordingWriter::create(m.cfg.record.dir, calib);
+    if (!w) return Status::error("recording: " + w.message());
+    m.recorder.emplace(std::move(w.value()));
+    if (!m.record_ring.init(static_cast<std::uint32_t>(m.cfg.record.buffers), size, truth))
+      return Status::error("cannot allocate the recorder ring");
+  }
+  if (Status s = m.source->start(); !s) return Status::error("source: " + s.message());
+  m.write_snapshot(rt::now_ns());  // STATUS answers before the first frame
+
+  m.pipeline_thread = std::thread([&m] { m.pipeline_loop(); });
+  if (m.recorder) m.record_thread = std::thread([&m] { m.record_loop(); });
+  m.camera_thread = std::thread([&m] { m.camera_loop(); });
+  return Status::ok();
+}
+
+void Pipeline::request_stop() noexcept { impl_->stop.store(true, std::memory_order_relaxed); }
+
+void Pipeline::join() {
+  Impl& m = *impl_;
+  if (m.camera_thread.joinable()) m.camera_thread.join();
+  if (m.pipeline_thread.joinable()) m.pipeline_thread.join();
+  if (m.record_thread.joinable()) m.record_thread.join();
+  m.source->stop();
+}
+
+std::uint64_t Pipeline::heartbeat() const noexcept {
+  return impl_->heartbeat.load(std::memory_order_relaxed);
+}
+std::uint64_t Pipeline::processed() const noexcept {
+  return impl_->processed.load(std::memory_order_relaxed);
+}
+std::uint64_t Pipeline::deadline_misses() const noexcept {
+  return impl_->deadline_misses.load(std::memory_order_relaxed);
+}
+bool Pipeline::finished() const noexcept { return impl_->finished.load(std::memory_order_acquire); }
+hal::SourceState Pipeline::source_state() const noexcept { return impl_->source->state(); }
+
+void Pipeline::read_snapshot(StatusSnapshot& out) { out = impl_->snapshots.read(); }
+bool Pipeline::pop_report(FrameReport& out) { return impl_->reports.try_pop(out); }
+
+}  // namespace rapport::daemon

@@ -1,0 +1,19 @@
+add_library(rapport_test_harness STATIC harness.cpp)
+target_include_directories(rapport_test_harness PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(rapport_test_harness PUBLIC nlohmann_json::nlohmann_json)
+rapport_target_warnings(rapport_test_harness)
+
+add_executable(test_daemon_config test_config.cpp)
+target_link_libraries(test_daemon_config PRIVATE rapport_daemon_core GTest::gtest_main)
+target_compile_definitions(test_daemon_config PRIVATE RAPPORT_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+rapport_target_warnings(test_daemon_config)
+gtest_discover_tests(test_daemon_config)
+
+add_executable(test_rapportd test_rapportd.cpp)
+target_link_libraries(test_rapportd PRIVATE rapport_test_harness GTest::gtest_main)
+target_compile_definitions(test_rapportd PRIVATE RAPPORT_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
+  RAPPORTD_BIN="$<TARGET_FILE:rapportd>")
+add_dependencies(test_rapportd rapportd)
+rapport_target_warnings(test_rapportd)
+# Multi-threaded daemon under real signals and sockets: part of the TSan run.
+gtest_discover_tests(test_rapportd PROPERTIES LABELS "concurrency;daemon" TIMEOUT 120)

@@ -1,0 +1,214 @@
+// End-to-end tests of the rapportd binary through its real interfaces.
+#include <signal.h>
+#include <sysexits.h>
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <thread>
+
+#include "harness.hpp"
+
+using namespace rapport::test;
+using namespace std::chrono_literals;
+namespace fs = std::filesystem;
+
+namespace {
+
+std::vector<std::string> rapportd(std::vector<std::string> extra) {
+  std::vector<std::string> args = {RAPPORTD_BIN, "--config", RAPPORT_SOURCE_DIR "/config/rapportd.toml"};
+  args.insert(args.end(), extra.begin(), extra.end());
+  return args;
+}
+
+}  // namespace
+
+// The issue's acceptance run: 300 frames of the default scenario at the real
+// frame rate; STATUS during the run shows frames, no misses, no allocations.
+TEST(Rapportd, RunsThreeHundredFramesWithoutMissesOrAllocations) {
+  const std::string dir = temp_dir("run300");
+  const std::string sock = dir + "/status.sock";
+  Daemon d(rapportd({"--frames", "300", "--status-socket", sock}));
+  StatusClient c;
+  ASSERT_TRUE(c.connect(sock, 10s)) << d.log();
+  auto version = c.next(2s);
+  ASSERT_TRUE(version) << d.log();
+  EXPECT_EQ((*version)["class"], "VERSION");
+
+  // Sample STATUS late in the run, when the steady-state count is meaningful.
+  nlohmann::json status;
+  const auto end = std::chrono::steady_clock::now() + 30s;
+  while (std::chrono::steady_clock::now() < end) {
+    auto s = c.query("?STATUS;", "STATUS");
+    if (!s) break;
+    status = *s;
+    if (status["frames"]["processed"].get<int>() >= 200) break;
+    std::this_thread::sleep_for(200ms);
+  }
+  ASSERT_FALSE(status.is_null()) << d.log();
+  EXPECT_GE(status["frames"]["processed"].get<int>(), 200) << status.dump();
+  EXPECT_EQ(status["deadline_misses"].get<int>(), 0) << status.dump();
+  EXPECT_EQ(status["allocations_per_frame"].get<double>(), 0.0) << status.dump();
+  EXPECT_EQ(status["source"]["kind"], "synthetic");
+  EXPECT_EQ(status["source"]["state"], "running");
+  EXPECT_GT(status["frame_ms"]["max"].get<double>(), 0.0);
+  EXPECT_NEAR(status["fps"].get<double>(), 15.0, 1.5) << status.dump();
+  const auto& frames = status["frames"];
+  EXPECT_GE(frames["captured"].get<int>(),
+            frames["processed"].get<int>() + frames["dropped"].get<int>() + frames["skipped"].get<int>() - 1);
+
+  auto rc = d.wait(20s);
+  ASSERT_TRUE(rc) << d.log();
+  EXPECT_EQ(*rc, 0) << d.log();
+  EXPECT_FALSE(fs::exists(sock)) << "the socket file is removed on exit";
+  fs::remove_all(dir);
+}
+
+TEST(Rapportd, BadConfigExitsWithExConfigNamingFileAndKey) {
+  const std::string dir = temp_dir("badcfg");
+  const std::string cfg = dir + "/bad.toml";
+  std::ofstream(cfg) << "[pipeline]\nring_buffers = \"four\"\n";
+  auto [rc, out] = run_command({RAPPORTD_BIN, "--config", cfg, "--status-socket", dir + "/s.sock"});
+  EXPECT_EQ(rc, EX_CONFIG) << out;
+  EXPECT_NE(out.find(cfg + ":2:"), std::string::npos) << out;
+  EXPECT_NE(out.find("ring_buffers: must be an integer"), std::string::npos) << out;
+  EXPECT_NE(out.find("<3>"), std::string::npos) << "logged at error priority: " << out;
+  EXPECT_FALSE(fs::exists(dir + "/s.sock")) << "nothing started";
+
+  auto [rc2, out2] = run_command({RAPPORTD_BIN, "--config", dir + "/missing.toml"});
+  EXPECT_EQ(rc2, EX_CONFIG) << out2;
+  EXPECT_NE(out2.find("missing.toml: cannot open"), std::string::npos) << out2;
+
+  auto [rc3, out3] = run_command({RAPPORTD_BIN, "--scenario", dir + "/nope.toml", "--check-config"});
+  EXPECT_EQ(rc3, EX_CONFIG) << out3;
+  fs::remove_all(dir);
+}
+
+TEST(Rapportd, CheckConfigValidatesAndExits) {
+  auto [rc, out] = run_command(rapportd({"--check-config"}));
+  EXPECT_EQ(rc, 0) << out;
+  EXPECT_NE(out.find("configuration OK"), std::string::npos) << out;
+}
+
+// systemd's side of the protocol, played through a real NOTIFY_SOCKET.
+TEST(Rapportd, NotifiesReadyPingsWatchdogAndStopsOnSigterm) {
+  const std::string dir = temp_dir("notify");
+  NotifyListener notify(dir + "/notify.sock");
+  Daemon d(rapportd({"--status-socket", dir + "/s.sock"}),
+           {{"NOTIFY_SOCKET", notify.path()}, {"WATCHDOG_USEC", "400000"}}, true);
+  ASSERT_TRUE(notify.wait_for("READY=1", 10s)) << d.log();
+  int pings = 0;
+  const auto end = std::chrono::steady_clock::now() + 1500ms;
+  while (std::chrono::steady_clock::now() < end)
+    if (auto m = notify.next(500ms); m && m->find("WATCHDOG=1") != std::string::npos) ++pings;
+  EXPECT_GE(pings, 5) << "pings at half of WATCHDOG_USEC (200 ms) over 1.5 s";
+
+  const auto t0 = std::chrono::steady_clock::now();
+  d.signal(SIGTERM);
+  EXPECT_TRUE(notify.wait_for("STOPPING=1", 1s));
+  auto rc = d.wait(1s);
+  ASSERT_TRUE(rc) << "exit within 1 s of SIGTERM\n" << d.log();
+  EXPECT_EQ(*rc, 0) << d.log();
+  EXPECT_LT(std::chrono::steady_clock::now() - t0, 1s);
+  fs::remove_all(dir);
+}
+
+TEST(Rapportd, StalledPipelineStopsWatchdogPings) {
+  const std::string dir = temp_dir("stall");
+  NotifyListener notify(dir + "/notify.sock");
+  const int wd_ms = 400;
+  Daemon d(rapportd({"--status-socket", dir + "/s.sock", "--fault", "stall-pipeline-after=20"}),
+           {{"NOTIFY_SOCKET", notify.path()}, {"WATCHDOG_USEC", std::to_string(wd_ms * 1000)}}, true);
+  ASSERT_TRUE(notify.wait_for("READY=1", 10s)) << d.log();
+  // 20 frames at 15 fps stall the pipeline after ~1.3 s.
+  std::this_thread::sleep_for(2500ms);
+  while (notify.next(0ms)) {
+  }
+  const auto last_ping = [&] {
+    std::chrono::steady_clock::time_point t{};
+    for (const auto& [when, msg] : notify.seen())
+      if (msg.find("WATCHDOG=1") != std::string::npos) t = when;
+    return t;
+  };
+  const auto before = last_ping();
+  std::this_thread::sleep_for(std::chrono::milliseconds(3 * wd_ms));
+  while (notify.next(0ms)) {
+  }
+  EXPECT_EQ(last_ping(), before) << "no ping after the stall";
+  EXPECT_TRUE(d.running()) << "the stalled daemon stays alive for systemd to act";
+  // It still stops cleanly on SIGTERM.
+  d.signal(SIGTERM);
+  auto rc = d.wait(2s);
+  ASSERT_TRUE(rc) << d.log();
+  EXPECT_EQ(*rc, 0);
+  fs::remove_all(dir);
+}
+
+TEST(Rapportd, SighupReloadsTheLogLevel) {
+  const std::string dir = temp_dir("hup");
+  const std::string cfg = dir + "/r.toml";
+  std::ofstream(cfg) << "[log]\nlevel = \"info\"\n";
+  NotifyListener notify(dir + "/notify.sock");
+  Daemon d({RAPPORTD_BIN, "--config", cfg, "--status-socket", dir + "/s.sock"},
+           {{"NOTIFY_SOCKET", notify.path()}});
+  ASSERT_TRUE(notify.wait_for("READY=1", 10s)) << d.log();
+  std::ofstream(cfg) << "[log]\nlevel = \"debug\"\n";
+  d.signal(SIGHUP);
+  EXPECT_TRUE(notify.wait_for("RELOADING=1", 2s));
+  EXPECT_TRUE(notify.wait_for("READY=1", 2s));
+  d.signal(SIGTERM);
+  ASSERT_TRUE(d.wait(2s));
+  EXPECT_NE(d.log().find("log level debug"), std::string::npos) << d.log();
+  fs::remove_all(dir);
+}
+
+// --record writes the documented format; replaying it works; removing the
+// recording mid-run fails the source but the daemon keeps serving.
+TEST(Rapportd, RecordsReplaysAndSurvivesASourceFailure) {
+  const std::string dir = temp_dir("rec");
+  const std::string rec = dir + "/rec";
+  {
+    auto [rc, out] = run_command(rapportd({"--frames", "40", "--record", rec, "--status-socket",
+                                           dir + "/a.sock"}));
+    ASSERT_EQ(rc, 0) << out;
+  }
+  ASSERT_TRUE(fs::exists(rec + "/calibration.yml"));
+  int pngs = 0;
+  for (const auto& e : fs::directory_iterator(rec + "/right")) pngs += e.path().extension() == ".png";
+  EXPECT_GE(pngs, 40) << "every captured frame recorded";
+
+  const std::string sock = dir + "/b.sock";
+  const std::string cfg = dir + "/replay.toml";
+  std::ofstream(cfg) << "[source]\nkind = \"replay\"\nreplay_dir = \"" << rec
+                     << "\"\nloop = true\nretry_s = 0.2\n";
+  Daemon d({RAPPORTD_BIN, "--config", cfg, "--status-socket", sock});
+  StatusClient c;
+  ASSERT_TRUE(c.connect(sock, 10s)) << d.log();
+  std::this_thread::sleep_for(1s);
+  auto s = c.query("?STATUS;", "STATUS");
+  ASSERT_TRUE(s) << d.log();
+  EXPECT_EQ((*s)["source"]["kind"], "replay");
+  EXPECT_GT((*s)["frames"]["processed"].get<int>(), 5) << s->dump();
+
+  fs::remove_all(rec);
+  nlohmann::json failed;
+  for (int i = 0; i < 50; ++i) {
+    std::this_thread::sleep_for(100ms);
+    auto st = c.query("?STATUS;", "STATUS");
+    ASSERT_TRUE(st) << "the socket keeps answering\n" << d.log();
+    if ((*st)["source"]["state"] == "failed") {
+      failed = *st;
+      break;
+    }
+  }
+  ASSERT_FALSE(failed.is_null()) << d.log();
+  EXPECT_FALSE(failed["source"].value("error", "").empty()) << failed.dump();
+  EXPECT_NE(d.log().find("<3>source replay failed"), std::string::npos) << d.log();
+  EXPECT_TRUE(d.running());
+  d.signal(SIGTERM);
+  auto rc = d.wait(2s);
+  ASSERT_TRUE(rc) << d.log();
+  EXPECT_EQ(*rc, 0);
+  fs::remove_all(dir);
+}
