@@ -194,7 +194,7 @@ Result<Config> parse_config(std::string_view text, const std::string& origin) {
   if (err.empty()) {
     Section s(root, "pipeline", origin);
     s.get_in("fps", c.pipeline.fps, 1.0, 120.0);
-    s.get_in("ring_buffers", c.pipeline.ring_buffers, 3, 64);
+    s.get_in("ring_buffers", c.pipeline.ring_buffers, 3, 32);
     s.get_in("acquire_ms", c.pipeline.acquire_ms, 0.0, 1000.0);
     s.get_in("detect_ms", c.pipeline.detect_ms, 0.0, 1000.0);
     s.get_in("tracker_ms", c.pipeline.tracker_ms, 0.0, 1000.0);
@@ -235,7 +235,7 @@ Result<Config> parse_config(std::string_view text, const std::string& origin) {
   if (err.empty()) {
     Section s(root, "record", origin);
     s.get("dir", c.record.dir);
-    s.get_in("buffers", c.record.buffers, 3, 256);
+    s.get_in("buffers", c.record.buffers, 3, 32);
     err = s.finish();
   }
   if (!err.empty()) return Result<Config>::error(err);

@@ -90,6 +90,9 @@ struct Pipeline::Impl {
   std::atomic<std::uint64_t> report_drops{0};
   std::atomic<std::uint64_t> record_drops{0};   // camera thread
   std::atomic<std::uint64_t> record_errors{0};  // recorder thread
+  // Camera thread, steady state: grabs counted and the allocations they made.
+  std::atomic<std::uint64_t> camera_steady_grabs{0};
+  std::atomic<std::uint64_t> camera_steady_allocations{0};
 
   // Pipeline-thread state.
   std::uint64_t steady_frames = 0, steady_allocations = 0;
@@ -122,6 +125,7 @@ void Pipeline::Impl::camera_loop() {
   apply_rt("rapport-camera", cfg.realtime.camera);
   rt::prefault_stack();
   hal::StereoFrame* held = nullptr;  // a free buffer kept until a grab fills it
+  std::uint64_t grabs = 0;
   const cv::Size size = source->frame_size();
   while (!stop.load(std::memory_order_relaxed)) {
     const hal::SourceState st = source->state();
@@ -155,8 +159,14 @@ void Pipeline::Impl::camera_loop() {
       continue;
     }
     if (!held) held = ring.acquire_or_scratch();
+    const std::uint64_t allocs_before = rt::thread_allocations();
     const hal::GrabStatus g = source->grab(*held);
     if (g == hal::GrabStatus::Ok) {
+      if (++grabs > static_cast<std::uint64_t>(cfg.pipeline.warmup_frames)) {
+        camera_steady_allocations.fetch_add(rt::thread_allocations() - allocs_before,
+                                            std::memory_order_relaxed);
+        camera_steady_grabs.fetch_add(1, std::memory_order_relaxed);
+      }
       if (!cfg.record.dir.empty()) {
         if (hal::StereoFrame* r = record_ring.try_acquire()) {
           r->copy_from(*held);
@@ -225,6 +235,11 @@ void Pipeline::Impl::write_snapshot(std::int64_t now) {
   s.deadline_misses = sched.deadline_misses();
   s.allocations_per_frame =
       steady_frames ? static_cast<double>(steady_allocations) / static_cast<double>(steady_frames) : 0.0;
+  const std::uint64_t cam_grabs = camera_steady_grabs.load(std::memory_order_relaxed);
+  s.camera_allocations_per_frame =
+      cam_grabs ? static_cast<double>(camera_steady_allocations.load(std::memory_order_relaxed)) /
+                      static_cast<double>(cam_grabs)
+                : 0.0;
   s.tracker_budget_cuts = sched.tracker_budget_cuts();
   s.reports_dropped = report_drops.load(std::memory_order_relaxed);
   s.record_dropped = record_drops.load(std::memory_order_relaxed);

@@ -83,7 +83,7 @@ TEST(Config, ErrorsNameFileLineKeyAndReason) {
   EXPECT_NE(e.find("fps: must be a number"), std::string::npos) << e;
 
   e = parse_err("[pipeline]\nring_buffers = 2\n");
-  EXPECT_NE(e.find("ring_buffers: must be between 3 and 64"), std::string::npos) << e;
+  EXPECT_NE(e.find("ring_buffers: must be between 3 and 32"), std::string::npos) << e;
 
   e = parse_err("[status]\nsockett = \"x\"\n");
   EXPECT_NE(e.find("test.toml:2:"), std::string::npos) << e;

@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <thread>
@@ -16,8 +17,13 @@ namespace fs = std::filesystem;
 
 namespace {
 
+// RAPPORTD_BIN in the environment tests another build, e.g. the installed one.
+const char* const RAPPORTD = std::getenv("RAPPORTD_BIN") ? std::getenv("RAPPORTD_BIN") : RAPPORTD_BIN;
+const char* const CONFIG = std::getenv("RAPPORTD_CONFIG") ? std::getenv("RAPPORTD_CONFIG")
+                                                          : RAPPORT_SOURCE_DIR "/config/rapportd.toml";
+
 std::vector<std::string> rapportd(std::vector<std::string> extra) {
-  std::vector<std::string> args = {RAPPORTD_BIN, "--config", RAPPORT_SOURCE_DIR "/config/rapportd.toml"};
+  std::vector<std::string> args = {RAPPORTD, "--config", CONFIG};
   args.insert(args.end(), extra.begin(), extra.end());
   return args;
 }
@@ -50,6 +56,7 @@ TEST(Rapportd, RunsThreeHundredFramesWithoutMissesOrAllocations) {
   EXPECT_GE(status["frames"]["processed"].get<int>(), 200) << status.dump();
   EXPECT_EQ(status["deadline_misses"].get<int>(), 0) << status.dump();
   EXPECT_EQ(status["allocations_per_frame"].get<double>(), 0.0) << status.dump();
+  EXPECT_EQ(status["camera_allocations_per_frame"].get<double>(), 0.0) << status.dump();
   EXPECT_EQ(status["source"]["kind"], "synthetic");
   EXPECT_EQ(status["source"]["state"], "running");
   EXPECT_GT(status["frame_ms"]["max"].get<double>(), 0.0);
@@ -69,18 +76,18 @@ TEST(Rapportd, BadConfigExitsWithExConfigNamingFileAndKey) {
   const std::string dir = temp_dir("badcfg");
   const std::string cfg = dir + "/bad.toml";
   std::ofstream(cfg) << "[pipeline]\nring_buffers = \"four\"\n";
-  auto [rc, out] = run_command({RAPPORTD_BIN, "--config", cfg, "--status-socket", dir + "/s.sock"});
+  auto [rc, out] = run_command({RAPPORTD, "--config", cfg, "--status-socket", dir + "/s.sock"});
   EXPECT_EQ(rc, EX_CONFIG) << out;
   EXPECT_NE(out.find(cfg + ":2:"), std::string::npos) << out;
   EXPECT_NE(out.find("ring_buffers: must be an integer"), std::string::npos) << out;
   EXPECT_NE(out.find("<3>"), std::string::npos) << "logged at error priority: " << out;
   EXPECT_FALSE(fs::exists(dir + "/s.sock")) << "nothing started";
 
-  auto [rc2, out2] = run_command({RAPPORTD_BIN, "--config", dir + "/missing.toml"});
+  auto [rc2, out2] = run_command({RAPPORTD, "--config", dir + "/missing.toml"});
   EXPECT_EQ(rc2, EX_CONFIG) << out2;
   EXPECT_NE(out2.find("missing.toml: cannot open"), std::string::npos) << out2;
 
-  auto [rc3, out3] = run_command({RAPPORTD_BIN, "--scenario", dir + "/nope.toml", "--check-config"});
+  auto [rc3, out3] = run_command({RAPPORTD, "--scenario", dir + "/nope.toml", "--check-config"});
   EXPECT_EQ(rc3, EX_CONFIG) << out3;
   fs::remove_all(dir);
 }
@@ -150,7 +157,7 @@ TEST(Rapportd, SighupReloadsTheLogLevel) {
   const std::string cfg = dir + "/r.toml";
   std::ofstream(cfg) << "[log]\nlevel = \"info\"\n";
   NotifyListener notify(dir + "/notify.sock");
-  Daemon d({RAPPORTD_BIN, "--config", cfg, "--status-socket", dir + "/s.sock"},
+  Daemon d({RAPPORTD, "--config", cfg, "--status-socket", dir + "/s.sock"},
            {{"NOTIFY_SOCKET", notify.path()}});
   ASSERT_TRUE(notify.wait_for("READY=1", 10s)) << d.log();
   std::ofstream(cfg) << "[log]\nlevel = \"debug\"\n";
@@ -182,7 +189,7 @@ TEST(Rapportd, RecordsReplaysAndSurvivesASourceFailure) {
   const std::string cfg = dir + "/replay.toml";
   std::ofstream(cfg) << "[source]\nkind = \"replay\"\nreplay_dir = \"" << rec
                      << "\"\nloop = true\nretry_s = 0.2\n";
-  Daemon d({RAPPORTD_BIN, "--config", cfg, "--status-socket", sock});
+  Daemon d({RAPPORTD, "--config", cfg, "--status-socket", sock});
   StatusClient c;
   ASSERT_TRUE(c.connect(sock, 10s)) << d.log();
   std::this_thread::sleep_for(1s);

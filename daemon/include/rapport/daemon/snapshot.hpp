@@ -58,6 +58,7 @@ struct StatusSnapshot {
   std::array<StageStats, kStageCount> stages{};
   std::uint64_t deadline_misses = 0;
   double allocations_per_frame = 0.0;  // pipeline thread, steady state (after warm-up)
+  double camera_allocations_per_frame = 0.0;  // camera thread's grab(), steady state
   std::uint64_t tracker_budget_cuts = 0;
   std::uint64_t reports_dropped = 0;  // FRAME reports the status thread had no room for
   std::uint64_t record_dropped = 0;   // frames the recorder could not keep up with

@@ -1,0 +1,49 @@
+// The JSON shapes of the status protocol (daemon/PROTOCOL.md), as pure
+// functions of the data the pipeline publishes. Shared by the status server,
+// rapportctl's tests and log lines. Objects are ordered_json so "class" comes
+// first and stages keep kStageNames order on the wire.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <string_view>
+
+#include <nlohmann/json.hpp>
+
+#include "rapport/daemon/snapshot.hpp"
+
+namespace rapport::daemon {
+
+inline constexpr int kProtoMajor = 1;
+inline constexpr int kProtoMinor = 0;
+
+// Counters only the status server knows; they go into STATUS.clients.
+struct ClientCounters {
+  int connected = 0;
+  std::uint64_t dropped_updates = 0;
+};
+
+// "2026-12-12T20:24:29.123Z" (millisecond precision, like gpsd's "time").
+std::string iso8601_utc(std::int64_t wall_ns);
+
+nlohmann::ordered_json person_json(const PersonReport& p);
+// The first `count` entries (clamped to [0, kMaxPeople]) as a JSON array.
+nlohmann::ordered_json people_array_json(const std::array<PersonReport, kMaxPeople>& people,
+                                         std::int32_t count);
+
+nlohmann::ordered_json version_json(std::string_view release);
+// uptime_s is measured from s.start_mono_ns to now_mono_ns (0 before the
+// pipeline published its first snapshot, i.e. while start_mono_ns == 0).
+nlohmann::ordered_json status_json(const StatusSnapshot& s, std::int64_t now_mono_ns,
+                                   const ClientCounters& clients);
+nlohmann::ordered_json people_json(const StatusSnapshot& s);
+nlohmann::ordered_json frame_json(const FrameReport& r);
+nlohmann::ordered_json watch_json(bool enable, double max_hz);
+nlohmann::ordered_json error_json(std::string_view message);
+
+// One wire line: compact JSON + "\r\n". Invalid UTF-8 (e.g. a driver's
+// error text) is replaced, never thrown on.
+std::string to_line(const nlohmann::ordered_json& j);
+void append_line(std::string& out, const nlohmann::ordered_json& j);
+
+}  // namespace rapport::daemon

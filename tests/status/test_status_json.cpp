@@ -1,0 +1,165 @@
+#include <cmath>
+#include <cstring>
+#include <limits>
+#include <string>
+
+#include <gtest/gtest.h>
+
+#include "rapport/daemon/status_json.hpp"
+
+using namespace rapport::daemon;
+using ojson = nlohmann::ordered_json;
+
+namespace {
+
+std::vector<std::string> keys(const ojson& j) {
+  std::vector<std::string> k;
+  for (const auto& [key, v] : j.items()) k.push_back(key);
+  return k;
+}
+
+StatusSnapshot sample_snapshot() {
+  StatusSnapshot s;
+  s.sequence = 1234;
+  s.start_mono_ns = 1'000'000'000;
+  std::strcpy(s.source_kind, "synthetic");
+  s.source_state = rapport::hal::SourceState::Running;
+  s.captured = 1240;
+  s.processed = 1230;
+  s.dropped = 4;
+  s.skipped = 6;
+  s.fps = 14.98f;
+  s.budget_ms = 66.6667f;
+  s.frame = {8.1f, 12.3f, 15.0f, 0};
+  for (int i = 0; i < kStageCount; ++i) s.stages[static_cast<std::size_t>(i)] = {0.5f * static_cast<float>(i + 1), 1.f, 2.f, static_cast<std::uint64_t>(i)};
+  s.deadline_misses = 3;
+  s.allocations_per_frame = 0.0;
+  s.tracker_budget_cuts = 2;
+  s.people_count = 1;
+  s.people[0].id = 7;
+  return s;
+}
+
+}  // namespace
+
+TEST(StatusJson, Iso8601IsUtcWithMilliseconds) {
+  EXPECT_EQ(iso8601_utc(0), "1970-01-01T00:00:00.000Z");
+  // 2026-12-12T20:17:49.123Z
+  EXPECT_EQ(iso8601_utc(1'797'106'669'123'456'789LL), "2026-12-12T20:17:49.123Z");
+  EXPECT_EQ(iso8601_utc(-1'000'000), "1969-12-31T23:59:59.999Z");
+}
+
+TEST(StatusJson, VersionShape) {
+  const ojson v = version_json("1.2.3");
+  EXPECT_EQ(keys(v), (std::vector<std::string>{"class", "release", "proto_major", "proto_minor"}));
+  EXPECT_EQ(v["class"], "VERSION");
+  EXPECT_EQ(v["release"], "1.2.3");
+  EXPECT_EQ(v["proto_major"], 1);
+  EXPECT_EQ(v["proto_minor"], 0);
+}
+
+TEST(StatusJson, StatusHasEveryKeyInOrder) {
+  const StatusSnapshot s = sample_snapshot();
+  const ojson j = status_json(s, 11'500'000'000LL, {3, 42});
+  EXPECT_EQ(keys(j), (std::vector<std::string>{"class", "uptime_s", "sequence", "source", "frames", "fps",
+                                               "budget_ms", "frame_ms", "deadline_misses", "stages",
+                                               "allocations_per_frame", "camera_allocations_per_frame",
+                                               "tracker_budget_cuts", "people", "clients", "record"}));
+  EXPECT_EQ(j["class"], "STATUS");
+  EXPECT_DOUBLE_EQ(j["uptime_s"].get<double>(), 10.5);
+  EXPECT_EQ(j["source"]["kind"], "synthetic");
+  EXPECT_EQ(j["source"]["state"], "running");
+  EXPECT_FALSE(j["source"].contains("error"));
+  EXPECT_EQ(keys(j["frames"]), (std::vector<std::string>{"captured", "processed", "dropped", "skipped"}));
+  EXPECT_EQ(j["frames"]["processed"], 1230);
+  EXPECT_EQ(j["frames"]["skipped"], 6);
+  EXPECT_DOUBLE_EQ(j["fps"].get<double>(), 14.98);
+  EXPECT_DOUBLE_EQ(j["budget_ms"].get<double>(), 66.667);
+  EXPECT_EQ(keys(j["frame_ms"]), (std::vector<std::string>{"p50", "p99", "max"}));
+  EXPECT_DOUBLE_EQ(j["frame_ms"]["p99"].get<double>(), 12.3);
+  EXPECT_EQ(j["deadline_misses"], 3);
+  std::vector<std::string> names(kStageNames.begin(), kStageNames.end());
+  EXPECT_EQ(keys(j["stages"]), names);
+  EXPECT_EQ(keys(j["stages"]["acquire"]), (std::vector<std::string>{"p50", "p99", "max", "overruns"}));
+  EXPECT_DOUBLE_EQ(j["stages"]["detect"]["p50"].get<double>(), 1.0);
+  EXPECT_EQ(j["stages"]["publish"]["overruns"], 7);
+  EXPECT_EQ(j["tracker_budget_cuts"], 2);
+  EXPECT_EQ(j["people"], 1);
+  EXPECT_EQ(j["clients"]["connected"], 3);
+  EXPECT_EQ(j["clients"]["dropped_updates"], 42);
+  // Floats are rounded, not widened: "12.3", not "12.300000190734863".
+  EXPECT_NE(j.dump().find("\"p99\":12.3,"), std::string::npos) << j.dump();
+}
+
+TEST(StatusJson, StatusErrorAndUptimeBeforeFirstSnapshot) {
+  StatusSnapshot s;
+  s.source_state = rapport::hal::SourceState::Failed;
+  std::strcpy(s.source_error, "camera unplugged");
+  const ojson j = status_json(s, 5'000'000'000LL, {});
+  EXPECT_EQ(j["source"]["state"], "failed");
+  EXPECT_EQ(j["source"]["error"], "camera unplugged");
+  EXPECT_EQ(j["uptime_s"], 0.0);
+}
+
+TEST(StatusJson, UnterminatedAndInvalidUtf8StringsAreSafe) {
+  StatusSnapshot s;
+  std::memset(s.source_kind, 'k', sizeof s.source_kind);  // no terminator
+  std::strcpy(s.source_error, "bad \xff\xfe bytes");
+  const std::string line = to_line(status_json(s, 0, {}));
+  ASSERT_GE(line.size(), 2u);
+  EXPECT_EQ(line.substr(line.size() - 2), "\r\n");
+  const ojson j = ojson::parse(line);
+  EXPECT_EQ(j["source"]["kind"].get<std::string>(), std::string(sizeof s.source_kind, 'k'));
+  EXPECT_NE(j["source"]["error"].get<std::string>().find("bad "), std::string::npos);
+}
+
+TEST(StatusJson, PersonShape) {
+  PersonReport p;
+  p.id = 3;
+  p.head_px[0] = 160.25f;
+  p.head_px[1] = 80.f;
+  p.face_rect[0] = 150; p.face_rect[1] = 70; p.face_rect[2] = 20; p.face_rect[3] = 24;
+  p.position_m[0] = 0.1f; p.position_m[1] = -0.2f; p.position_m[2] = 2.5f;
+  p.distance_m = 2.51f;
+  p.angle_deg = 2.3f;
+  p.confidence = 0.9f;
+  p.occluded_fraction = 0.25f;
+  p.age_frames = 45;
+  p.interest = 0.8f;
+  p.human_response = 0.6f;
+  const ojson j = person_json(p);
+  EXPECT_EQ(keys(j), (std::vector<std::string>{"id", "head_px", "face_rect", "position_m", "distance_m", "angle_deg",
+                                               "confidence", "occluded_fraction", "age_frames", "interest",
+                                               "human_response"}));
+  EXPECT_EQ(j["face_rect"], ojson({150, 70, 20, 24}));
+  EXPECT_DOUBLE_EQ(j["position_m"][2].get<double>(), 2.5);
+  EXPECT_DOUBLE_EQ(j["distance_m"].get<double>(), 2.51);
+  EXPECT_EQ(j["age_frames"], 45);
+  EXPECT_DOUBLE_EQ(j["human_response"].get<double>(), 0.6);
+}
+
+TEST(StatusJson, PeopleCountIsClamped) {
+  StatusSnapshot s;
+  s.people_count = 9;
+  EXPECT_EQ(people_json(s)["people"].size(), static_cast<std::size_t>(kMaxPeople));
+  EXPECT_EQ(status_json(s, 0, {})["people"], kMaxPeople);
+  s.people_count = -2;
+  EXPECT_TRUE(people_json(s)["people"].empty());
+  EXPECT_TRUE(people_json(s)["people"].is_array());
+}
+
+TEST(StatusJson, FrameShape) {
+  FrameReport r;
+  r.sequence = 99;
+  r.capture_wall_ns = 1'797'106'669'500'000'000LL;
+  r.frame_ms = 7.5f;
+  r.latency_ms = std::numeric_limits<float>::quiet_NaN();
+  r.people_count = 2;
+  const ojson j = frame_json(r);
+  EXPECT_EQ(keys(j), (std::vector<std::string>{"class", "sequence", "time", "frame_ms", "latency_ms", "people"}));
+  EXPECT_EQ(j["class"], "FRAME");
+  EXPECT_EQ(j["time"], "2026-12-12T20:17:49.500Z");
+  EXPECT_EQ(j["people"].size(), 2u);
+  // NaN cannot be JSON: it goes out as null.
+  EXPECT_NE(to_line(j).find("\"latency_ms\":null"), std::string::npos);
+}

@@ -1,0 +1,198 @@
+// rapportctl: query a running rapportd over its status socket.
+#include <signal.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <csignal>
+#include <cstdio>
+#include <string>
+
+#include <CLI/CLI.hpp>
+
+#include "client.hpp"
+#include "render.hpp"
+
+namespace {
+
+using ojson = nlohmann::ordered_json;
+using rapportctl::Connection;
+
+constexpr int kReplyTimeoutMs = 5000;
+volatile std::sig_atomic_t g_interrupted = 0;
+void on_signal(int) { g_interrupted = 1; }
+
+int fail(const std::string& msg) {
+  std::fprintf(stderr, "rapportctl: %s\n", msg.c_str());
+  return 1;
+}
+
+void print(const std::string& s) {
+  std::fwrite(s.data(), 1, s.size(), stdout);
+  std::fflush(stdout);
+}
+
+// Connects and consumes the VERSION greeting.
+bool open_session(Connection& c, const std::string& path, ojson& version, std::string& error) {
+  if (!c.connect(path, error)) {
+    error += " — is rapportd running?";
+    return false;
+  }
+  std::string raw;
+  switch (c.next(version, raw, kReplyTimeoutMs, error)) {
+    case Connection::Read::Ok: break;
+    case Connection::Read::Timeout: error = "no greeting from rapportd on " + path; return false;
+    case Connection::Read::Closed: error = "rapportd closed the connection"; return false;
+    case Connection::Read::Error: return false;
+  }
+  if (version.value("class", "") == "ERROR") {
+    error = "rapportd: " + version.value("message", std::string("error"));
+    return false;
+  }
+  if (version.value("class", "") != "VERSION") {
+    error = "unexpected greeting: " + raw;
+    return false;
+  }
+  if (version.value("proto_major", 0) != 1)
+    std::fprintf(stderr, "rapportctl: warning: protocol %d.x, this client speaks 1.x\n", version.value("proto_major", 0));
+  return true;
+}
+
+// Sends one request and waits for the object of class `want` (or ERROR).
+int request(const std::string& path, const std::string& req, const std::string& want, bool json,
+            std::string (*render)(const ojson&)) {
+  Connection c;
+  ojson j;
+  std::string raw, error;
+  if (!open_session(c, path, j, error)) return fail(error);
+  if (!c.send(req, error)) return fail(error);
+  for (;;) {
+    switch (c.next(j, raw, kReplyTimeoutMs, error)) {
+      case Connection::Read::Ok: break;
+      case Connection::Read::Timeout: return fail("no reply from rapportd to " + req);
+      case Connection::Read::Closed: return fail("rapportd closed the connection");
+      case Connection::Read::Error: return fail(error);
+    }
+    const std::string cls = j.value("class", "");
+    if (cls == "ERROR") return fail("rapportd: " + j.value("message", std::string("error")));
+    if (cls != want) continue;  // e.g. a FRAME if something else enabled watching
+    print(json ? raw + "\n" : render(j));
+    return 0;
+  }
+}
+
+std::string render_people_reply(const ojson& j) {
+  return "sequence " + std::to_string(j.value("sequence", 0ULL)) + "\n" +
+         rapportctl::render_people(j.contains("people") ? j["people"] : ojson::array());
+}
+
+// Redraws in place without flicker: home the cursor, overwrite each line and
+// clear its tail, then clear whatever is left below from a longer screen.
+std::string redraw(const std::string& screen) {
+  std::string o = "\x1b[H";
+  for (char ch : screen) {
+    if (ch == '\n') o += "\x1b[K";
+    o += ch;
+  }
+  return o + "\x1b[J";
+}
+
+struct WatchOptions {
+  bool json = false;
+  long long count = 0;      // exit after this many FRAMEs; 0: until Ctrl-C
+  double max_hz = 0.0;      // passed to ?WATCH
+  double interval_s = 1.0;  // ?STATUS period
+};
+
+int watch(const std::string& path, const WatchOptions& o) {
+  Connection c;
+  ojson j, status, frame;
+  std::string raw, error;
+  if (!open_session(c, path, j, error)) return fail(error);
+  if (o.json) print(j.dump() + "\n");
+  const bool tty = !o.json && ::isatty(STDOUT_FILENO) == 1;
+  ojson req = {{"enable", true}, {"max_hz", o.max_hz}};
+  if (!c.send("?WATCH=" + req.dump() + ";?STATUS;", error)) return fail(error);
+
+  using clock = std::chrono::steady_clock;
+  const auto period = std::chrono::milliseconds(static_cast<long long>(o.interval_s * 1000.0));
+  auto next_status = clock::now() + period;
+  unsigned long long frames = 0;
+  bool first_draw = true;
+  while (g_interrupted == 0) {
+    // Checked before reading, so a flood of FRAMEs cannot starve the refresh.
+    if (clock::now() >= next_status) {
+      if (!c.send("?STATUS;", error)) return fail(error);
+      next_status = clock::now() + period;
+    }
+    const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(next_status - clock::now()).count();
+    const auto r = c.next(j, raw, left > 0 ? static_cast<int>(left) : 0, error);
+    if (r == Connection::Read::Closed) return fail("rapportd closed the connection");
+    if (r == Connection::Read::Error) return fail(error);
+    if (r == Connection::Read::Timeout) continue;  // time for STATUS, or Ctrl-C
+    const std::string cls = j.value("class", "");
+    if (cls == "ERROR") return fail("rapportd: " + j.value("message", std::string("error")));
+    if (o.json) {
+      print(raw + "\n");
+    } else if (cls == "FRAME" || cls == "STATUS") {
+      (cls == "FRAME" ? frame : status) = j;
+      if (cls == "FRAME") ++frames;
+      if (tty) {
+        print((first_draw ? "\x1b[2J" : "") + redraw(rapportctl::render_watch(path, status, frame, frames)));
+        first_draw = false;
+      } else {
+        print(cls == "FRAME" ? rapportctl::frame_line(j) : rapportctl::status_line(j));
+      }
+    }
+    if (o.json && cls == "FRAME") ++frames;
+    if (o.count > 0 && frames >= static_cast<unsigned long long>(o.count)) break;
+  }
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"Query a running rapportd over its status socket (see daemon/PROTOCOL.md)."};
+  app.require_subcommand(1);
+  std::string socket = rapportctl::default_socket_path();
+  app.add_option("-s,--socket", socket, "Status socket (default: $RAPPORT_STATUS_SOCKET, else /run/rapportd/status.sock)");
+
+  bool status_json = false, people_json = false, version_json = false;
+  auto* status = app.add_subcommand("status", "Pipeline health: frames, timings, stages, clients");
+  status->add_flag("--json", status_json, "Print the raw STATUS object");
+  auto* people = app.add_subcommand("people", "The people being tracked now");
+  people->add_flag("--json", people_json, "Print the raw PEOPLE object");
+  auto* version = app.add_subcommand("version", "Client and daemon versions");
+  version->add_flag("--json", version_json, "Print the raw VERSION object");
+  WatchOptions wo;
+  auto* watch_cmd = app.add_subcommand("watch", "Live view, one update per frame, until Ctrl-C");
+  watch_cmd->add_flag("--json", wo.json, "Print the raw objects, one per line");
+  watch_cmd->add_option("-n,--count", wo.count, "Exit after N frames")->check(CLI::NonNegativeNumber);
+  watch_cmd->add_option("--max-hz", wo.max_hz, "Ask for at most this many FRAME updates per second (0: all)")
+      ->check(CLI::NonNegativeNumber);
+  watch_cmd->add_option("--interval", wo.interval_s, "Seconds between STATUS refreshes")->check(CLI::PositiveNumber);
+
+  CLI11_PARSE(app, argc, argv);
+
+  struct sigaction sa{};
+  sa.sa_handler = on_signal;  // no SA_RESTART: poll() returns EINTR and watch exits cleanly
+  sigaction(SIGINT, &sa, nullptr);
+  sigaction(SIGTERM, &sa, nullptr);
+
+  if (*status) return request(socket, "?STATUS;", "STATUS", status_json, rapportctl::render_status);
+  if (*people) return request(socket, "?PEOPLE;", "PEOPLE", people_json, render_people_reply);
+  if (*watch_cmd) return watch(socket, wo);
+  // version
+  Connection c;
+  ojson v;
+  std::string error;
+  if (!open_session(c, socket, v, error)) return fail(error);
+  if (version_json) {
+    print(v.dump() + "\n");
+  } else {
+    print(std::string("rapportctl ") + RAPPORTCTL_VERSION + "\nrapportd " + v.value("release", std::string("?")) +
+          " (protocol " + std::to_string(v.value("proto_major", 0)) + "." + std::to_string(v.value("proto_minor", 0)) +
+          ")\n");
+  }
+  return 0;
+}

@@ -1,0 +1,143 @@
+#include "render.hpp"
+
+#include <cstdarg>
+#include <cstdio>
+
+namespace rapportctl {
+namespace {
+
+using ojson = nlohmann::ordered_json;
+
+std::string fmt(const char* f, ...) __attribute__((format(printf, 1, 2)));
+std::string fmt(const char* f, ...) {
+  char buf[512];
+  va_list ap;
+  va_start(ap, f);
+  const int n = std::vsnprintf(buf, sizeof buf, f, ap);
+  va_end(ap);
+  return n < 0 ? std::string() : std::string(buf, static_cast<std::size_t>(n) < sizeof buf ? static_cast<std::size_t>(n) : sizeof buf - 1);
+}
+
+const ojson& field(const ojson& j, const char* key) {
+  static const ojson kNull;
+  if (!j.is_object()) return kNull;
+  const auto it = j.find(key);
+  return it == j.end() ? kNull : *it;
+}
+double num(const ojson& j, const char* key) {
+  const ojson& v = field(j, key);
+  return v.is_number() ? v.get<double>() : 0.0;
+}
+unsigned long long count(const ojson& j, const char* key) {
+  const ojson& v = field(j, key);
+  return v.is_number_unsigned() || v.is_number_integer() ? v.get<unsigned long long>() : 0ULL;
+}
+std::string str(const ojson& j, const char* key) {
+  const ojson& v = field(j, key);
+  return v.is_string() ? v.get<std::string>() : "?";
+}
+double at(const ojson& arr, std::size_t i) {
+  return arr.is_array() && i < arr.size() && arr[i].is_number() ? arr[i].get<double>() : 0.0;
+}
+
+std::string uptime_text(double s) {
+  const auto t = static_cast<long long>(s);
+  if (t >= 3600) return fmt("%lldh%02lldm%02llds", t / 3600, t / 60 % 60, t % 60);
+  if (t >= 60) return fmt("%lldm%02llds", t / 60, t % 60);
+  return fmt("%.1fs", s);
+}
+
+std::string source_text(const ojson& st) {
+  const ojson& src = field(st, "source");
+  std::string s = str(src, "kind") + " (" + str(src, "state") + ")";
+  if (field(src, "error").is_string()) s += ": " + str(src, "error");
+  return s;
+}
+
+std::string stage_triple(const ojson& s) {
+  return fmt("%.3f/%.3f/%.3f", num(s, "p50"), num(s, "p99"), num(s, "max"));
+}
+
+}  // namespace
+
+std::string render_status(const ojson& st) {
+  std::string o;
+  const ojson& fr = field(st, "frames");
+  const ojson& fm = field(st, "frame_ms");
+  const ojson& cl = field(st, "clients");
+  o += fmt("rapportd up %s, source %s\n", uptime_text(num(st, "uptime_s")).c_str(), source_text(st).c_str());
+  o += fmt("frames     captured %llu  processed %llu  dropped %llu  skipped %llu\n", count(fr, "captured"),
+           count(fr, "processed"), count(fr, "dropped"), count(fr, "skipped"));
+  o += fmt("rate       %.2f fps  budget %.3f ms  deadline misses %llu\n", num(st, "fps"), num(st, "budget_ms"),
+           count(st, "deadline_misses"));
+  o += fmt("frame ms   p50 %.3f  p99 %.3f  max %.3f\n", num(fm, "p50"), num(fm, "p99"), num(fm, "max"));
+  o += fmt("%-10s %9s %9s %9s %9s\n", "stage ms", "p50", "p99", "max", "overruns");
+  const ojson& stages = field(st, "stages");
+  if (stages.is_object()) {
+    for (const auto& [name, s] : stages.items())
+      o += fmt("  %-8s %9.3f %9.3f %9.3f %9llu\n", name.c_str(), num(s, "p50"), num(s, "p99"), num(s, "max"),
+               count(s, "overruns"));
+  }
+  o += fmt("alloc/frame %.3f  tracker budget cuts %llu\n", num(st, "allocations_per_frame"),
+           count(st, "tracker_budget_cuts"));
+  o += fmt("people %llu  clients %llu connected, %llu updates dropped\n", count(st, "people"), count(cl, "connected"),
+           count(cl, "dropped_updates"));
+  return o;
+}
+
+std::string render_people(const ojson& people) {
+  if (!people.is_array() || people.empty()) return "no people\n";
+  std::string o = fmt("%4s %7s %7s %20s %11s %5s %5s %6s %8s %5s\n", "id", "dist_m", "angle", "position_m (x,y,z)",
+                      "head_px", "conf", "occl", "age", "interest", "HR");
+  for (const ojson& p : people) {
+    const ojson& pos = field(p, "position_m");
+    const ojson& head = field(p, "head_px");
+    o += fmt("%4lld %7.2f %7.1f %20s %11s %5.2f %5.2f %6llu %8.2f %5.2f\n",
+             static_cast<long long>(num(p, "id")), num(p, "distance_m"), num(p, "angle_deg"),
+             fmt("%.2f,%.2f,%.2f", at(pos, 0), at(pos, 1), at(pos, 2)).c_str(),
+             fmt("%.0f,%.0f", at(head, 0), at(head, 1)).c_str(), num(p, "confidence"), num(p, "occluded_fraction"),
+             count(p, "age_frames"), num(p, "interest"), num(p, "human_response"));
+  }
+  return o;
+}
+
+std::string frame_line(const ojson& f) {
+  std::string o = fmt("FRAME %llu %s frame %.3f ms latency %.3f ms people %zu", count(f, "sequence"),
+                      str(f, "time").c_str(), num(f, "frame_ms"), num(f, "latency_ms"),
+                      field(f, "people").is_array() ? field(f, "people").size() : 0);
+  if (field(f, "people").is_array()) {
+    for (const ojson& p : field(f, "people"))
+      o += fmt(" [#%lld %.2f m %.1f deg interest %.2f HR %.2f]", static_cast<long long>(num(p, "id")),
+               num(p, "distance_m"), num(p, "angle_deg"), num(p, "interest"), num(p, "human_response"));
+  }
+  return o + "\n";
+}
+
+std::string status_line(const ojson& st) {
+  const ojson& fr = field(st, "frames");
+  std::string o = fmt("STATUS processed %llu fps %.2f frame_ms %s misses %llu dropped %llu skipped %llu",
+                      count(fr, "processed"), num(st, "fps"), stage_triple(field(st, "frame_ms")).c_str(),
+                      count(st, "deadline_misses"), count(fr, "dropped"), count(fr, "skipped"));
+  const ojson& stages = field(st, "stages");
+  if (stages.is_object())
+    for (const auto& [name, s] : stages.items()) o += " " + name + " " + stage_triple(s);
+  return o + fmt(" people %llu\n", count(st, "people"));
+}
+
+std::string render_watch(const std::string& socket_path, const ojson& status, const ojson& frame,
+                         unsigned long long frames_seen) {
+  std::string o = "rapportctl watch  " + socket_path + "  (Ctrl-C to quit)\n\n";
+  if (status.is_object()) o += render_status(status);
+  else o += "waiting for STATUS...\n";
+  o += "\n";
+  if (frame.is_object()) {
+    o += fmt("last frame %llu at %s: %.3f ms, latency %.3f ms (%llu frames seen)\n", count(frame, "sequence"),
+             str(frame, "time").c_str(), num(frame, "frame_ms"), num(frame, "latency_ms"), frames_seen);
+    o += render_people(field(frame, "people"));
+  } else {
+    o += "waiting for frames...\n";
+  }
+  return o;
+}
+
+}  // namespace rapportctl
