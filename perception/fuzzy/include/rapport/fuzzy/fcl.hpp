@@ -1,0 +1,26 @@
+// FCL (IEC 61131-7) reader, also accepting fuzzylite's dialect: named shapes
+// (TERM t := Triangle a b c;), RANGE in FUZZIFY/DEFUZZIFY, ACCU in DEFUZZIFY
+// or RULEBLOCK, lower- or upper-case rule keywords.
+//
+// A file is accepted whole or not at all: any error gives "name:line:col:
+// message" and no engine.
+#pragma once
+
+#include <string>
+#include <string_view>
+
+#include "rapport/fuzzy/engine.hpp"
+#include "rapport/hal/status.hpp"
+
+namespace rapport::fuzzy {
+
+struct FclOptions {
+  Integration integration = Integration::sampled;
+  int resolution = 100;  // samples per integral output (fuzzylite's default)
+};
+
+Result<Engine> parse_fcl(std::string_view text, std::string_view source_name = "<fcl>",
+                         const FclOptions& options = {});
+Result<Engine> load_fcl(const std::string& path, const FclOptions& options = {});
+
+}  // namespace rapport::fuzzy

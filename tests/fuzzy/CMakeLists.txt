@@ -1,0 +1,41 @@
+# Fuzzy engine tests. fuzzylite (GPL) is linked here only, never into rapport_fuzzy.
+pkg_check_modules(FUZZYLITE REQUIRED IMPORTED_TARGET fuzzylite)
+
+add_executable(test_fuzzy
+  test_terms.cpp
+  test_engine.cpp
+  test_fcl.cpp
+  test_malformed.cpp
+  test_explain_blend.cpp)
+target_link_libraries(test_fuzzy PRIVATE rapport_fuzzy GTest::gtest_main)
+target_compile_definitions(test_fuzzy PRIVATE RAPPORT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+rapport_target_warnings(test_fuzzy)
+add_test(NAME fuzzy.unit COMMAND test_fuzzy)
+
+# Its own executable: it replaces the global operator new to count.
+add_executable(test_fuzzy_alloc test_alloc.cpp)
+target_link_libraries(test_fuzzy_alloc PRIVATE rapport_fuzzy GTest::gtest_main)
+target_compile_definitions(test_fuzzy_alloc PRIVATE RAPPORT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+rapport_target_warnings(test_fuzzy_alloc)
+# The replacement operators pair malloc with free by design; GCC 12 flags the
+# inlined pair as mismatched.
+target_compile_options(test_fuzzy_alloc PRIVATE -Wno-mismatched-new-delete)
+add_test(NAME fuzzy.alloc COMMAND test_fuzzy_alloc)
+
+add_executable(test_fuzzy_parity test_fuzzy_parity.cpp)
+target_link_libraries(test_fuzzy_parity PRIVATE rapport_fuzzy PkgConfig::FUZZYLITE GTest::gtest_main)
+target_compile_definitions(test_fuzzy_parity PRIVATE RAPPORT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+rapport_target_warnings(test_fuzzy_parity)
+# GCC 12 false positive inside libstdc++ <regex> (used by the FCL adapter) in sanitizer builds.
+target_compile_options(test_fuzzy_parity PRIVATE -Wno-maybe-uninitialized)
+add_test(NAME fuzzy.parity COMMAND test_fuzzy_parity)
+set_tests_properties(fuzzy.parity PROPERTIES TIMEOUT 600)
+
+# libFuzzer pass over the FCL reader (own clang build, see run_fuzz.sh).
+find_program(RAPPORT_CLANGXX14 clang++-14)
+set(RAPPORT_FUZZ_SECONDS 45 CACHE STRING "Seconds the CTest fuzz pass of the FCL reader runs")
+if(RAPPORT_CLANGXX14)
+  add_test(NAME fuzzy.fuzz_fcl
+    COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/run_fuzz.sh ${RAPPORT_FUZZ_SECONDS} ${CMAKE_CURRENT_BINARY_DIR}/fuzz)
+  set_tests_properties(fuzzy.fuzz_fcl PROPERTIES LABELS fuzz TIMEOUT 900)
+endif()
