@@ -1,9 +1,12 @@
 if(RAPPORT_SANITIZE STREQUAL "asan")
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
+  # Tests relax timing assertions (frame rate, deadline misses) under sanitizers.
+  add_compile_definitions(RAPPORT_SANITIZER="asan")
 elseif(RAPPORT_SANITIZE STREQUAL "tsan")
   add_compile_options(-fsanitize=thread -fno-omit-frame-pointer)
   add_link_options(-fsanitize=thread)
+  add_compile_definitions(RAPPORT_SANITIZER="tsan")
 elseif(NOT RAPPORT_SANITIZE STREQUAL "")
   message(FATAL_ERROR "RAPPORT_SANITIZE must be '', 'asan' or 'tsan'")
 endif()

@@ -10,6 +10,7 @@ PKGS=(
   libgtest-dev libgmock-dev googletest libbenchmark-dev libboost-dev
   libfuzzylite-dev fuzzylite
   clang-14 libclang-rt-14-dev
+  debhelper lintian dpkg-dev systemd man-db python3 adduser passwd
 )
 missing=()
 for p in "${PKGS[@]}"; do

@@ -44,7 +44,7 @@ TEST(Rapportd, RunsThreeHundredFramesWithoutMissesOrAllocations) {
 
   // Sample STATUS late in the run, when the steady-state count is meaningful.
   nlohmann::json status;
-  const auto end = std::chrono::steady_clock::now() + 30s;
+  const auto end = std::chrono::steady_clock::now() + 60s;
   while (std::chrono::steady_clock::now() < end) {
     auto s = c.query("?STATUS;", "STATUS");
     if (!s) break;
@@ -54,18 +54,20 @@ TEST(Rapportd, RunsThreeHundredFramesWithoutMissesOrAllocations) {
   }
   ASSERT_FALSE(status.is_null()) << d.log();
   EXPECT_GE(status["frames"]["processed"].get<int>(), 200) << status.dump();
+#ifndef RAPPORT_SANITIZER  // sanitizers slow every thread down several times
   EXPECT_EQ(status["deadline_misses"].get<int>(), 0) << status.dump();
+  EXPECT_NEAR(status["fps"].get<double>(), 15.0, 1.5) << status.dump();
+#endif
   EXPECT_EQ(status["allocations_per_frame"].get<double>(), 0.0) << status.dump();
   EXPECT_EQ(status["camera_allocations_per_frame"].get<double>(), 0.0) << status.dump();
   EXPECT_EQ(status["source"]["kind"], "synthetic");
   EXPECT_EQ(status["source"]["state"], "running");
   EXPECT_GT(status["frame_ms"]["max"].get<double>(), 0.0);
-  EXPECT_NEAR(status["fps"].get<double>(), 15.0, 1.5) << status.dump();
   const auto& frames = status["frames"];
   EXPECT_GE(frames["captured"].get<int>(),
             frames["processed"].get<int>() + frames["dropped"].get<int>() + frames["skipped"].get<int>() - 1);
 
-  auto rc = d.wait(20s);
+  auto rc = d.wait(60s);
   ASSERT_TRUE(rc) << d.log();
   EXPECT_EQ(*rc, 0) << d.log();
   EXPECT_FALSE(fs::exists(sock)) << "the socket file is removed on exit";
@@ -128,8 +130,19 @@ TEST(Rapportd, StalledPipelineStopsWatchdogPings) {
   Daemon d(rapportd({"--status-socket", dir + "/s.sock", "--fault", "stall-pipeline-after=20"}),
            {{"NOTIFY_SOCKET", notify.path()}, {"WATCHDOG_USEC", std::to_string(wd_ms * 1000)}}, true);
   ASSERT_TRUE(notify.wait_for("READY=1", 10s)) << d.log();
-  // 20 frames at 15 fps stall the pipeline after ~1.3 s.
-  std::this_thread::sleep_for(2500ms);
+  // Wait until the pipeline has stalled at frame 20, as STATUS shows it.
+  StatusClient c;
+  ASSERT_TRUE(c.connect(dir + "/s.sock", 5s));
+  int processed = 0;
+  for (int i = 0; i < 100 && processed < 20; ++i) {
+    std::this_thread::sleep_for(100ms);
+    auto s = c.query("?STATUS;", "STATUS");
+    ASSERT_TRUE(s) << d.log();
+    processed = (*s)["frames"]["processed"].get<int>();
+  }
+  ASSERT_EQ(processed, 20) << d.log();
+  // One period for a ping already under way, then the pings must have stopped.
+  std::this_thread::sleep_for(std::chrono::milliseconds(wd_ms));
   while (notify.next(0ms)) {
   }
   const auto last_ping = [&] {

@@ -1,0 +1,146 @@
+#include "rapport/perception/stereo.hpp"
+
+#include <cmath>
+#include <limits>
+
+#include <opencv2/calib3d.hpp>
+#include <opencv2/imgproc.hpp>
+
+namespace rapport::perception {
+
+struct StereoMatcher::Impl {
+  cv::Ptr<cv::StereoMatcher> matcher;
+};
+
+Status StereoConfig::validate() const {
+  if (num_disparities <= 0 || num_disparities % 16 != 0)
+    return Status::error("num_disparities must be a positive multiple of 16");
+  if (block_size < 3 || block_size % 2 == 0 || block_size > 63)
+    return Status::error("block_size must be odd, between 3 and 63");
+  if (matcher == Matcher::BlockMatching && block_size < 5)
+    return Status::error("block_size must be at least 5 for block matching");
+  if (uniqueness_ratio < 0 || uniqueness_ratio > 100)
+    return Status::error("uniqueness_ratio must be between 0 and 100");
+  if (prefilter_cap < 1 || prefilter_cap > 63) return Status::error("prefilter_cap must be between 1 and 63");
+  return Status::ok();
+}
+
+StereoMatcher::StereoMatcher() : impl_(new Impl) {}
+StereoMatcher::~StereoMatcher() { delete impl_; }
+
+Status StereoMatcher::init(const StereoConfig& config, const hal::StereoCalibration& calib,
+                           Reference reference) {
+  if (auto s = config.validate(); !s) return s;
+  if (auto s = calib.validate(); !s) return s;
+  config_ = config;
+  reference_ = reference;
+  fb_ = calib.fx * calib.baseline_m;
+  if (config.matcher == StereoConfig::Matcher::BlockMatching) {
+    auto bm = cv::StereoBM::create(config.num_disparities, config.block_size);
+    bm->setPreFilterCap(config.prefilter_cap);
+    bm->setTextureThreshold(config.texture_threshold);
+    bm->setUniquenessRatio(config.uniqueness_ratio);
+    bm->setSpeckleWindowSize(config.speckle_window);
+    bm->setSpeckleRange(config.speckle_range);
+    bm->setDisp12MaxDiff(config.disp12_max_diff);
+    bm->setMinDisparity(config.min_disparity);
+    impl_->matcher = bm;
+  } else {
+    const int cn = 1;
+    const int p1 = 8 * cn * config.block_size * config.block_size;
+    auto sgbm = cv::StereoSGBM::create(config.min_disparity, config.num_disparities, config.block_size,
+                                       p1, 4 * p1, config.disp12_max_diff, config.prefilter_cap,
+                                       config.uniqueness_ratio, config.speckle_window,
+                                       config.speckle_range, cv::StereoSGBM::MODE_SGBM);
+    impl_->matcher = sgbm;
+  }
+  const cv::Size size = calib.image_size;
+  gray_left_.create(size, CV_8UC1);
+  gray_right_.create(size, CV_8UC1);
+  flip_left_.create(size, CV_8UC1);
+  flip_right_.create(size, CV_8UC1);
+  raw_.create(size, CV_16SC1);
+  raw_flipped_.create(size, CV_16SC1);
+  disparity_.create(size, CV_32FC1);
+  depth_.create(size, CV_32FC1);
+  return Status::ok();
+}
+
+Status StereoMatcher::compute(const cv::Mat& left, const cv::Mat& right) {
+  if (!impl_->matcher) return Status::error("StereoMatcher::compute before init");
+  if (left.size() != disparity_.size() || right.size() != disparity_.size())
+    return Status::error("stereo pair size does not match the calibration");
+  const auto to_gray = [](const cv::Mat& in, cv::Mat& out) {
+    if (in.channels() == 3) cv::cvtColor(in, out, cv::COLOR_BGR2GRAY);
+    else if (in.channels() == 1) in.copyTo(out);
+  };
+  to_gray(left, gray_left_);
+  to_gray(right, gray_right_);
+  if (reference_ == Reference::Left) {
+    impl_->matcher->compute(gray_left_, gray_right_, raw_);
+  } else {
+    // Mirroring swaps the roles: the right image becomes a "left" reference
+    // whose matches lie to its right, exactly what the matcher searches.
+    cv::flip(gray_right_, flip_left_, 1);
+    cv::flip(gray_left_, flip_right_, 1);
+    impl_->matcher->compute(flip_left_, flip_right_, raw_flipped_);
+    cv::flip(raw_flipped_, raw_, 1);
+  }
+
+  // Fixed point with 4 fractional bits (sub-pixel); below min_disparity = no match.
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  const int invalid_below = config_.min_disparity * 16;
+  const float fb = static_cast<float>(fb_);
+  std::int64_t valid = 0;
+  for (int y = 0; y < raw_.rows; ++y) {
+    const std::int16_t* r = raw_.ptr<std::int16_t>(y);
+    float* d = disparity_.ptr<float>(y);
+    float* z = depth_.ptr<float>(y);
+    for (int x = 0; x < raw_.cols; ++x) {
+      if (r[x] <= invalid_below || r[x] <= 0) {
+        d[x] = nan;
+        z[x] = nan;
+      } else {
+        d[x] = static_cast<float>(r[x]) * (1.0f / 16.0f);
+        z[x] = fb / d[x];
+        ++valid;
+      }
+    }
+  }
+  density_ = static_cast<double>(valid) / static_cast<double>(raw_.total());
+  return Status::ok();
+}
+
+DisparityScore score_disparity(const cv::Mat& disparity, const cv::Mat& truth, int border) {
+  DisparityScore s;
+  std::int64_t matched = 0, bad1 = 0, bad2 = 0, bad1m = 0, bad2m = 0;
+  for (int y = border; y < truth.rows - border; ++y) {
+    const float* d = disparity.ptr<float>(y);
+    const float* t = truth.ptr<float>(y);
+    for (int x = border; x < truth.cols - border; ++x) {
+      if (!(t[x] > 0.f)) continue;
+      ++s.pixels;
+      if (std::isnan(d[x])) {
+        ++bad1;
+        ++bad2;
+        continue;
+      }
+      ++matched;
+      const float e = std::fabs(d[x] - t[x]);
+      if (e > 1.f) { ++bad1; ++bad1m; }
+      if (e > 2.f) { ++bad2; ++bad2m; }
+    }
+  }
+  if (s.pixels) {
+    s.bad1 = static_cast<double>(bad1) / static_cast<double>(s.pixels);
+    s.bad2 = static_cast<double>(bad2) / static_cast<double>(s.pixels);
+    s.density = static_cast<double>(matched) / static_cast<double>(s.pixels);
+  }
+  if (matched) {
+    s.bad1_matched = static_cast<double>(bad1m) / static_cast<double>(matched);
+    s.bad2_matched = static_cast<double>(bad2m) / static_cast<double>(matched);
+  }
+  return s;
+}
+
+}  // namespace rapport::perception
