@@ -13,6 +13,7 @@ case "$variant" in
 esac
 bash scripts/install-deps.sh
 dir="build/$variant"
+mkdir -p build
 werror=OFF
 [ "${CI:-}" = "true" ] && werror=ON
 cmake -S . -B "$dir" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DRAPPORT_SANITIZE="$san" \

@@ -126,13 +126,9 @@ double Engine::defuzzify(std::size_t o, Workspace& ws) const noexcept {
   const OutputPlan& p = plans_[o];
   const std::uint32_t count = ws.act_count_[o];
   if (count == 0) return v.default_value;
-  if (v.defuzzifier == Defuzzifier::weighted_average) {
-    double sum = 0.0, weights = 0.0;
-    const double* z = singleton_z_.data() + p.degree_offset;
-    const double* w = ws.act_degree_.data() + p.act_offset;
-    const std::uint16_t* t = ws.act_term_.data() + p.act_offset;
-    for (std::uint32_t k = 0; k < count; ++k) sum += w[k] * z[t[k]], weights += w[k];
-    return sum / weights;
+  if (v.defuzzifier == Defuzzifier::weighted_average) {  // evaluate() does COGS inline
+    const double w = ws.weighted_[2 * o + 1];
+    return w > 0.0 ? ws.weighted_[2 * o] / w : v.default_value;
   }
   return integration_ == Integration::sampled ? defuzzify_sampled(o, p, ws) : defuzzify_exact(o, p, ws);
 }

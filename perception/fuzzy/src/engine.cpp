@@ -170,12 +170,16 @@ Status Engine::compile() {
       cr.form = Form::postfix;
       if (!(any_and && any_or)) {
         // Associative fold: keep just the propositions, in order.
-        cr.form = any_or ? Form::disjunction : Form::conjunction;
+        cr.form = any_or ? Form::disjunction : Form::conjunction_min;  // refined below
         auto first = ops_.begin() + cr.op_begin;
         ops_.erase(std::remove_if(first, ops_.end(), [](const CompiledOp& o) { return o.kind != RuleOp::Kind::is; }),
                    ops_.end());
       }
       cr.op_end = static_cast<std::uint32_t>(ops_.size());
+      if (cr.form == Form::conjunction_min)
+        cr.form = b.conjunction == TNorm::minimum ? Form::conjunction_min : Form::conjunction_prod;
+      if (cr.form != Form::postfix && cr.op_end - cr.op_begin == 1) cr.form = Form::single;
+      cr.first = ops_[cr.op_begin];
       cr.concl_begin = static_cast<std::uint32_t>(conclusions_.size());
       for (const Conclusion& c : r.consequent) {
         if (c.variable >= outputs_.size() || c.term >= outputs_[c.variable].terms.size())
@@ -211,18 +215,30 @@ Status Engine::compile() {
     p.act_capacity = conclusions_per_output[o];
     act_count_total_ += p.act_capacity;
   }
-  any_merge_ = false;
-  for (const OutputPlan& p : plans_) any_merge_ = any_merge_ || p.merge;
-  fast_conclusions_.clear();
-  for (const Conclusion& c : conclusions_) {
-    const OutputPlan& p = plans_[c.variable];
-    fast_conclusions_.push_back({c.variable, p.merge ? p.degree_offset + c.term : p.act_offset, c.term, p.merge});
+  any_merge_ = any_weighted_ = false;
+  for (const OutputPlan& p : plans_) any_merge_ = any_merge_ || p.merge, any_weighted_ = any_weighted_ || p.weighted;
+  single_rules_.clear();
+  other_rules_.clear();
+  weighted_sinks_.clear();
+  merge_sinks_.clear();
+  list_sinks_.clear();
+  for (std::uint32_t r = 0; r < rules_.size(); ++r) {
+    const CompiledRule& cr = rules_[r];
+    if (cr.form == Form::single)
+      single_rules_.push_back({r, cr.first.mu, cr.first.offset, cr.first.scale, cr.weight});
+    else
+      other_rules_.push_back(r);
+    for (std::uint32_t k = cr.concl_begin; k < cr.concl_end; ++k) {
+      const Conclusion& c = conclusions_[k];
+      const OutputPlan& p = plans_[c.variable];
+      if (p.weighted)
+        weighted_sinks_.push_back({r, 2u * c.variable, outputs_[c.variable].terms[c.term].value()});
+      else if (p.merge)
+        merge_sinks_.push_back({r, p.degree_offset + c.term, c.variable});
+      else
+        list_sinks_.push_back({r, p.act_offset, c.variable, c.term});
+    }
   }
-  singleton_z_.assign(degree_count_, 0.0);
-  for (std::size_t o = 0; o < outputs_.size(); ++o)
-    for (std::size_t t = 0; t < outputs_[o].terms.size(); ++t)
-      if (outputs_[o].terms[t].kind() == TermKind::singleton)
-        singleton_z_[plans_[o].degree_offset + t] = outputs_[o].terms[t].value();
   build_input_tables();
   build_output_tables();
   id_ = g_next_id.fetch_add(1, std::memory_order_relaxed);
@@ -233,9 +249,14 @@ void Engine::build_input_tables() {
   input_plans_.assign(inputs_.size(), InputPlan{});
   breakpoints_.clear();
   coefs_.clear();
+  knot_mu_.clear();
   for (std::size_t i = 0; i < inputs_.size(); ++i) {
     const InputVariable& v = inputs_[i];
     InputPlan& p = input_plans_[i];
+    p.minimum = v.minimum;
+    p.maximum = v.maximum;
+    p.mu_begin = mu_offset_[i];
+    p.term_count = static_cast<std::uint32_t>(v.terms.size());
     std::vector<double> bp;
     std::vector<std::vector<Knot>> outlines;
     bool pl = true;
@@ -253,6 +274,9 @@ void Engine::build_input_tables() {
     p.bp_count = static_cast<std::uint32_t>(bp.size());
     p.coef_offset = static_cast<std::uint32_t>(coefs_.size());
     breakpoints_.insert(breakpoints_.end(), bp.begin(), bp.end());
+    p.knot_offset = static_cast<std::uint32_t>(knot_mu_.size());
+    for (double x : bp)
+      for (const Term& t : v.terms) knot_mu_.push_back(t.membership(x)), knot_mu_.push_back(0.0);
     // Segment 0 is x < bp[0]; segment s >= 1 is [bp[s-1], bp[s]).
     for (std::size_t seg = 0; seg <= bp.size(); ++seg) {
       for (const auto& k : outlines) {
@@ -355,6 +379,7 @@ Workspace Engine::make_workspace() const {
   ws.act_degree_.assign(act_count_total_, 0.0);
   ws.act_term_.assign(act_count_total_, 0);
   ws.act_count_.assign(outputs_.size(), 0);
+  ws.weighted_.assign(2 * outputs_.size(), 0.0);
   ws.y_.assign(max_resolution_, 0.0);
   ws.points_.assign(max_points_, 0.0);
   ws.pieces_.assign(4 * max_pieces_, 0.0);
@@ -371,105 +396,124 @@ EvalStatus Engine::evaluate(std::span<const double> in, std::span<double> out,
   if (in.size() != inputs_.size() || out.size() != outputs_.size() || ws.engine_id_ != id_)
     return EvalStatus::bad_arguments;
   ++ws.evaluations;
-  double* mu = ws.mu_.data();
+  double* const mu = ws.mu_.data();
   std::uint64_t clamped = 0;
-  for (std::size_t i = 0; i < inputs_.size(); ++i) {
+  const InputPlan* const plans = input_plans_.data();
+  for (std::size_t i = 0; i < in.size(); ++i) {
+    const InputPlan& ip = plans[i];
     double x = in[i];
-    if (std::isnan(x)) {
-      std::fill(out.begin(), out.end(), kNaN);
-      ++ws.rejected;
-      ws.last_clamped = false;
-      return EvalStatus::rejected_nan;
+    // One test for both NaN and out of range on the common in-range path.
+    if (!(x >= ip.minimum && x <= ip.maximum)) [[unlikely]] {
+      if (std::isnan(x)) {
+        std::fill(out.begin(), out.end(), kNaN);
+        ++ws.rejected;
+        ws.last_clamped = false;
+        return EvalStatus::rejected_nan;
+      }
+      x = x < ip.minimum ? ip.minimum : ip.maximum;
+      ++clamped;
     }
-    const InputVariable& v = inputs_[i];
-    if (x < v.minimum) x = v.minimum, ++clamped;
-    else if (x > v.maximum) x = v.maximum, ++clamped;
-    const std::uint32_t begin = mu_offset_[i], end = static_cast<std::uint32_t>(begin + v.terms.size());
-    const InputPlan& ip = input_plans_[i];
-    if (ip.segmented) {
+    double* const m = mu + ip.mu_begin;
+    const std::uint32_t n = ip.term_count;
+    if (ip.segmented) [[likely]] {
       const double* bp = breakpoints_.data() + ip.bp_offset;
       // Sorted breakpoints: the segment is the count of those <= x, counted
       // without branches (no mispredicts on random inputs).
       std::uint32_t seg = 0;
       for (std::uint32_t k = 0; k < ip.bp_count; ++k) seg += bp[k] <= x ? 1u : 0u;
-      if (seg > 0 && bp[seg - 1] == x) {
-        // On a knot: closed/open ends of jumps need the term's own rule.
-        for (std::uint32_t t = begin; t < end; ++t) mu[t] = flat_terms_[t].membership(x);
-      } else {
-        const double dx = seg == 0 ? 0.0 : x - bp[seg - 1];
-        const double* c = coefs_.data() + ip.coef_offset + 2 * static_cast<std::size_t>(seg) * v.terms.size();
-        for (std::uint32_t t = begin; t < end; ++t, c += 2) mu[t] = c[0] + c[1] * dx;
-      }
+      // Exactly on a knot (a fifth of the test inputs, so not rare enough to
+      // branch on) the row is {membership, 0}: value + 0 * 0 is the value.
+      const double left = bp[seg == 0 ? 0 : seg - 1];
+      const bool on_knot = seg > 0 && left == x;
+      const double dx = seg == 0 ? 0.0 : x - left;
+      const double* c = on_knot ? knot_mu_.data() + ip.knot_offset + 2 * static_cast<std::size_t>(seg - 1) * n
+                                : coefs_.data() + ip.coef_offset + 2 * static_cast<std::size_t>(seg) * n;
+      for (std::uint32_t t = 0; t < n; ++t) m[t] = c[2 * t] + c[2 * t + 1] * dx;
     } else {
-      for (std::uint32_t t = begin; t < end; ++t) mu[t] = flat_terms_[t].membership(x);
+      const Term* terms = flat_terms_.data() + ip.mu_begin;
+      for (std::uint32_t t = 0; t < n; ++t) m[t] = terms[t].membership(x);
     }
   }
   ws.clamped_inputs += clamped;
   ws.last_clamped = clamped != 0;
 
-  // Per-term degrees are used by merge-mode outputs only (none in a pure
-  // weighted-average system); the counts are few, cleared inline.
+  // Only the accumulators the outputs use are cleared: per-term degrees for
+  // max-aggregated integral outputs, {sum wz, sum w} for COGS ones.
   if (any_merge_) std::fill(ws.degree_.begin(), ws.degree_.end(), 0.0);
-  std::uint32_t* act_count = ws.act_count_.data();
+  if (any_weighted_) std::fill(ws.weighted_.begin(), ws.weighted_.end(), 0.0);
+  std::uint32_t* const act_count = ws.act_count_.data();
   for (std::size_t o = 0; o < outputs_.size(); ++o) act_count[o] = 0;
-  double* stack = ws.stack_.data();
-  for (std::size_t r = 0; r < rules_.size(); ++r) {
+  double* const degree = ws.degree_.data();
+  double* const weighted = ws.weighted_.data();
+  double* const strength = ws.strength_.data();
+  double* const stack = ws.stack_.data();
+  const CompiledOp* const ops = ops_.data();
+  auto value = [mu](const CompiledOp& op) { return op.offset + op.scale * mu[op.mu]; };
+  for (const SingleRule& sr : single_rules_) strength[sr.rule] = sr.weight * (sr.offset + sr.scale * mu[sr.mu]);
+  for (const std::uint32_t r : other_rules_) {
     const CompiledRule& cr = rules_[r];
-    const CompiledOp* op = ops_.data() + cr.op_begin;
-    const CompiledOp* const op_end = ops_.data() + cr.op_end;
-    double a = 0.0;
-    if (cr.form == Form::conjunction) {
-      a = op->offset + op->scale * mu[op->mu];
-      if (cr.conjunction == TNorm::minimum)
-        for (++op; op < op_end; ++op) a = std::min(a, op->offset + op->scale * mu[op->mu]);
-      else
-        for (++op; op < op_end; ++op) a *= op->offset + op->scale * mu[op->mu];
-    } else if (cr.form == Form::disjunction) {
-      a = op->offset + op->scale * mu[op->mu];
-      for (++op; op < op_end; ++op) a = detail::snorm(cr.disjunction, a, op->offset + op->scale * mu[op->mu]);
-    } else {
-      double* sp = stack;
-      for (; op < op_end; ++op) {
-        if (op->kind == RuleOp::Kind::is) {
-          *sp++ = op->offset + op->scale * mu[op->mu];
-        } else {
-          const double b = *--sp;
-          sp[-1] = op->kind == RuleOp::Kind::and_ ? detail::tnorm(cr.conjunction, sp[-1], b)
-                                                  : detail::snorm(cr.disjunction, sp[-1], b);
+    double a = value(cr.first);
+    switch (cr.form) {
+      case Form::single:
+        break;
+      case Form::conjunction_min:
+        for (std::uint32_t k = cr.op_begin + 1; k < cr.op_end; ++k) a = std::min(a, value(ops[k]));
+        break;
+      case Form::conjunction_prod:
+        for (std::uint32_t k = cr.op_begin + 1; k < cr.op_end; ++k) a *= value(ops[k]);
+        break;
+      case Form::disjunction:
+        for (std::uint32_t k = cr.op_begin + 1; k < cr.op_end; ++k) a = detail::snorm(cr.disjunction, a, value(ops[k]));
+        break;
+      case Form::postfix: {
+        double* sp = stack;
+        for (std::uint32_t k = cr.op_begin; k < cr.op_end; ++k) {
+          const CompiledOp& op = ops[k];
+          if (op.kind == RuleOp::Kind::is) {
+            *sp++ = value(op);
+          } else {
+            const double b = *--sp;
+            sp[-1] = op.kind == RuleOp::Kind::and_ ? detail::tnorm(cr.conjunction, sp[-1], b)
+                                                   : detail::snorm(cr.disjunction, sp[-1], b);
+          }
         }
+        a = stack[0];
+        break;
       }
-      a = stack[0];
     }
-    const double s = cr.weight * a;
-    ws.strength_[r] = s;
-    if (!(s >= kFiringThreshold)) continue;
-    for (std::uint32_t c = cr.concl_begin; c < cr.concl_end; ++c) {
-      const FastConclusion& cl = fast_conclusions_[c];
-      std::uint32_t& count = ws.act_count_[cl.output];
-      if (cl.merge) {
-        double& d = ws.degree_[cl.slot];
-        d = std::max(d, s);
-      } else {
-        ws.act_term_[cl.slot + count] = cl.term;
-        ws.act_degree_[cl.slot + count] = s;
-      }
-      ++count;
-    }
+    strength[r] = cr.weight * a;
+  }
+  // Whether a rule fires is data-dependent (a coin flip on random inputs),
+  // so it selects rather than branches: an unfired rule adds 0 to the COGS
+  // sums and max(d, 0) = d to the degrees, which leaves them exactly as
+  // skipping it would; a list entry is written but not counted. NaN
+  // strengths (never >= the threshold) count as unfired, as before.
+  for (const WeightedSink& k : weighted_sinks_) {
+    const double s = strength[k.rule];
+    const double sf = s >= kFiringThreshold ? s : 0.0;
+    weighted[k.slot] += sf * k.z;
+    weighted[k.slot + 1] += sf;
+  }
+  for (const MergeSink& k : merge_sinks_) {
+    const double s = strength[k.rule];
+    const bool fired = s >= kFiringThreshold;
+    degree[k.slot] = std::max(degree[k.slot], fired ? s : 0.0);
+    act_count[k.output] += fired ? 1u : 0u;
+  }
+  for (const ListSink& k : list_sinks_) {
+    const double s = strength[k.rule];
+    std::uint32_t& count = act_count[k.output];
+    ws.act_term_[k.slot + count] = k.term;
+    ws.act_degree_[k.slot + count] = s;
+    count += s >= kFiringThreshold ? 1u : 0u;
   }
   for (std::size_t o = 0; o < outputs_.size(); ++o) {
-    const OutputPlan& p = plans_[o];
-    const std::uint32_t n = ws.act_count_[o];
-    if (n == 0) {
-      out[o] = outputs_[o].default_value;
-    } else if (p.weighted) {  // COGS inline: the common TS case is tiny
-      const double* z = singleton_z_.data() + p.degree_offset;
-      const double* w = ws.act_degree_.data() + p.act_offset;
-      const std::uint16_t* t = ws.act_term_.data() + p.act_offset;
-      double sum = 0.0, weights = 0.0;
-      for (std::uint32_t k = 0; k < n; ++k) sum += w[k] * z[t[k]], weights += w[k];
-      out[o] = sum / weights;
+    if (plans_[o].weighted) {
+      // Every fired rule adds >= kFiringThreshold, so zero weight is "none fired".
+      const double w = weighted[2 * o + 1];
+      out[o] = w > 0.0 ? weighted[2 * o] / w : outputs_[o].default_value;
     } else {
-      out[o] = defuzzify(o, ws);
+      out[o] = act_count[o] == 0 ? outputs_[o].default_value : defuzzify(o, ws);
     }
   }
   return clamped ? EvalStatus::clamped : EvalStatus::ok;
@@ -479,7 +523,15 @@ std::vector<std::pair<int, double>> Engine::activations(const Workspace& ws, std
   std::vector<std::pair<int, double>> a;
   if (o >= plans_.size() || ws.engine_id_ != id_) return a;
   const OutputPlan& p = plans_[o];
-  if (p.merge) {
+  if (p.weighted) {
+    // COGS sums in the rule loop keep no list: the fired rules' strengths are it.
+    for (std::size_t r = 0; r < rules_.size(); ++r) {
+      const double s = ws.strength_[r];
+      if (!(s >= kFiringThreshold)) continue;
+      for (std::uint32_t c = rules_[r].concl_begin; c < rules_[r].concl_end; ++c)
+        if (conclusions_[c].variable == o) a.emplace_back(conclusions_[c].term, s);
+    }
+  } else if (p.merge) {
     for (std::size_t t = 0; t < outputs_[o].terms.size(); ++t)
       if (ws.degree_[p.degree_offset + t] > 0.0) a.emplace_back(static_cast<int>(t), ws.degree_[p.degree_offset + t]);
   } else {

@@ -120,6 +120,7 @@ class Workspace {
   friend class Engine;
   std::uint64_t engine_id_ = 0;
   std::vector<double> mu_, stack_, strength_, degree_, act_degree_, y_, points_, pieces_, line_, sub_;
+  std::vector<double> weighted_;  // per output {sum w z, sum w}: COGS accumulated in the rule loop
   std::vector<std::uint16_t> act_term_;
   std::vector<std::uint32_t> contrib_term_, cursor_;
   std::vector<double> contrib_degree_;
@@ -163,23 +164,29 @@ class Engine {
     std::uint32_t mu;  // index into the workspace membership array
     double offset, scale;  // value = offset + scale * mu: NOT is 1 - mu
   };
-  // Pure AND / pure OR antecedents (nearly all rules) are evaluated as a
-  // flat fold over their propositions; anything else by the postfix program.
-  enum class Form : std::uint8_t { postfix, conjunction, disjunction };
+  // Nearly every rule is one proposition or a pure AND / pure OR: those are
+  // a flat fold (the single proposition kept inline in the rule, no
+  // indirection); anything else runs the postfix program.
+  enum class Form : std::uint8_t { single, conjunction_min, conjunction_prod, disjunction, postfix };
   struct CompiledRule {
     std::uint32_t op_begin, op_end, concl_begin, concl_end;
     double weight;
+    CompiledOp first;  // Form::single: the proposition
     TNorm conjunction;
     SNorm disjunction;
     Form form;
   };
   // Piecewise-linear inputs: the union of all their terms' knots splits the
   // axis into segments on which every membership is offset + slope * dx, so
-  // fuzzifying is one search plus one multiply-add per term.
+  // fuzzifying is one search plus one multiply-add per term. On a knot itself
+  // (closed/open ends of jumps) the memberships are a precomputed row.
   struct InputPlan {
+    double minimum, maximum;
+    std::uint32_t mu_begin = 0, term_count = 0;
     bool segmented = false;
     std::uint32_t bp_offset = 0, bp_count = 0;  // breakpoints_
     std::uint32_t coef_offset = 0;              // coefs_: (bp_count + 1) x terms x {offset, slope}
+    std::uint32_t knot_offset = 0;              // knot_mu_: bp_count x terms x {membership, 0}
   };
   struct OutputPlan {
     std::uint32_t degree_offset = 0;  // per-term degrees (merge mode)
@@ -214,21 +221,36 @@ class Engine {
 
   std::vector<std::uint32_t> mu_offset_;  // per input
   std::vector<InputPlan> input_plans_;
-  std::vector<double> breakpoints_, coefs_;
+  std::vector<double> breakpoints_, coefs_, knot_mu_;
   std::vector<Term> flat_terms_;          // input terms, in mu order
   std::vector<CompiledOp> ops_;
   std::vector<CompiledRule> rules_;
   std::vector<Conclusion> conclusions_;
-  // Per conclusion, what the rule loop needs without touching the plans.
-  struct FastConclusion {
-    std::uint32_t output;
-    std::uint32_t slot;  // degree index (merge) or act_offset (list)
-    std::uint16_t term;
-    bool merge;
+  // The rule loop runs in two passes, each a tight loop with no per-item
+  // dispatch: strengths (one-proposition rules, by far the most, apart from
+  // the rest), then the conclusions grouped by how their output aggregates,
+  // each group in rule order so every sum is formed in the same order.
+  struct SingleRule {
+    std::uint32_t rule, mu;
+    double offset, scale, weight;
   };
-  std::vector<FastConclusion> fast_conclusions_;
-  std::vector<double> singleton_z_;  // per output term (degree index), COGS
-  bool any_merge_ = false;
+  struct WeightedSink {  // COGS: {sum w z, sum w} at 2 x output
+    std::uint32_t rule, slot;
+    double z;
+  };
+  struct MergeSink {  // max aggregation: one degree per term
+    std::uint32_t rule, slot, output;
+  };
+  struct ListSink {  // other aggregations: the activations in rule order
+    std::uint32_t rule, slot, output;
+    std::uint16_t term;
+  };
+  std::vector<SingleRule> single_rules_;
+  std::vector<std::uint32_t> other_rules_;
+  std::vector<WeightedSink> weighted_sinks_;
+  std::vector<MergeSink> merge_sinks_;
+  std::vector<ListSink> list_sinks_;
+  bool any_merge_ = false, any_weighted_ = false;
   std::vector<OutputPlan> plans_;
   std::vector<double> sample_x_, samples_;  // sampled mode tables
   std::vector<Knot> knots_;                 // exact mode outlines
