@@ -35,11 +35,7 @@ endforeach()
 
 # Configuration: conffiles under /etc/rapportd (dh_installdeb marks them).
 set(_cfg ${PROJECT_SOURCE_DIR}/config)
-# Prefer config/calibration.yml once the tree has one; until then, ours.
 set(_calib ${_cfg}/calibration.yml)
-if(NOT EXISTS ${_calib})
-  set(_calib ${CMAKE_CURRENT_SOURCE_DIR}/calibration.yml)
-endif()
 file(GLOB _fcl ${_cfg}/fuzzy/*.fcl)
 list(SORT _fcl)
 install(FILES ${_cfg}/rapportd.toml DESTINATION ${RAPPORT_SYSCONFDIR})

@@ -12,6 +12,7 @@
 #include <algorithm>
 #include <cerrno>
 #include <cmath>
+#include <cstddef>
 #include <cstring>
 #include <string_view>
 #include <system_error>
@@ -439,6 +440,12 @@ struct StatusServer::Impl {
     if (!set_nonblocking_cloexec(any)) return sys_error("cannot configure activated socket", errno);
     listen_fd = any;
     activated = true;
+    // Report the path systemd really bound, which may differ from the configured one.
+    sockaddr_un bound{};
+    socklen_t len = sizeof bound;
+    if (::getsockname(any, reinterpret_cast<sockaddr*>(&bound), &len) == 0 &&
+        len > offsetof(sockaddr_un, sun_path) && bound.sun_path[0] != '\0')
+      opts.socket_path.assign(bound.sun_path, ::strnlen(bound.sun_path, sizeof bound.sun_path));
     return Status::ok();
   }
 

@@ -464,6 +464,7 @@ TEST(StatusServerActivation, AdoptsSocketFromSystemd) {
     if (!server.open()) ::_exit(12);
     if (!server.socket_activated()) ::_exit(13);
     if (file_mode(dir.file("configured-elsewhere.sock")) != 0) ::_exit(14);  // did not bind its own
+    if (server.socket_path() != path) ::_exit(18);  // reports the socket it really serves
     // Serve one iteration: a client connecting to the activated path gets VERSION.
     RawClient c(path);
     if (!c.connected()) ::_exit(15);

@@ -1,0 +1,5 @@
+add_executable(test_hal test_hal.cpp)
+target_link_libraries(test_hal PRIVATE rapport_hal GTest::gtest_main)
+target_compile_definitions(test_hal PRIVATE RAPPORT_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+rapport_target_warnings(test_hal)
+gtest_discover_tests(test_hal)
