@@ -3,15 +3,18 @@
 add_library(rapport_fuzzy
   src/term.cpp
   src/engine.cpp
+  src/evaluate.cpp
   src/defuzzify.cpp
   src/fcl_lexer.cpp
   src/fcl.cpp
+  src/fcl_rules.cpp
   src/explain.cpp
+  src/lookup_table.cpp
   src/blend.cpp)
 target_include_directories(rapport_fuzzy PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
   # status.hpp only; rapport_hal itself (and OpenCV) is not needed.
   ${PROJECT_SOURCE_DIR}/hal/include)
 rapport_target_warnings(rapport_fuzzy)
 # The per-evaluation loops (fuzzify, rules, sampled folds) vectorise at -O3.
-set_source_files_properties(src/engine.cpp src/defuzzify.cpp PROPERTIES
+set_source_files_properties(src/evaluate.cpp src/defuzzify.cpp PROPERTIES
   COMPILE_OPTIONS "$<$<NOT:$<CONFIG:Debug>>:-O3>")

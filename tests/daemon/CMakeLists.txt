@@ -16,4 +16,6 @@ target_compile_definitions(test_rapportd PRIVATE RAPPORT_SOURCE_DIR="${CMAKE_SOU
 add_dependencies(test_rapportd rapportd)
 rapport_target_warnings(test_rapportd)
 # Multi-threaded daemon under real signals and sockets: part of the TSan run.
-gtest_discover_tests(test_rapportd PROPERTIES LABELS "concurrency;daemon" TIMEOUT 120)
+# RUN_SERIAL: they check real-time behaviour (frame rate, watchdog timing), which
+# other tests loading both cores would disturb.
+gtest_discover_tests(test_rapportd PROPERTIES LABELS "concurrency;daemon" TIMEOUT 120 RUN_SERIAL TRUE)

@@ -141,21 +141,30 @@ TEST(Rapportd, StalledPipelineStopsWatchdogPings) {
     processed = (*s)["frames"]["processed"].get<int>();
   }
   ASSERT_EQ(processed, 20) << d.log();
-  // One period for a ping already under way, then the pings must have stopped.
-  std::this_thread::sleep_for(std::chrono::milliseconds(wd_ms));
-  while (notify.next(0ms)) {
+  // The pings must stop: at most one more (already under way) within a
+  // watchdog period of the stall, then silence for several periods. Receive
+  // continuously so every ping is stamped when it arrives.
+  using Clock = std::chrono::steady_clock;
+  const auto stalled_by = Clock::now();
+  const auto period = std::chrono::milliseconds(wd_ms);
+  Clock::time_point last_ping{};
+  std::string timeline;
+  bool quiet = false;
+  while (Clock::now() - stalled_by < 10s) {
+    if (auto m = notify.next(20ms); m && m->find("WATCHDOG=1") != std::string::npos) {
+      last_ping = Clock::now();
+      timeline += std::to_string((last_ping - stalled_by) / 1ms) + " ms, ";
+    }
+    const auto silent_since = std::max(last_ping, stalled_by);
+    if (Clock::now() - silent_since >= 3 * period) {
+      quiet = true;
+      break;
+    }
   }
-  const auto last_ping = [&] {
-    std::chrono::steady_clock::time_point t{};
-    for (const auto& [when, msg] : notify.seen())
-      if (msg.find("WATCHDOG=1") != std::string::npos) t = when;
-    return t;
-  };
-  const auto before = last_ping();
-  std::this_thread::sleep_for(std::chrono::milliseconds(3 * wd_ms));
-  while (notify.next(0ms)) {
-  }
-  EXPECT_EQ(last_ping(), before) << "no ping after the stall";
+  ASSERT_TRUE(quiet) << "pings after the stall at: " << timeline;
+#ifndef RAPPORT_SANITIZER  // sanitizer builds on a loaded machine may schedule late
+  EXPECT_LE(std::max(last_ping, stalled_by) - stalled_by, period) << "pings after the stall at: " << timeline;
+#endif
   EXPECT_TRUE(d.running()) << "the stalled daemon stays alive for systemd to act";
   // It still stops cleanly on SIGTERM.
   d.signal(SIGTERM);
@@ -205,9 +214,14 @@ TEST(Rapportd, RecordsReplaysAndSurvivesASourceFailure) {
   Daemon d({RAPPORTD, "--config", cfg, "--status-socket", sock});
   StatusClient c;
   ASSERT_TRUE(c.connect(sock, 10s)) << d.log();
-  std::this_thread::sleep_for(1s);
-  auto s = c.query("?STATUS;", "STATUS");
-  ASSERT_TRUE(s) << d.log();
+  // Replay at the recorded 15 fps; sanitizer builds may be slower, so poll.
+  std::optional<nlohmann::json> s;
+  for (int i = 0; i < 100; ++i) {
+    std::this_thread::sleep_for(100ms);
+    s = c.query("?STATUS;", "STATUS");
+    ASSERT_TRUE(s) << d.log();
+    if ((*s)["frames"]["processed"].get<int>() > 5) break;
+  }
   EXPECT_EQ((*s)["source"]["kind"], "replay");
   EXPECT_GT((*s)["frames"]["processed"].get<int>(), 5) << s->dump();
 

@@ -1,4 +1,6 @@
 # Fuzzy engine tests. fuzzylite (GPL) is linked here only, never into rapport_fuzzy.
+# Every test here is labelled fuzzy (ctest -L fuzzy), besides its own labels.
+set_property(DIRECTORY APPEND PROPERTY LABELS fuzzy)
 pkg_check_modules(FUZZYLITE REQUIRED IMPORTED_TARGET fuzzylite)
 
 add_executable(test_fuzzy
@@ -6,20 +8,23 @@ add_executable(test_fuzzy
   test_engine.cpp
   test_fcl.cpp
   test_malformed.cpp
-  test_explain_blend.cpp)
+  test_explain_blend.cpp
+  test_lookup_table.cpp)
 target_link_libraries(test_fuzzy PRIVATE rapport_fuzzy GTest::gtest_main)
 target_compile_definitions(test_fuzzy PRIVATE RAPPORT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 rapport_target_warnings(test_fuzzy)
-add_test(NAME fuzzy.unit COMMAND test_fuzzy)
+# The multi-threaded tests (*SharedAcrossThreads) are their own CTest entry,
+# labelled concurrency so they also run under TSan.
+add_test(NAME fuzzy.unit COMMAND test_fuzzy --gtest_filter=-*SharedAcrossThreads*)
+add_test(NAME fuzzy.concurrency COMMAND test_fuzzy --gtest_filter=*SharedAcrossThreads*)
+set_tests_properties(fuzzy.concurrency PROPERTIES LABELS concurrency)
 
-# Its own executable: it replaces the global operator new to count.
+# Its own executable: the project's allocation hook replaces the global
+# operator new to count.
 add_executable(test_fuzzy_alloc test_alloc.cpp)
-target_link_libraries(test_fuzzy_alloc PRIVATE rapport_fuzzy GTest::gtest_main)
+target_link_libraries(test_fuzzy_alloc PRIVATE rapport_fuzzy rapport_alloc_hook GTest::gtest_main)
 target_compile_definitions(test_fuzzy_alloc PRIVATE RAPPORT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 rapport_target_warnings(test_fuzzy_alloc)
-# The replacement operators pair malloc with free by design; GCC 12 flags the
-# inlined pair as mismatched.
-target_compile_options(test_fuzzy_alloc PRIVATE -Wno-mismatched-new-delete)
 add_test(NAME fuzzy.alloc COMMAND test_fuzzy_alloc)
 
 add_executable(test_fuzzy_parity test_fuzzy_parity.cpp)

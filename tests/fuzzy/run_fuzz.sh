@@ -14,7 +14,8 @@ mkdir -p "$work/corpus"
 src="$root/perception/fuzzy/src"
 clang++-14 -std=c++20 -O1 -g -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=undefined \
   -I"$root/perception/fuzzy/include" -I"$root/hal/include" \
-  "$here/fuzz_fcl.cpp" "$src/fcl.cpp" "$src/fcl_lexer.cpp" "$src/term.cpp" "$src/engine.cpp" "$src/defuzzify.cpp" \
+  "$here/fuzz_fcl.cpp" "$src/fcl.cpp" "$src/fcl_rules.cpp" "$src/fcl_lexer.cpp" "$src/term.cpp" \
+  "$src/engine.cpp" "$src/evaluate.cpp" "$src/defuzzify.cpp" \
   -o "$work/fuzz_fcl"
 seeds="$here/corpus"
 [ -d "$root/config/fuzzy" ] && seeds="$seeds $root/config/fuzzy"

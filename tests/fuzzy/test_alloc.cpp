@@ -1,42 +1,25 @@
-// evaluate() must not touch the heap once the engine is loaded and the
-// workspace made. The global operator new is replaced in this executable to
-// count allocations on the calling thread (a local stand-in until the
-// realtime allocation hook library is available).
+// evaluate() (engine and lookup table) must not touch the heap once the
+// engine is loaded and the workspace made. Counted by the project's
+// allocation hook (rapport_alloc_hook replaces the global operator new).
 #include <gtest/gtest.h>
 
-#include <cstdlib>
-#include <new>
+#include <cmath>
 
 #include "rapport/fuzzy/fcl.hpp"
+#include "rapport/fuzzy/lookup_table.hpp"
+#include "rapport/realtime/alloc_counter.hpp"
 #include "test_support.hpp"
 
-namespace {
-thread_local std::size_t g_allocations = 0;
-}
-
-void* operator new(std::size_t n) {
-  ++g_allocations;
-  if (void* p = std::malloc(n ? n : 1)) return p;
-  throw std::bad_alloc();
-}
-void* operator new[](std::size_t n) { return operator new(n); }
-void* operator new(std::size_t n, const std::nothrow_t&) noexcept {
-  ++g_allocations;
-  return std::malloc(n ? n : 1);
-}
-void* operator new[](std::size_t n, const std::nothrow_t& t) noexcept { return operator new(n, t); }
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete[](void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
+using rapport::realtime::thread_allocations;
 
 namespace rf = rapport::fuzzy;
 
 TEST(Alloc, CounterWorks) {
-  const std::size_t before = g_allocations;
+  const std::uint64_t before = thread_allocations();
   auto* v = new std::vector<int>(100);
+  asm volatile("" : : "g"(v) : "memory");  // keep GCC from eliding the new/delete pair
   delete v;
-  EXPECT_GE(g_allocations - before, 2u);
+  EXPECT_GE(thread_allocations() - before, 2u);
 }
 
 TEST(Alloc, EvaluateAllocatesNothing) {
@@ -50,12 +33,20 @@ TEST(Alloc, EvaluateAllocatesNothing) {
       std::vector<double> out(e->outputs().size());
       std::vector<double> bad(e->inputs().size(), 1e9);  // clamped path
       std::vector<double> nan_in(e->inputs().size(), std::nan(""));
-      const std::size_t before = g_allocations;
+      const std::uint64_t before = thread_allocations();
       for (const auto& in : inputs) (void)e->evaluate(in, out, ws);
       (void)e->evaluate(bad, out, ws);
       (void)e->evaluate(nan_in, out, ws);
-      EXPECT_EQ(g_allocations - before, 0u);
+      EXPECT_EQ(thread_allocations() - before, 0u);
       EXPECT_EQ(ws.rejected, 1u);
+      if (mode != rf::Integration::sampled || e->inputs().size() > rf::LookupTable::kMaxInputs) continue;
+      auto lut = rf::LookupTable::build(e.value(), 9);
+      ASSERT_TRUE(lut) << lut.message();
+      const std::uint64_t lut_before = thread_allocations();
+      for (const auto& in : inputs) (void)lut->evaluate(in, out);
+      (void)lut->evaluate(bad, out);
+      (void)lut->evaluate(nan_in, out);
+      EXPECT_EQ(thread_allocations() - lut_before, 0u);
     }
   }
 }

@@ -121,15 +121,12 @@ double maximum_of(const Piece* pc, std::size_t n, Defuzzifier d) noexcept {
 
 }  // namespace
 
+// Integral outputs only: evaluate() forms weighted averages (COGS) inline.
 double Engine::defuzzify(std::size_t o, Workspace& ws) const noexcept {
   const OutputVariable& v = outputs_[o];
   const OutputPlan& p = plans_[o];
   const std::uint32_t count = ws.act_count_[o];
   if (count == 0) return v.default_value;
-  if (v.defuzzifier == Defuzzifier::weighted_average) {  // evaluate() does COGS inline
-    const double w = ws.weighted_[2 * o + 1];
-    return w > 0.0 ? ws.weighted_[2 * o] / w : v.default_value;
-  }
   return integration_ == Integration::sampled ? defuzzify_sampled(o, p, ws) : defuzzify_exact(o, p, ws);
 }
 

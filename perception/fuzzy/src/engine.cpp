@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <atomic>
 #include <cmath>
+#include <map>
 #include <set>
 
 #include "norms.hpp"
@@ -215,30 +216,73 @@ Status Engine::compile() {
     p.act_capacity = conclusions_per_output[o];
     act_count_total_ += p.act_capacity;
   }
-  any_merge_ = any_weighted_ = false;
-  for (const OutputPlan& p : plans_) any_merge_ = any_merge_ || p.merge, any_weighted_ = any_weighted_ || p.weighted;
+  any_merge_ = false;
+  for (const OutputPlan& p : plans_) any_merge_ = any_merge_ || p.merge;
   single_rules_.clear();
+  plain_rules_.clear();
   other_rules_.clear();
-  weighted_sinks_.clear();
-  merge_sinks_.clear();
+  merge_groups_.clear();
+  merge_rules_.clear();
+  std::map<std::uint32_t, std::pair<std::uint32_t, std::vector<std::uint32_t>>> merge_of;  // slot -> output, rules
   list_sinks_.clear();
+  std::vector<std::vector<WeightedSink>> weighted_of(outputs_.size());
   for (std::uint32_t r = 0; r < rules_.size(); ++r) {
     const CompiledRule& cr = rules_[r];
-    if (cr.form == Form::single)
-      single_rules_.push_back({r, cr.first.mu, cr.first.offset, cr.first.scale, cr.weight});
-    else
-      other_rules_.push_back(r);
+    // 1 * (0 + mu) is mu exactly: a plain rule's strength is a membership.
+    const bool plain = cr.form == Form::single && cr.first.offset == 0.0 && cr.first.scale == 1.0 && cr.weight == 1.0;
+    bool stored = false;  // by a COGS conclusion, which reads the membership anyway
     for (std::uint32_t k = cr.concl_begin; k < cr.concl_end; ++k) {
       const Conclusion& c = conclusions_[k];
       const OutputPlan& p = plans_[c.variable];
       if (p.weighted)
-        weighted_sinks_.push_back({r, 2u * c.variable, outputs_[c.variable].terms[c.term].value()});
+        weighted_of[c.variable].push_back({r, plain ? cr.first.mu : kNoMu, outputs_[c.variable].terms[c.term].value()}),
+            stored = stored || plain;
       else if (p.merge)
-        merge_sinks_.push_back({r, p.degree_offset + c.term, c.variable});
+        merge_of[p.degree_offset + c.term].first = c.variable, merge_of[p.degree_offset + c.term].second.push_back(r);
       else
         list_sinks_.push_back({r, p.act_offset, c.variable, c.term});
     }
+    if (cr.form != Form::single)
+      other_rules_.push_back(r);
+    else if (plain && !stored)
+      plain_rules_.push_back({r, cr.first.mu});
+    else if (!plain)
+      single_rules_.push_back({r, cr.first.mu, cr.first.offset, cr.first.scale, cr.weight});
   }
+  for (const auto& [slot, of] : merge_of) {
+    const auto begin = static_cast<std::uint32_t>(merge_rules_.size());
+    merge_rules_.insert(merge_rules_.end(), of.second.begin(), of.second.end());
+    merge_groups_.push_back({slot, of.first, begin, static_cast<std::uint32_t>(merge_rules_.size())});
+  }
+  weighted_sinks_.clear();
+  weighted_outputs_.clear();
+  integral_outputs_.clear();
+  for (std::uint32_t o = 0; o < outputs_.size(); ++o) {
+    if (!plans_[o].weighted) {
+      integral_outputs_.push_back(o);
+      continue;
+    }
+    const auto begin = static_cast<std::uint32_t>(weighted_sinks_.size());
+    weighted_sinks_.insert(weighted_sinks_.end(), weighted_of[o].begin(), weighted_of[o].end());
+    weighted_outputs_.push_back({o, begin, static_cast<std::uint32_t>(weighted_sinks_.size()), outputs_[o].default_value});
+  }
+  sparse_firing_ = rules_.size() > kSparseRules;
+  inline_sinks_.clear();
+  if (sparse_firing_) {
+    plain_rules_.clear();
+    single_rules_.clear();
+    other_rules_.clear();
+    for (std::uint32_t r = 0; r < rules_.size(); ++r) other_rules_.push_back(r);
+    for (WeightedSink& k : weighted_sinks_) k.mu = kNoMu;
+    for (const Conclusion& c : conclusions_) {
+      const OutputPlan& p = plans_[c.variable];
+      inline_sinks_.push_back({c.variable, p.merge ? p.degree_offset + c.term : p.act_offset, c.term,
+                               static_cast<std::uint8_t>(p.weighted ? 0 : p.merge ? 1 : 2)});
+    }
+  }
+  compound_ = !single_rules_.empty() || !other_rules_.empty();
+  input_count_ = inputs_.size();
+  output_count_ = outputs_.size();
   build_input_tables();
   build_output_tables();
   id_ = g_next_id.fetch_add(1, std::memory_order_relaxed);
@@ -249,7 +293,6 @@ void Engine::build_input_tables() {
   input_plans_.assign(inputs_.size(), InputPlan{});
   breakpoints_.clear();
   coefs_.clear();
-  knot_mu_.clear();
   for (std::size_t i = 0; i < inputs_.size(); ++i) {
     const InputVariable& v = inputs_[i];
     InputPlan& p = input_plans_[i];
@@ -274,9 +317,6 @@ void Engine::build_input_tables() {
     p.bp_count = static_cast<std::uint32_t>(bp.size());
     p.coef_offset = static_cast<std::uint32_t>(coefs_.size());
     breakpoints_.insert(breakpoints_.end(), bp.begin(), bp.end());
-    p.knot_offset = static_cast<std::uint32_t>(knot_mu_.size());
-    for (double x : bp)
-      for (const Term& t : v.terms) knot_mu_.push_back(t.membership(x)), knot_mu_.push_back(0.0);
     // Segment 0 is x < bp[0]; segment s >= 1 is [bp[s-1], bp[s]).
     for (std::size_t seg = 0; seg <= bp.size(); ++seg) {
       for (const auto& k : outlines) {
@@ -298,6 +338,9 @@ void Engine::build_input_tables() {
         coefs_.push_back(slope);
       }
     }
+    // Then row bp_count + 1 + k: exactly on knot k, {membership, 0}.
+    for (double x : bp)
+      for (const Term& t : v.terms) coefs_.push_back(t.membership(x)), coefs_.push_back(0.0);
   }
 }
 
@@ -379,7 +422,6 @@ Workspace Engine::make_workspace() const {
   ws.act_degree_.assign(act_count_total_, 0.0);
   ws.act_term_.assign(act_count_total_, 0);
   ws.act_count_.assign(outputs_.size(), 0);
-  ws.weighted_.assign(2 * outputs_.size(), 0.0);
   ws.y_.assign(max_resolution_, 0.0);
   ws.points_.assign(max_points_, 0.0);
   ws.pieces_.assign(4 * max_pieces_, 0.0);
@@ -389,134 +431,6 @@ Workspace Engine::make_workspace() const {
   ws.contrib_degree_.assign(max_contrib_, 0.0);
   ws.cursor_.assign(2 * max_contrib_, 0);
   return ws;
-}
-
-EvalStatus Engine::evaluate(std::span<const double> in, std::span<double> out,
-                            Workspace& ws) const noexcept {
-  if (in.size() != inputs_.size() || out.size() != outputs_.size() || ws.engine_id_ != id_)
-    return EvalStatus::bad_arguments;
-  ++ws.evaluations;
-  double* const mu = ws.mu_.data();
-  std::uint64_t clamped = 0;
-  const InputPlan* const plans = input_plans_.data();
-  for (std::size_t i = 0; i < in.size(); ++i) {
-    const InputPlan& ip = plans[i];
-    double x = in[i];
-    // One test for both NaN and out of range on the common in-range path.
-    if (!(x >= ip.minimum && x <= ip.maximum)) [[unlikely]] {
-      if (std::isnan(x)) {
-        std::fill(out.begin(), out.end(), kNaN);
-        ++ws.rejected;
-        ws.last_clamped = false;
-        return EvalStatus::rejected_nan;
-      }
-      x = x < ip.minimum ? ip.minimum : ip.maximum;
-      ++clamped;
-    }
-    double* const m = mu + ip.mu_begin;
-    const std::uint32_t n = ip.term_count;
-    if (ip.segmented) [[likely]] {
-      const double* bp = breakpoints_.data() + ip.bp_offset;
-      // Sorted breakpoints: the segment is the count of those <= x, counted
-      // without branches (no mispredicts on random inputs).
-      std::uint32_t seg = 0;
-      for (std::uint32_t k = 0; k < ip.bp_count; ++k) seg += bp[k] <= x ? 1u : 0u;
-      // Exactly on a knot (a fifth of the test inputs, so not rare enough to
-      // branch on) the row is {membership, 0}: value + 0 * 0 is the value.
-      const double left = bp[seg == 0 ? 0 : seg - 1];
-      const bool on_knot = seg > 0 && left == x;
-      const double dx = seg == 0 ? 0.0 : x - left;
-      const double* c = on_knot ? knot_mu_.data() + ip.knot_offset + 2 * static_cast<std::size_t>(seg - 1) * n
-                                : coefs_.data() + ip.coef_offset + 2 * static_cast<std::size_t>(seg) * n;
-      for (std::uint32_t t = 0; t < n; ++t) m[t] = c[2 * t] + c[2 * t + 1] * dx;
-    } else {
-      const Term* terms = flat_terms_.data() + ip.mu_begin;
-      for (std::uint32_t t = 0; t < n; ++t) m[t] = terms[t].membership(x);
-    }
-  }
-  ws.clamped_inputs += clamped;
-  ws.last_clamped = clamped != 0;
-
-  // Only the accumulators the outputs use are cleared: per-term degrees for
-  // max-aggregated integral outputs, {sum wz, sum w} for COGS ones.
-  if (any_merge_) std::fill(ws.degree_.begin(), ws.degree_.end(), 0.0);
-  if (any_weighted_) std::fill(ws.weighted_.begin(), ws.weighted_.end(), 0.0);
-  std::uint32_t* const act_count = ws.act_count_.data();
-  for (std::size_t o = 0; o < outputs_.size(); ++o) act_count[o] = 0;
-  double* const degree = ws.degree_.data();
-  double* const weighted = ws.weighted_.data();
-  double* const strength = ws.strength_.data();
-  double* const stack = ws.stack_.data();
-  const CompiledOp* const ops = ops_.data();
-  auto value = [mu](const CompiledOp& op) { return op.offset + op.scale * mu[op.mu]; };
-  for (const SingleRule& sr : single_rules_) strength[sr.rule] = sr.weight * (sr.offset + sr.scale * mu[sr.mu]);
-  for (const std::uint32_t r : other_rules_) {
-    const CompiledRule& cr = rules_[r];
-    double a = value(cr.first);
-    switch (cr.form) {
-      case Form::single:
-        break;
-      case Form::conjunction_min:
-        for (std::uint32_t k = cr.op_begin + 1; k < cr.op_end; ++k) a = std::min(a, value(ops[k]));
-        break;
-      case Form::conjunction_prod:
-        for (std::uint32_t k = cr.op_begin + 1; k < cr.op_end; ++k) a *= value(ops[k]);
-        break;
-      case Form::disjunction:
-        for (std::uint32_t k = cr.op_begin + 1; k < cr.op_end; ++k) a = detail::snorm(cr.disjunction, a, value(ops[k]));
-        break;
-      case Form::postfix: {
-        double* sp = stack;
-        for (std::uint32_t k = cr.op_begin; k < cr.op_end; ++k) {
-          const CompiledOp& op = ops[k];
-          if (op.kind == RuleOp::Kind::is) {
-            *sp++ = value(op);
-          } else {
-            const double b = *--sp;
-            sp[-1] = op.kind == RuleOp::Kind::and_ ? detail::tnorm(cr.conjunction, sp[-1], b)
-                                                   : detail::snorm(cr.disjunction, sp[-1], b);
-          }
-        }
-        a = stack[0];
-        break;
-      }
-    }
-    strength[r] = cr.weight * a;
-  }
-  // Whether a rule fires is data-dependent (a coin flip on random inputs),
-  // so it selects rather than branches: an unfired rule adds 0 to the COGS
-  // sums and max(d, 0) = d to the degrees, which leaves them exactly as
-  // skipping it would; a list entry is written but not counted. NaN
-  // strengths (never >= the threshold) count as unfired, as before.
-  for (const WeightedSink& k : weighted_sinks_) {
-    const double s = strength[k.rule];
-    const double sf = s >= kFiringThreshold ? s : 0.0;
-    weighted[k.slot] += sf * k.z;
-    weighted[k.slot + 1] += sf;
-  }
-  for (const MergeSink& k : merge_sinks_) {
-    const double s = strength[k.rule];
-    const bool fired = s >= kFiringThreshold;
-    degree[k.slot] = std::max(degree[k.slot], fired ? s : 0.0);
-    act_count[k.output] += fired ? 1u : 0u;
-  }
-  for (const ListSink& k : list_sinks_) {
-    const double s = strength[k.rule];
-    std::uint32_t& count = act_count[k.output];
-    ws.act_term_[k.slot + count] = k.term;
-    ws.act_degree_[k.slot + count] = s;
-    count += s >= kFiringThreshold ? 1u : 0u;
-  }
-  for (std::size_t o = 0; o < outputs_.size(); ++o) {
-    if (plans_[o].weighted) {
-      // Every fired rule adds >= kFiringThreshold, so zero weight is "none fired".
-      const double w = weighted[2 * o + 1];
-      out[o] = w > 0.0 ? weighted[2 * o] / w : outputs_[o].default_value;
-    } else {
-      out[o] = act_count[o] == 0 ? outputs_[o].default_value : defuzzify(o, ws);
-    }
-  }
-  return clamped ? EvalStatus::clamped : EvalStatus::ok;
 }
 
 std::vector<std::pair<int, double>> Engine::activations(const Workspace& ws, std::size_t o) const {

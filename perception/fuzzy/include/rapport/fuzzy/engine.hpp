@@ -120,7 +120,6 @@ class Workspace {
   friend class Engine;
   std::uint64_t engine_id_ = 0;
   std::vector<double> mu_, stack_, strength_, degree_, act_degree_, y_, points_, pieces_, line_, sub_;
-  std::vector<double> weighted_;  // per output {sum w z, sum w}: COGS accumulated in the rule loop
   std::vector<std::uint16_t> act_term_;
   std::vector<std::uint32_t> contrib_term_, cursor_;
   std::vector<double> contrib_degree_;
@@ -185,8 +184,9 @@ class Engine {
     std::uint32_t mu_begin = 0, term_count = 0;
     bool segmented = false;
     std::uint32_t bp_offset = 0, bp_count = 0;  // breakpoints_
-    std::uint32_t coef_offset = 0;              // coefs_: (bp_count + 1) x terms x {offset, slope}
-    std::uint32_t knot_offset = 0;              // knot_mu_: bp_count x terms x {membership, 0}
+    // coefs_: (bp_count + 1) segment rows of terms x {offset, slope}, then
+    // bp_count knot rows of terms x {membership, 0}
+    std::uint32_t coef_offset = 0;
   };
   struct OutputPlan {
     std::uint32_t degree_offset = 0;  // per-term degrees (merge mode)
@@ -208,6 +208,10 @@ class Engine {
   Status compile();
   void build_input_tables();
   void build_output_tables();
+  void fuzzify_terms(const InputPlan& ip, double x, double* m) const noexcept;
+  void compound_strengths(const double* mu, Workspace& ws) const noexcept;
+  void conclude_integral(std::span<double> out, Workspace& ws) const noexcept;
+  static EvalStatus reject_nan(std::span<double> out, Workspace& ws) noexcept;
   double defuzzify(std::size_t o, Workspace& ws) const noexcept;
   double defuzzify_sampled(std::size_t o, const OutputPlan& plan, Workspace& ws) const noexcept;
   double defuzzify_exact(std::size_t o, const OutputPlan& plan, Workspace& ws) const noexcept;
@@ -221,7 +225,7 @@ class Engine {
 
   std::vector<std::uint32_t> mu_offset_;  // per input
   std::vector<InputPlan> input_plans_;
-  std::vector<double> breakpoints_, coefs_, knot_mu_;
+  std::vector<double> breakpoints_, coefs_;
   std::vector<Term> flat_terms_;          // input terms, in mu order
   std::vector<CompiledOp> ops_;
   std::vector<CompiledRule> rules_;
@@ -234,23 +238,53 @@ class Engine {
     std::uint32_t rule, mu;
     double offset, scale, weight;
   };
-  struct WeightedSink {  // COGS: {sum w z, sum w} at 2 x output
-    std::uint32_t rule, slot;
+  struct PlainRule {  // one proposition, no NOT, weight 1: the strength is the membership
+    std::uint32_t rule, mu;
+  };
+  struct WeightedSink {  // COGS: summed in registers, per output, in rule order
+    std::uint32_t rule;
+    std::uint32_t mu;  // plain rules: the membership that is its strength, stored here; else kNoMu
     double z;
   };
-  struct MergeSink {  // max aggregation: one degree per term
-    std::uint32_t rule, slot, output;
+  static constexpr std::uint32_t kNoMu = 0xffffffffu;
+  // Max aggregation: one degree per output term, the max over the rules
+  // concluding on it (order-free, so grouped by term and reduced in
+  // registers: no store-to-load chain through the degree or the count).
+  struct MergeGroup {
+    std::uint32_t slot, output, rule_begin, rule_end;  // merge_rules_
   };
   struct ListSink {  // other aggregations: the activations in rule order
     std::uint32_t rule, slot, output;
     std::uint16_t term;
   };
   std::vector<SingleRule> single_rules_;
+  std::vector<PlainRule> plain_rules_;
   std::vector<std::uint32_t> other_rules_;
-  std::vector<WeightedSink> weighted_sinks_;
-  std::vector<MergeSink> merge_sinks_;
+  std::vector<WeightedSink> weighted_sinks_;  // grouped by output
+  std::vector<MergeGroup> merge_groups_;
+  std::vector<std::uint32_t> merge_rules_;
+  // Over kSparseRules rules, few fire per evaluation: there every rule is
+  // computed in one pass that branches on firing and concludes fired rules
+  // on integral outputs at once (indexed by conclusion).
+  static constexpr std::size_t kSparseRules = 32;
+  bool sparse_firing_ = false;
+  struct InlineSink {
+    std::uint32_t output, slot;  // degree index (merge) or act_offset (list)
+    std::uint16_t term;
+    std::uint8_t kind;  // 0 COGS (summed later), 1 merge, 2 list
+  };
+  std::vector<InlineSink> inline_sinks_;
+  void clear_integral(Workspace& ws) const noexcept;
   std::vector<ListSink> list_sinks_;
-  bool any_merge_ = false, any_weighted_ = false;
+  struct WeightedOutput {
+    std::uint32_t output, sink_begin, sink_end;
+    double default_value;
+  };
+  std::vector<WeightedOutput> weighted_outputs_;
+  bool compound_ = false;  // any rule that is not a plain single proposition
+  std::size_t input_count_ = 0, output_count_ = 0;
+  std::vector<std::uint32_t> integral_outputs_;  // every other output
+  bool any_merge_ = false;
   std::vector<OutputPlan> plans_;
   std::vector<double> sample_x_, samples_;  // sampled mode tables
   std::vector<Knot> knots_;                 // exact mode outlines
