@@ -17,6 +17,7 @@ set(RAPPORT_SANITIZE "" CACHE STRING "Sanitizer build: '', 'asan' (ASan+UBSan) o
 option(RAPPORT_BUILD_TESTS "Build tests and benchmarks" ON)
 
 include(cmake/RapportWarnings.cmake)
+include(cmake/RapportSubdirs.cmake)
 include(cmake/RapportSanitizers.cmake)
 
 find_package(OpenCV 4.6 REQUIRED COMPONENTS core imgproc imgcodecs calib3d objdetect video)

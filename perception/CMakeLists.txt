@@ -1,8 +1,2 @@
-# Each subfolder with a CMakeLists.txt is one component; add them all.
-file(GLOB _children LIST_DIRECTORIES true RELATIVE ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/*)
-list(SORT _children)
-foreach(_child IN LISTS _children)
-  if(IS_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/${_child} AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${_child}/CMakeLists.txt)
-    add_subdirectory(${_child})
-  endif()
-endforeach()
+# Each subfolder with a CMakeLists.txt is one component.
+rapport_add_component_subdirectories()
