@@ -23,7 +23,7 @@ include(cmake/RapportWarnings.cmake)
 include(cmake/RapportSubdirs.cmake)
 include(cmake/RapportSanitizers.cmake)
 
-find_package(OpenCV 4.6 REQUIRED COMPONENTS core imgproc imgcodecs calib3d objdetect video)
+find_package(OpenCV 4.6 REQUIRED COMPONENTS core imgproc imgcodecs calib3d objdetect video tracking)
 find_package(Threads REQUIRED)
 find_package(tomlplusplus REQUIRED)
 find_package(nlohmann_json REQUIRED)

@@ -8,10 +8,11 @@ add_library(rapport_daemon_core
   src/log.cpp
   src/notify.cpp
   src/pipeline.cpp
-  src/sources.cpp)
+  src/sources.cpp
+  src/tracking_stage.cpp)
 target_include_directories(rapport_daemon_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(rapport_daemon_core
-  PUBLIC rapport_hal rapport_realtime rapport_status rapport_detection
+  PUBLIC rapport_hal rapport_realtime rapport_status rapport_detection rapport_tracking
   PRIVATE rapport_synthetic rapport_replay rapport_recording tomlplusplus::tomlplusplus
           PkgConfig::SYSTEMD Threads::Threads)
 if(TARGET rapport_aravis)

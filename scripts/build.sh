@@ -6,9 +6,9 @@ cd "$(dirname "$0")/.."
 variant=${1:-release}
 shift || true
 case "$variant" in
-  release) san="" bench=ON ;;
-  asan) san=asan bench=OFF ;;
-  tsan) san=tsan bench=OFF ;;
+  release) san="" bench=ON opt=-O2 ;;
+  asan) san=asan bench=OFF opt=-O1 ;;  # per-pixel code gets -O2 back (RapportSanitizers.cmake)
+  tsan) san=tsan bench=OFF opt=-O2 ;;
   *) echo "build.sh: unknown variant '$variant' (release, asan or tsan)" >&2; exit 2 ;;
 esac
 bash scripts/install-deps.sh
@@ -18,7 +18,7 @@ werror=OFF
 [ "${CI:-}" = "true" ] && werror=ON
 # -g1: line tables, enough for backtraces and sanitizer reports, and much
 # cheaper to compile than full debug info.
-cmake -S . -B "$dir" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O2 -g1 -DNDEBUG" \
+cmake -S . -B "$dir" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="$opt -g1 -DNDEBUG" \
   -DRAPPORT_SANITIZE="$san" -DRAPPORT_BUILD_BENCHMARKS="$bench" -DRAPPORT_WERROR="$werror" "$@" \
   >"$dir.configure.log" 2>&1 || { cat "$dir.configure.log"; exit 1; }
 # RAPPORT_BUILD_TARGETS (space-separated) builds only those targets.

@@ -65,7 +65,7 @@ Result<Config> parse_config(std::string_view text, const std::string& origin) {
   Config c;
   c.origin = origin;
   const std::set<std::string> sections = {"source", "pipeline", "realtime", "status",
-                                          "log",    "record",   "detection", "body"};
+                                          "log",    "record",   "detection", "body", "tracking"};
   for (const auto& [k, v] : root) {
     if (!sections.count(std::string(k.str()))) {
       std::ostringstream m;
@@ -143,6 +143,7 @@ Result<Config> parse_config(std::string_view text, const std::string& origin) {
     err = s.finish();
   }
   if (err.empty()) err = detail::read_detection(root, origin, c);
+  if (err.empty()) err = detail::read_tracking(root, origin, c);
   if (!err.empty()) return Result<Config>::error(err);
   if (auto v = validate(c); !v) return Result<Config>::error(origin + ": " + v.message());
   return c;
@@ -168,6 +169,9 @@ Status validate(const Config& c) {
   }
   if (c.detection.enabled) {
     if (auto s = c.detection.perception.validate(); !s) return Status::error("[detection] " + s.message());
+  }
+  if (c.tracking.enabled) {
+    if (auto s = c.tracking.perception.validate(); !s) return Status::error("[tracking] " + s.message());
   }
   if (c.source.kind == SourceKind::Replay && c.source.replay_dir.empty())
     return Status::error("[source] replay_dir: required when kind = \"replay\"");

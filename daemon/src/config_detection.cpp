@@ -1,4 +1,4 @@
-// [detection] and [body] of rapportd.toml.
+// [detection], [body] and [tracking] of rapportd.toml.
 #include <filesystem>
 
 #include "config_section.hpp"
@@ -70,6 +70,34 @@ std::string read_detection(const toml::table& root, const std::string& origin, C
   }
   if (err.empty() && p.faces.min_distance_m >= p.faces.max_distance_m)
     err = origin + ": [detection] min_distance_m must be below max_distance_m";
+  return err;
+}
+
+std::string read_tracking(const toml::table& root, const std::string& origin, Config& c) {
+  perception::TrackingConfig& t = c.tracking.perception;
+  t.flpf.body = c.detection.perception.body;  // one body model for detection and tracking
+  Section s(root, "tracking", origin);
+  s.get("enabled", c.tracking.enabled);
+  const int method = s.get_choice("method", {"flpf", "probabilistic"});
+  if (method >= 0)
+    t.method = method == 0 ? perception::TrackingConfig::Method::Flpf : perception::TrackingConfig::Method::Probabilistic;
+  s.get_in("max_people", t.max_people, 1, perception::TrackingConfig::kMaxTracks);
+  s.get_in("lose_after_frames", t.lose_after_frames, 1, 10000);
+  s.get_in("support_weight", t.support_weight, 0.0, 1.0);
+  s.get_in("particles", t.flpf.particles, 1, perception::FlpfConfig::kMaxParticles);
+  t.probabilistic.particles = t.flpf.particles;
+  s.get_in("sigma_px", t.flpf.sigma_px, 0.1, 200.0);
+  s.get_in("beta_px", t.flpf.beta_px, 0.0, 200.0);
+  s.get_in("gamma", t.flpf.gamma, 0.0, 1.0);
+  s.get_in("duplicate_m", t.duplicate_m, 0.0, 5.0);
+  std::string err = s.finish();
+  // Tracks start on detected faces: without detection, tracking is off, and
+  // asking for it explicitly is an error rather than a silent no-op.
+  const toml::table* tt = root["tracking"].as_table();
+  const bool asked = tt && tt->contains("enabled") && c.tracking.enabled;
+  if (err.empty() && asked && !c.detection.enabled)
+    err = origin + ": [tracking] enabled = true needs [detection] enabled = true (tracks start on detected faces)";
+  if (!c.detection.enabled) c.tracking.enabled = false;
   return err;
 }
 

@@ -118,5 +118,7 @@ class Section {
 
 // [detection] and [body] into c.detection; "" or the first error.
 std::string read_detection(const toml::table& root, const std::string& origin, Config& c);
+// [tracking]; after read_detection (it takes [body] from there).
+std::string read_tracking(const toml::table& root, const std::string& origin, Config& c);
 
 }  // namespace rapport::daemon::detail

@@ -14,11 +14,15 @@ static_assert(static_cast<int>(perc::FaceOutcome::Accepted) == 0 && static_cast<
               static_cast<int>(perc::FaceOutcome::NoDepth) == 2 && static_cast<int>(perc::FaceOutcome::FailedFst1) == 3);
 static_assert(perc::PeopleDetector::kMaxFaces <= kMaxFaces);
 
-Status check_detection_files(const DetectionSettings& settings) {
+Status check_detection_files(const DetectionSettings& settings, bool tracking) {
   if (!settings.enabled) return Status::ok();
   for (const char* name : {"/FST1.fcl", "/FST2.fcl"})
     if (auto e = fuzzy::load_fcl(settings.fuzzy_dir + name); !e)
       return Status::error("[detection] fuzzy_dir: " + e.message());
+  if (tracking)
+    for (const char* name : {"/FSRI.fcl", "/FSFI.fcl", "/FSC.fcl", "/FSPPDI.fcl", "/FSTI.fcl"})
+      if (auto e = fuzzy::load_fcl(settings.fuzzy_dir + name); !e)
+        return Status::error("[detection] fuzzy_dir (the tracker's rule bases): " + e.message());
   if (std::FILE* f = std::fopen(settings.perception.faces.cascade_path.c_str(), "rb")) {
     std::fclose(f);
   } else {
@@ -44,15 +48,24 @@ Status DetectionStage::init(const DetectionSettings& settings, const hal::Stereo
   return Status::ok();
 }
 
-void DetectionStage::run(const hal::StereoFrame& frame, DetectionReport& out) noexcept {
-  out = DetectionReport{};
-  if (!detector_) return;
+bool DetectionStage::prepare(const hal::StereoFrame& frame) noexcept {
+  prepared_ = false;
+  if (!detector_) return false;
   ++totals_.frames;
   if (Status s = detector_->prepare(frame.left, frame.right); !s) {
     ++totals_.errors;
-    return;
+    return false;
   }
-  const perc::DetectionFrame& d = detector_->detect();
+  (void)detector_->find_faces();
+  prepared_ = true;
+  return true;
+}
+
+void DetectionStage::finish(std::span<const cv::Point3f> tracked, DetectionReport& out) noexcept {
+  out = DetectionReport{};
+  if (!prepared_) return;
+  prepared_ = false;
+  const perc::DetectionFrame& d = detector_->detect(tracked);
   out.background_ready = d.background_ready;
   out.accepted = d.accepted;
   out.convert_ms = d.timings.convert_ms;

@@ -114,7 +114,7 @@ int run(const Cli& cli) {
     LOG_ERROR("%s: %s", config.origin.c_str(), source.message().c_str());
     return EX_CONFIG;
   }
-  if (auto s = check_detection_files(config.detection); !s) {
+  if (auto s = check_detection_files(config.detection, config.tracking.enabled); !s) {
     LOG_ERROR("%s: %s", config.origin.c_str(), s.message().c_str());
     return EX_CONFIG;
   }

@@ -8,6 +8,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "detection_stage.hpp"
+#include "tracking_stage.hpp"
 #include "rapport/daemon/log.hpp"
 #include "rapport/drivers/recording.hpp"
 #include "rapport/realtime/alloc_counter.hpp"
@@ -73,7 +74,10 @@ struct Pipeline::Impl {
   hal::RectificationMaps maps;
   hal::StereoFrame rectified;  // scratch for sources that need rectification
   DetectionStage detection;
+  TrackingStage tracking;
   DetectionReport last_detection{};
+  std::int32_t last_people_count = 0;
+  std::array<PersonReport, kMaxPeople> last_people{};
 
   rt::TripleBuffer<StatusSnapshot> snapshots;
   rt::SpscQueue<FrameReport, 64> reports;
@@ -204,19 +208,34 @@ void Pipeline::Impl::process(hal::StereoFrame& frame, FrameReport& report) {
       std::swap(frame.right, rectified.right);
     }
   }
-  // Detection, tracking and cues plug in here (issues 4, 5); each runs in its
-  // stage and, for trackers, within the slot's allowance.
+  // Thesis Fig. 3.8: depth, foreground and faces; then the tracked people,
+  // nearest first, each in its tracker slot, drawing into the occlusion map;
+  // then the tests of the new faces against them. The detect stage is the
+  // two detection halves together.
+  std::int64_t detect_ns = 0;
+  bool prepared = false;
   {
-    auto t = sched.stage(rt::Stage::Detect);
-    detection.run(frame, report.detection);
-    last_detection = report.detection;
+    const std::int64_t t0 = sched.now();
+    prepared = detection.prepare(frame);
+    detect_ns += sched.now() - t0;
   }
+  if (prepared) tracking.step(*detection.detector(), frame.right, sched);
+  {
+    const std::int64_t t0 = sched.now();
+    detection.finish(tracking.positions(), report.detection);
+    tracking.end_frame(detection.detector() ? detection.detector()->last() : perception::DetectionFrame{},
+                       report.people, report.people_count);
+    detect_ns += sched.now() - t0;
+  }
+  if (detection.enabled()) sched.record_stage(rt::Stage::Detect, detect_ns);
+  last_detection = report.detection;
+  last_people = report.people;
+  last_people_count = report.people_count;
   { auto t = sched.stage(rt::Stage::Cues); }
   {
     auto t = sched.stage(rt::Stage::Publish);
     report.sequence = frame.sequence;
     report.capture_wall_ns = frame.capture.wall_ns;
-    report.people_count = 0;
   }
 }
 
@@ -256,6 +275,9 @@ void Pipeline::Impl::write_snapshot(std::int64_t now) {
   s.record_errors = record_errors.load(std::memory_order_relaxed);
   s.detection_totals = detection.totals();
   s.detection = last_detection;
+  s.tracking = tracking.totals();
+  s.people_count = last_people_count;
+  s.people = last_people;
   snapshots.publish();
   last_snapshot_ns = now;
 }
@@ -360,6 +382,8 @@ Status Pipeline::start() {
   const bool truth = m.source->provides_truth();
   if (!m.maps.identity) m.rectified.allocate(size, false);
   if (Status s = m.detection.init(m.cfg.detection, calib); !s) return s;
+  if (m.cfg.detection.enabled)
+    if (Status s = m.tracking.init(m.cfg.tracking, m.cfg.detection.fuzzy_dir, calib); !s) return s;
   if (!m.ring.init(static_cast<std::uint32_t>(m.cfg.pipeline.ring_buffers), size, truth))
     return Status::error("cannot allocate the frame ring");
   if (!m.cfg.record.dir.empty()) {

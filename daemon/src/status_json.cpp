@@ -130,6 +130,11 @@ ojson status_json(const StatusSnapshot& s, std::int64_t now_mono_ns, const Clien
                   {"reports_dropped", s.reports_dropped}};
   j["record"] = {{"dropped", s.record_dropped}, {"errors", s.record_errors}};
   j["detection"] = detection_summary_json(s);
+  const TrackingTotalsReport& t = s.tracking;
+  j["tracking"] = {{"enabled", t.enabled},     {"started", t.started},     {"ended", t.ended},
+                   {"merged", t.merged},       {"displaced", t.displaced}, {"left_view", t.left_view},
+                   {"steps", t.steps},         {"shortcuts", t.shortcuts}, {"unsupported", t.unsupported},
+                   {"budget_cuts", t.budget_cuts}};
   return j;
 }
 
@@ -147,13 +152,16 @@ ojson face_json(const FaceVerdictReport& f) {
   j["position_m"] = {r3(f.position_m[0]), r3(f.position_m[1]), r3(f.position_m[2])};
   j["outcome"] = outcome_name(f.outcome);
   // The tests' inputs are only measured for faces that reached them.
-  const std::string_view o = outcome_name(f.outcome);
-  if (o == "accepted" || o == "fst1" || o == "fst2") {
+  constexpr std::uint8_t kAccepted = 0, kFst1 = 3, kFst2 = 4;  // kFaceOutcomeNames' order
+  static_assert(kFaceOutcomeNames[kAccepted][0] == 'a' && kFaceOutcomeNames[kFst1][3] == '1' &&
+                kFaceOutcomeNames[kFst2][3] == '2');
+  const std::uint8_t o = f.outcome;
+  if (o == kAccepted || o == kFst1 || o == kFst2) {
     j["fst1"] = {{"foreground", r3(f.foreground)},
                  {"stereo", r3(f.stereo)},
                  {"non_occluded", r3(f.non_occluded)},
                  {"visible_person", r3(f.visible_person)}};
-    if (o != "fst1")
+    if (o != kFst1)
       j["fst2"] = {{"average_difference_m", r3(f.average_difference_m)},
                    {"standard_deviation_m", r3(f.depth_sd_m)},
                    {"similar_depth", r3(f.similar_depth)}};

@@ -1,5 +1,7 @@
 # rapport_synthetic: the synthetic stereo world (default frame source, ground truth).
 
+rapport_optimise_hot_loops()
+
 # The default scenario is compiled in from default.toml (re-run on change).
 set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/default.toml)
 file(READ ${CMAKE_CURRENT_SOURCE_DIR}/default.toml RAPPORT_DEFAULT_SCENARIO)

@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -131,6 +132,59 @@ TEST(Rapportd, DetectionsOnTheStatusSocketAndInTheDebugLog) {
   EXPECT_EQ(*rc, 0) << d.log();
   EXPECT_NE(d.log().find("<7>detection: frame "), std::string::npos) << d.log();
   EXPECT_NE(d.log().find(" accepted (VisiblePerson "), std::string::npos) << d.log();
+  fs::remove_all(dir);
+}
+
+// The people the default world's detections start are tracked, shown on
+// ?PEOPLE; with every field, and keep their ids from one query to the next.
+TEST(Rapportd, TracksThePeopleItDetects) {
+  const std::string dir = temp_dir("track");
+  const std::string sock = dir + "/status.sock";
+  Daemon d(rapportd({"--frames", "300", "--fast", "--status-socket", sock}));
+  StatusClient c;
+  ASSERT_TRUE(c.connect(sock, 10s)) << d.log();
+  nlohmann::json first, later, status;
+  const auto end = std::chrono::steady_clock::now() + 60s;
+  while (std::chrono::steady_clock::now() < end && later.is_null()) {
+    auto p = c.query("?PEOPLE;", "PEOPLE");
+    if (!p) break;
+    if (!(*p)["people"].empty()) {
+      if (first.is_null()) {
+        first = *p;
+      } else if ((*p)["sequence"].get<std::uint64_t>() >= first["sequence"].get<std::uint64_t>() + 5) {
+        later = *p;
+        if (auto s = c.query("?STATUS;", "STATUS")) status = *s;
+      }
+    }
+    std::this_thread::sleep_for(20ms);
+  }
+  ASSERT_FALSE(later.is_null()) << "nobody tracked\n" << d.log();
+  const nlohmann::json& p = first["people"][0];
+  for (const char* k : {"id", "head_px", "face_rect", "position_m", "distance_m", "angle_deg", "confidence",
+                        "occluded_fraction", "age_frames", "interest", "human_response"})
+    EXPECT_TRUE(p.contains(k)) << k << " " << p.dump();
+  EXPECT_GT(p["id"].get<int>(), 0);
+  ASSERT_EQ(p["position_m"].size(), 3u);
+  ASSERT_EQ(p["face_rect"].size(), 4u);
+  const double x = p["position_m"][0], y = p["position_m"][1], z = p["position_m"][2];
+  EXPECT_GT(z, 0.4) << p.dump();
+  EXPECT_NEAR(p["distance_m"].get<double>(), std::sqrt(x * x + y * y + z * z), 0.01) << p.dump();
+  EXPECT_NEAR(p["angle_deg"].get<double>(), std::atan2(x, z) * 180.0 / M_PI, 0.1) << p.dump();
+  EXPECT_GE(p["confidence"].get<double>(), 0.0);
+  EXPECT_LE(p["confidence"].get<double>(), 1.0);
+  EXPECT_GE(p["occluded_fraction"].get<double>(), 0.0);
+  EXPECT_LE(p["occluded_fraction"].get<double>(), 1.0);
+  bool kept = false;
+  for (const auto& q : later["people"])
+    kept = kept || (q["id"] == p["id"] && q["age_frames"].get<int>() > p["age_frames"].get<int>());
+  EXPECT_TRUE(kept) << "id " << p["id"] << " not kept:\n" << first.dump() << "\n" << later.dump();
+  ASSERT_FALSE(status.is_null());
+  EXPECT_TRUE(status["tracking"]["enabled"].get<bool>()) << status.dump();
+  EXPECT_GE(status["tracking"]["started"].get<int>(), 1) << status.dump();
+  EXPECT_GE(status["people"].get<int>(), 1) << status.dump();
+  auto rc = d.wait(60s);
+  ASSERT_TRUE(rc) << d.log();
+  EXPECT_EQ(*rc, 0) << d.log();
   fs::remove_all(dir);
 }
 

@@ -8,26 +8,11 @@
 
 #include <nlohmann/json.hpp>
 
+#include "eval_run.hpp"
+
 namespace {
 
-struct EvalRun {
-  int rc = -1;
-  std::string out;
-};
-
-EvalRun run(const std::string& cmd) {
-  EvalRun r;
-  FILE* p = popen(cmd.c_str(), "r");
-  if (!p) return r;
-  char buf[4096];
-  std::size_t n;
-  while ((n = fread(buf, 1, sizeof buf, p)) > 0) r.out.append(buf, n);
-  const int st = pclose(p);
-  r.rc = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
-  return r;
-}
-
-bool have_genki() { return std::filesystem::exists(RAPPORT_SOURCE_DIR "/../shared/data/faces/genki4k/labels.csv"); }
+using namespace rapport::test;
 
 // Sanitizer builds are many times slower: the first 10 s of each scenario.
 #ifdef RAPPORT_SANITIZER
@@ -37,7 +22,6 @@ constexpr const char* kFrames = "";
 #endif
 
 const std::string kEval = std::string(RAPPORT_EVAL) + " detect --fuzzy-dir " RAPPORT_SOURCE_DIR "/config/fuzzy";
-const std::string kScenarios = RAPPORT_SOURCE_DIR "/tests/scenarios/";
 
 }  // namespace
 

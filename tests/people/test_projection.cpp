@@ -114,7 +114,17 @@ path = [[0.0, -0.9, 3.5]]
     const hal::PersonTruth& t = w.frame.truth.people[static_cast<std::size_t>(i)];
     const float z = t.head_m[2];
     const float z_face = z - 0.5f * body.head_depth_m;  // what stereo sees
-    const cv::Point2f head = head_from_face(t.face_rect, z_face, body, w.calib);
+    // The truth rectangle is brow to chin: a detector box centred where the
+    // face is, for this check of the geometry.
+    BodyModel truth_box = body;
+    truth_box.detector_box_below_head_m = body.face_below_head_m;
+    const cv::Point2f head = head_from_face(t.face_rect, z_face, truth_box, w.calib);
+    // The face rectangle back from the head: the truth's, to the pixel.
+    const cv::Rect face = face_from_head(t.head_px, z_face, body, w.calib);
+    EXPECT_NEAR(face.x, t.face_rect.x, 1) << i;
+    EXPECT_NEAR(face.y, t.face_rect.y, 1) << i;
+    EXPECT_NEAR(face.width, t.face_rect.width, 1) << i;
+    EXPECT_NEAR(face.height, t.face_rect.height, 1) << i;
     // The rectangle is rounded to whole pixels.
     EXPECT_NEAR(head.x, t.head_px.x, 0.75) << i;
     EXPECT_NEAR(head.y, t.head_px.y, 0.75) << i;

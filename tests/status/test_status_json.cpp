@@ -55,7 +55,7 @@ TEST(StatusJson, VersionShape) {
   EXPECT_EQ(v["class"], "VERSION");
   EXPECT_EQ(v["release"], "1.2.3");
   EXPECT_EQ(v["proto_major"], 1);
-  EXPECT_EQ(v["proto_minor"], 1);
+  EXPECT_EQ(v["proto_minor"], 2);
 }
 
 TEST(StatusJson, StatusHasEveryKeyInOrder) {
@@ -65,7 +65,10 @@ TEST(StatusJson, StatusHasEveryKeyInOrder) {
                                                "budget_ms", "frame_ms", "deadline_misses", "stages",
                                                "allocations_per_frame", "camera_allocations_per_frame",
                                                "tracker_budget_cuts", "people", "clients", "record",
-                                               "detection"}));
+                                               "detection", "tracking"}));
+  EXPECT_EQ(keys(j["tracking"]), (std::vector<std::string>{"enabled", "started", "ended", "merged", "displaced",
+                                                           "left_view", "steps", "shortcuts", "unsupported",
+                                                           "budget_cuts"}));
   EXPECT_EQ(j["class"], "STATUS");
   EXPECT_DOUBLE_EQ(j["uptime_s"].get<double>(), 10.5);
   EXPECT_EQ(j["source"]["kind"], "synthetic");
@@ -90,6 +93,22 @@ TEST(StatusJson, StatusHasEveryKeyInOrder) {
   EXPECT_EQ(j["clients"]["dropped_updates"], 42);
   // Floats are rounded, not widened: "12.3", not "12.300000190734863".
   EXPECT_NE(j.dump().find("\"p99\":12.3,"), std::string::npos) << j.dump();
+}
+
+TEST(StatusJson, StatusShowsTrackingTotals) {
+  StatusSnapshot s = sample_snapshot();
+  s.tracking.enabled = true;
+  s.tracking.started = 7;
+  s.tracking.ended = 5;
+  s.tracking.shortcuts = 1234;
+  s.tracking.budget_cuts = 2;
+  const ojson t = status_json(s, 0, {})["tracking"];
+  EXPECT_EQ(t["enabled"], true);
+  EXPECT_EQ(t["started"], 7);
+  EXPECT_EQ(t["ended"], 5);
+  EXPECT_EQ(t["shortcuts"], 1234);
+  EXPECT_EQ(t["budget_cuts"], 2);
+  EXPECT_EQ(t["merged"], 0);
 }
 
 namespace {

@@ -119,10 +119,11 @@ TEST(SadMatcher, RejectsBadSizes) {
   StereoMatcher sm;
   const cv::Mat grey(240, 320, CV_8UC1, cv::Scalar(0));
   EXPECT_FALSE(sm.compute(grey, grey)) << "compute before init";
-  // 64 disparities and a 9 px block need 72 columns for one full window.
-  EXPECT_FALSE(sm.init(sad_config(), hal::StereoCalibration::ideal({71, 240}, 400, 0.12)));
-  EXPECT_TRUE(sm.init(sad_config(), hal::StereoCalibration::ideal({72, 240}, 400, 0.12)));
-  EXPECT_TRUE(sm.compute(cv::Mat(240, 72, CV_8UC1, cv::Scalar(0)), cv::Mat(240, 72, CV_8UC1, cv::Scalar(0))));
+  // 80 disparities and a 9 px block need 88 columns for one full window.
+  ASSERT_EQ(sad_config().num_disparities, 80);
+  EXPECT_FALSE(sm.init(sad_config(), hal::StereoCalibration::ideal({87, 240}, 400, 0.12)));
+  EXPECT_TRUE(sm.init(sad_config(), hal::StereoCalibration::ideal({88, 240}, 400, 0.12)));
+  EXPECT_TRUE(sm.compute(cv::Mat(240, 88, CV_8UC1, cv::Scalar(0)), cv::Mat(240, 88, CV_8UC1, cv::Scalar(0))));
   EXPECT_FALSE(sm.init(sad_config(), hal::StereoCalibration::ideal({320, 6}, 400, 0.12)));
   ASSERT_TRUE(sm.init(sad_config(), hal::StereoCalibration::ideal({320, 240}, 400, 0.12)));
   EXPECT_TRUE(sm.compute(grey, grey));

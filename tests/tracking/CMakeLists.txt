@@ -1,5 +1,5 @@
 # Colour models of the trackers: HSV bin image, ellipse histograms, Bhattacharyya.
-add_executable(test_tracking test_quantiser.cpp test_colour_histogram.cpp test_flpf.cpp)
+add_executable(test_tracking test_quantiser.cpp test_colour_histogram.cpp test_flpf.cpp test_people_tracker.cpp test_condensation.cpp)
 target_link_libraries(test_tracking PRIVATE rapport_tracking rapport_synthetic rapport_alloc_hook
   opencv_imgproc GTest::gtest_main)
 target_compile_definitions(test_tracking PRIVATE RAPPORT_SOURCE_DIR="${CMAKE_SOURCE_DIR}")

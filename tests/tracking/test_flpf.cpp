@@ -18,109 +18,15 @@
 #include "rapport/perception/occlusion_map.hpp"
 #include "rapport/perception/person_tests.hpp"
 #include "rapport/realtime/alloc_counter.hpp"
+#include "tracking_frames.hpp"
 
 using namespace rapport;
 using namespace rapport::perception;
+using rapport::test::kPassing;
+using rapport::test::kWalk;
+using rapport::test::Sequence;
 
 namespace {
-
-// one_person_walk.toml: 5 m -> 0.7 m over 12 s, faces procedural.
-const char* kWalk = R"([scenario]
-fps = 15.0
-duration_s = 30.0
-loop = true
-seed = 11
-[camera]
-height_m = 1.4
-[faces]
-source = "procedural"
-[[person]]
-id = 1
-skin_tone = 2
-head_height_m = 1.55
-shirt_color = [50, 120, 60]
-path = [[0.0, 0.0, 5.0], [12.0, 0.0, 0.7], [15.0, 0.0, 0.7], [27.0, 0.0, 5.0], [30.0, 0.0, 5.0]]
-)";
-
-// The near, shorter one (red, 2 m) walks right while the far, taller one
-// (blue, 3 m) walks left; they pass at ~3.3 s (frame 50), the near head and
-// torso covering the far torso and the lower part of its head.
-const char* kPassing = R"([scenario]
-fps = 15.0
-duration_s = 8.0
-loop = false
-seed = 5
-[faces]
-source = "procedural"
-[[person]]
-id = 1
-skin_tone = 1
-head_height_m = 1.45
-shirt_color = [200, 50, 40]
-path = [[0.0, -0.7, 2.0], [6.7, 0.7, 2.0]]
-[[person]]
-id = 2
-skin_tone = 3
-head_height_m = 1.92
-shirt_color = [40, 60, 200]
-path = [[0.0, 0.9, 3.0], [6.7, -0.9, 3.0]]
-)";
-
-// A scenario rendered frame by frame, with the truth foreground (true depth
-// off the empty room's by more than 5 cm) and the HSV bin image.
-class Sequence {
- public:
-  explicit Sequence(const std::string& toml) {
-    using namespace rapport::drivers::synthetic;
-    auto sc = parse_scenario(toml, "flpf.toml", ".");
-    if (!sc) {
-      error = sc.message();
-      return;
-    }
-    Scenario empty = sc.value();
-    empty.people.clear();
-    SyntheticOptions opt;
-    opt.pacing = Pacing::AsFastAsPossible;
-    src_ = std::make_unique<SyntheticSource>(sc.value(), opt);
-    bg_ = std::make_unique<SyntheticSource>(empty, opt);
-    if (Status s = src_->open(); !s) error = s.message();
-    if (Status s = bg_->open(); !s) error = s.message();
-    if (!error.empty()) return;
-    calib = src_->calibration();
-    frame.allocate(calib.image_size, true);
-    empty_.allocate(calib.image_size, true);
-    foreground.create(calib.image_size, CV_8UC1);
-    if (Status s = quantiser.init(calib.image_size, HsvBins{}); !s) error = s.message();
-  }
-  bool render(std::uint64_t index) {
-    if (src_->render(index, frame) != hal::GrabStatus::Ok || bg_->render(index, empty_) != hal::GrabStatus::Ok)
-      return false;
-    for (int y = 0; y < foreground.rows; ++y)
-      for (int x = 0; x < foreground.cols; ++x) {
-        const float a = frame.truth.depth_m.at<float>(y, x), b = empty_.truth.depth_m.at<float>(y, x);
-        foreground.at<std::uint8_t>(y, x) = std::isfinite(a) && !(std::fabs(a - b) <= 0.05f) ? 255 : 0;
-      }
-    return quantiser.quantise(frame.right);
-  }
-  FrameInputs inputs(const OcclusionMap* occlusion = nullptr) const {
-    return {&quantiser.bins(), &frame.truth.depth_m, &foreground, occlusion};
-  }
-  const hal::PersonTruth* person(int id) const {
-    for (int i = 0; i < frame.truth.count; ++i)
-      if (frame.truth.people[static_cast<std::size_t>(i)].id == id) return &frame.truth.people[static_cast<std::size_t>(i)];
-    return nullptr;
-  }
-
-  std::string error;
-  hal::StereoCalibration calib;
-  hal::StereoFrame frame;
-  cv::Mat foreground;
-  HsvQuantiser quantiser;
-
- private:
-  std::unique_ptr<drivers::synthetic::SyntheticSource> src_, bg_;
-  hal::StereoFrame empty_;
-};
 
 fuzzy::Engine load(const char* name) {
   auto e = fuzzy::load_fcl(std::string(RAPPORT_SOURCE_DIR "/config/fuzzy/") + name + ".fcl");
@@ -142,7 +48,7 @@ bool start_on(FlpfTracker& t, Track& track, const Sequence& s, int id, std::uint
   track.id = id;
   track.label = label;
   const float z = face_depth(p->face_rect, s.frame.truth.depth_m);
-  t.start(track, p->face_rect, z, s.inputs(occ));
+  t.start(track, test::detector_box(*p, s.calib), z, s.inputs(occ));
   return track.active;
 }
 
@@ -218,7 +124,7 @@ TEST(Flpf, FollowsOnePersonWalking) {
     const auto t0 = std::chrono::steady_clock::now();
     const StepResult ra = blind.step(a, s.inputs(), {});
     step_us += std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count();
-    const cv::Rect faces[] = {p->face_rect};
+    const cv::Rect faces[] = {test::detector_box(*p, s.calib)};
     const StepResult rb = assisted.step(b, s.inputs(), faces);
     ASSERT_TRUE(ra.valid && rb.valid);
     EXPECT_EQ(ra.evaluated, 50);
@@ -334,7 +240,7 @@ TEST(Flpf, StepDoesNotAllocate) {
   std::uint64_t allocs = 0;
   for (int i = 101; i < 111; ++i) {
     ASSERT_TRUE(s.render(static_cast<std::uint64_t>(i)));
-    const cv::Rect faces[] = {s.person(1)->face_rect};
+    const cv::Rect faces[] = {test::detector_box(*s.person(1), s.calib)};
     realtime::AllocationScope scope;
     occ.clear();
     (void)t.step(track, s.inputs(&occ), i % 2 ? std::span<const cv::Rect>(faces) : std::span<const cv::Rect>());

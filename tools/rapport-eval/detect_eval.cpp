@@ -66,6 +66,21 @@ void DetectCounts::add(const DetectCounts& o) {
   tests_ms.insert(tests_ms.end(), o.tests_ms.begin(), o.tests_ms.end());
 }
 
+Result<std::unique_ptr<perc::PeopleDetector>> make_detector(const syn::Scenario& sc, const hal::StereoCalibration& calib,
+                                                            const daemon::DetectionSettings& settings) {
+  using R = Result<std::unique_ptr<perc::PeopleDetector>>;
+  // The scenario knows the camera's mount height; a robot's config would.
+  perc::DetectionConfig dc = settings.perception;
+  if (dc.faces.camera_height_m > 0.f) dc.faces.camera_height_m = static_cast<float>(sc.camera.height_m);
+  auto fst1 = fuzzy::load_fcl(settings.fuzzy_dir + "/FST1.fcl");
+  if (!fst1) return R::error(fst1.message());
+  auto fst2 = fuzzy::load_fcl(settings.fuzzy_dir + "/FST2.fcl");
+  if (!fst2) return R::error(fst2.message());
+  auto det = std::make_unique<perc::PeopleDetector>();
+  if (Status s = det->init(dc, calib, std::move(fst1.value()), std::move(fst2.value())); !s) return R::error(s.message());
+  return R(std::move(det));
+}
+
 Result<DetectCounts> evaluate_detect(const std::string& path, const DetectOptions& opt) {
   auto sc = syn::load_scenario(path);
   if (!sc) return Result<DetectCounts>::error(sc.message());
@@ -76,16 +91,10 @@ Result<DetectCounts> evaluate_detect(const std::string& path, const DetectOption
   if (Status s = src.open(); !s) return Result<DetectCounts>::error(path + ": " + s.message());
   const hal::StereoCalibration& calib = src.calibration();
 
-  // The scenario knows the camera's mount height; a robot's config would.
-  perc::DetectionConfig dc = opt.settings.perception;
-  if (dc.faces.camera_height_m > 0.f) dc.faces.camera_height_m = static_cast<float>(sc.value().camera.height_m);
-  auto fst1 = fuzzy::load_fcl(opt.settings.fuzzy_dir + "/FST1.fcl");
-  if (!fst1) return Result<DetectCounts>::error(fst1.message());
-  auto fst2 = fuzzy::load_fcl(opt.settings.fuzzy_dir + "/FST2.fcl");
-  if (!fst2) return Result<DetectCounts>::error(fst2.message());
-  perc::PeopleDetector det;
-  if (Status s = det.init(dc, calib, std::move(fst1.value()), std::move(fst2.value())); !s)
-    return Result<DetectCounts>::error(path + ": " + s.message());
+  auto made = make_detector(sc.value(), calib, opt.settings);
+  if (!made) return Result<DetectCounts>::error(path + ": " + made.message());
+  perc::PeopleDetector& det = *made.value();
+  const perc::DetectionConfig& dc = det.config();
 
   // "Raw": the face detector alone, as the thesis' OpenCV detector ran --
   // the same cascade and depth/height gates, but no foreground gate and no

@@ -4,6 +4,7 @@
 
 #include <array>
 #include <cstdint>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
@@ -12,6 +13,7 @@
 
 #include "rapport/daemon/config.hpp"
 #include "rapport/hal/status.hpp"
+#include "rapport/perception/people_detector.hpp"
 #include "truth.hpp"
 
 namespace rapport::eval {
@@ -37,6 +39,12 @@ struct DetectCounts {
 
   void add(const DetectCounts& o);
 };
+
+// The detection stage as the daemon builds it from `settings`, with the
+// scenario's camera height for the height gate.
+Result<std::unique_ptr<perception::PeopleDetector>> make_detector(const drivers::synthetic::Scenario& sc,
+                                                                  const hal::StereoCalibration& calib,
+                                                                  const daemon::DetectionSettings& settings);
 
 Result<DetectCounts> evaluate_detect(const std::string& scenario, const DetectOptions& options);
 

@@ -1,7 +1,9 @@
 // rapport-eval: scores rapport's perception on synthetic scenarios against
 // their ground truth.
 //   rapport-eval detect SCENARIO... [--json] [--frames N] [--seed S]
-//                [--config rapportd.toml] [--fuzzy-dir DIR]
+//                [--config rapportd.toml] [--fuzzy-dir DIR] [--explain]
+//   rapport-eval track SCENARIO... [--tracker flpf|pf|nummiaro|camshift|csrt|kcf]
+//                [--seeds N] [--json] [--frames N] [--seed S] [--config] [--fuzzy-dir]
 #include <cstdio>
 #include <filesystem>
 #include <string>
@@ -10,25 +12,79 @@
 #include <CLI/CLI.hpp>
 
 #include "detect_eval.hpp"
+#include "track_eval.hpp"
 #include "rapport/daemon/config.hpp"
 
 namespace {
 
 using namespace rapport;
 
-// The detection settings: a rapportd.toml's [detection] and [body], or the
-// defaults. The rule bases default to the installed ones, else the source
-// tree's (an uninstalled build).
-Result<daemon::DetectionSettings> settings_from(const std::string& config, const std::string& fuzzy_dir) {
+// The perception settings: a rapportd.toml's [detection], [body] and
+// [tracking], or the defaults. The rule bases default to the installed
+// ones, else the source tree's (an uninstalled build).
+Result<daemon::Config> config_from(const std::string& config, const std::string& fuzzy_dir) {
   auto c = config.empty() ? daemon::parse_config("", "<built-in>") : daemon::load_config(config);
-  if (!c) return Result<daemon::DetectionSettings>::error(c.message());
-  daemon::DetectionSettings s = c.value().detection;
+  if (!c) return c;
+  daemon::DetectionSettings& s = c.value().detection;
   if (!fuzzy_dir.empty()) {
     s.fuzzy_dir = fuzzy_dir;
   } else if (config.empty() && !std::filesystem::exists(s.fuzzy_dir)) {
     s.fuzzy_dir = RAPPORT_SOURCE_DIR "/config/fuzzy";
   }
-  return s;
+  return c;
+}
+
+Result<daemon::DetectionSettings> settings_from(const std::string& config, const std::string& fuzzy_dir) {
+  auto c = config_from(config, fuzzy_dir);
+  if (!c) return Result<daemon::DetectionSettings>::error(c.message());
+  return c.value().detection;
+}
+
+int run_track(const std::vector<std::string>& scenarios, const std::string& config, const std::string& fuzzy_dir,
+              const std::string& tracker, int seeds, int frames, long long seed, bool json) {
+  auto c = config_from(config, fuzzy_dir);
+  if (!c) {
+    std::fprintf(stderr, "rapport-eval: %s\n", c.message().c_str());
+    return 1;
+  }
+  eval::TrackOptions opt;
+  opt.detection = c.value().detection;
+  opt.tracking = c.value().tracking;
+  opt.tracker = tracker;
+  opt.seeds = seeds;
+  opt.max_frames = frames;
+  if (seed >= 0) opt.scene_seed = static_cast<std::uint64_t>(seed);
+  nlohmann::ordered_json out = nlohmann::ordered_json::object();
+  out["tracker"] = tracker;
+  out["scenarios"] = nlohmann::ordered_json::array();
+  eval::TrackRun overall;
+  if (!json) eval::print_track_header(tracker);
+  for (const std::string& path : scenarios) {
+    auto r = eval::evaluate_track(path, opt);
+    if (!r) {
+      std::fprintf(stderr, "rapport-eval: %s\n", r.message().c_str());
+      return 1;
+    }
+    const std::string name = std::filesystem::path(path).stem().string();
+    if (json) {
+      nlohmann::ordered_json e = nlohmann::ordered_json::object();
+      e["name"] = name;
+      e["file"] = path;
+      e.update(eval::to_json(r.value()));
+      out["scenarios"].push_back(std::move(e));
+    } else {
+      eval::print_track_row(name, r.value());
+      std::fflush(stdout);
+    }
+    overall.add(r.value());
+  }
+  if (json) {
+    out["overall"] = eval::to_json(overall);
+    std::printf("%s\n", out.dump(1).c_str());
+  } else {
+    eval::print_track_row("overall", overall);
+  }
+  return 0;
 }
 
 int run_detect(const std::vector<std::string>& scenarios, const std::string& config, const std::string& fuzzy_dir,
@@ -94,7 +150,23 @@ int main(int argc, char** argv) {
   detect->add_option("--seed", seed, "override each scenario's seed")->check(CLI::NonNegativeNumber);
   detect->add_flag("--json", json, "one JSON object instead of the table");
   detect->add_flag("--explain", explain, "print each true face the stage rejected, with FST1/FST2's inputs (stderr)");
+  std::string tracker = "flpf";
+  int seeds = 30;
+  CLI::App* track = app.add_subcommand("track", "people tracking: head and size RMSE, ID switches, lost frames, cost");
+  track->add_option("scenarios", scenarios, "scenario TOML files")->required()->check(CLI::ExistingFile);
+  track->add_option("--tracker", tracker,
+                    "ours: flpf, pf (the probabilistic tracker); or a baseline: nummiaro, camshift, csrt, kcf")
+      ->check(CLI::IsMember({"flpf", "pf", "nummiaro", "camshift", "csrt", "kcf"}));
+  track->add_option("--seeds", seeds, "tracker seeds per scenario (stochastic trackers; default 30)")
+      ->check(CLI::PositiveNumber);
+  track->add_option("--config", config, "take [detection], [body] and [tracking] from this rapportd.toml")
+      ->check(CLI::ExistingFile);
+  track->add_option("--fuzzy-dir", fuzzy_dir, "folder of the FCL rule bases")->check(CLI::ExistingDirectory);
+  track->add_option("--frames", frames, "frames per scenario (default: its length)")->check(CLI::NonNegativeNumber);
+  track->add_option("--seed", seed, "override each scenario's seed (sensor noise)")->check(CLI::NonNegativeNumber);
+  track->add_flag("--json", json, "one JSON object instead of the table");
   CLI11_PARSE(app, argc, argv);
   if (*detect) return run_detect(scenarios, config, fuzzy_dir, frames, seed, json, explain);
+  if (*track) return run_track(scenarios, config, fuzzy_dir, tracker, seeds, frames, seed, json);
   return 2;
 }

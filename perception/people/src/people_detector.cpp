@@ -83,31 +83,60 @@ Status PeopleDetector::prepare(const cv::Mat& left, const cv::Mat& right) {
   frame_.timings.background_ms = ms_since(t);
   occlusion_.clear();
   prepared_ = true;
+  faces_found_ = false;
+  found_ = 0;
+  frame_.timings.faces_ms = frame_.timings.tests_ms = 0.f;
   return Status::ok();
+}
+
+std::span<const cv::Rect> PeopleDetector::find_faces() {
+  if (prepared_ && !faces_found_) {
+    faces_found_ = true;
+    Clock::time_point t = Clock::now();
+    // While the background is being learnt the foreground is empty: search
+    // everywhere rather than nowhere, so candidates still show.
+    const cv::Mat none;
+    const std::span<const FaceCandidate> found =
+        faces_.detect(gray_right_, stereo_.depth(), background_.ready() ? foreground() : none);
+    found_ = std::min(found.size(), rects_.size());
+    for (std::size_t i = 0; i < found_; ++i) {
+      rects_[i] = found[i].rect;
+      neighbours_[i] = found[i].neighbours;
+    }
+    frame_.timings.faces_ms = ms_since(t);
+  }
+  return {rects_.data(), prepared_ ? found_ : 0};
 }
 
 const DetectionFrame& PeopleDetector::detect(std::span<const cv::Point3f> tracked) {
   frame_.faces = {};
   frame_.accepted = 0;
   frame_.background_ready = background_.ready();
-  frame_.timings.faces_ms = frame_.timings.tests_ms = 0.f;
-  if (!prepared_) return frame_;
+  if (!prepared_) {
+    frame_.timings.faces_ms = frame_.timings.tests_ms = 0.f;
+    return frame_;
+  }
+  const std::span<const cv::Rect> faces = find_faces();
   prepared_ = false;
-  Clock::time_point t = Clock::now();
-  // While the background is being learnt the foreground is empty: search
-  // everywhere rather than nowhere, so candidates still show.
-  const cv::Mat none;
-  const std::span<const FaceCandidate> found =
-      faces_.detect(gray_right_, stereo_.depth(), frame_.background_ready ? foreground() : none);
-  frame_.timings.faces_ms = ms_since(t);
+  return verify(faces, stereo_.depth(), foreground(), background_.ready(), occlusion_, tracked);
+}
 
-  const std::size_t n = std::min(found.size(), reports_.size());
+const DetectionFrame& PeopleDetector::verify(std::span<const cv::Rect> faces, const cv::Mat& depth,
+                                             const cv::Mat& fg, bool background_ready, OcclusionMap& occlusion,
+                                             std::span<const cv::Point3f> tracked) {
+  frame_.faces = {};
+  frame_.accepted = 0;
+  frame_.background_ready = background_ready;
+  Clock::time_point t = Clock::now();
+  const std::size_t n = std::min(faces.size(), reports_.size());
+  // Candidates found by find_faces() keep their neighbour counts.
+  const bool ours = faces.data() == rects_.data();
   for (std::size_t i = 0; i < n; ++i) {
     FaceReport& r = reports_[i];
     r = FaceReport{};
-    r.rect = found[i].rect;
-    r.neighbours = found[i].neighbours;
-    r.depth_m = face_depth(r.rect, stereo_.depth());
+    r.rect = faces[i];
+    r.neighbours = ours ? neighbours_[i] : 0;
+    r.depth_m = face_depth(r.rect, depth);
   }
   // Nearest first, as the occlusion map is drawn; no depth last. The
   // candidates come largest first, which breaks ties deterministically.
@@ -134,16 +163,16 @@ const DetectionFrame& PeopleDetector::detect(std::span<const cv::Point3f> tracke
       r.outcome = FaceOutcome::Known;
       continue;
     }
-    r.measures = measure_projection(r.projection, r.depth_m, foreground(), stereo_.depth(), occlusion_);
+    r.measures = measure_projection(r.projection, r.depth_m, fg, depth, occlusion);
     r.verdict = tests_.evaluate(r.measures);
     if (!r.verdict.passed_fst1) {
       r.outcome = FaceOutcome::FailedFst1;
     } else if (!r.verdict.passed_fst2) {
       r.outcome = FaceOutcome::FailedFst2;
-    } else if (frame_.background_ready && next_label <= OcclusionMap::kMaxPeople) {
+    } else if (background_ready && next_label <= OcclusionMap::kMaxPeople) {
       r.outcome = FaceOutcome::Accepted;
       r.label = next_label++;
-      (void)occlusion_.draw(r.label, r.projection, foreground(), stereo_.depth());
+      (void)occlusion.draw(r.label, r.projection, fg, depth);
       ++frame_.accepted;
     } else {
       r.outcome = FaceOutcome::FailedFst1;  // no foreground yet: not a visible person

@@ -10,8 +10,11 @@ Status BodyModel::validate() const {
   if (!positive(head_width_m) || !positive(head_height_m) || !positive(torso_width_m) ||
       !positive(torso_height_m) || !positive(head_to_torso_m))
     return Status::error("body sizes must be in (0, 3) m");
-  if (!std::isfinite(face_below_head_m) || std::fabs(face_below_head_m) > head_height_m / 2)
-    return Status::error("face_below_head_m must lie within the head");
+  if (!std::isfinite(face_below_head_m) || std::fabs(face_below_head_m) > head_height_m / 2 ||
+      !std::isfinite(detector_box_below_head_m) || std::fabs(detector_box_below_head_m) > head_height_m / 2)
+    return Status::error("face_below_head_m and detector_box_below_head_m must lie within the head");
+  if (!(face_width_m > 0.f && face_width_m <= head_width_m) || !(face_height_m > 0.f && face_height_m <= head_height_m))
+    return Status::error("the face must be positive and fit the head");
   if (!std::isfinite(head_depth_m) || head_depth_m < 0.f || head_depth_m > 0.5f)
     return Status::error("head_depth_m must be in [0, 0.5] m");
   return Status::ok();
@@ -103,7 +106,19 @@ cv::Point2f head_from_face(const cv::Rect& face, float face_depth_m, const BodyM
   const float z = head_centre_depth(face_depth_m, body);
   const auto cx = static_cast<float>(calib.cx), cy = static_cast<float>(calib.cy);
   return {cx + static_cast<float>(calib.fx) * f.x / z,
-          cy + static_cast<float>(calib.fy) * (f.y - body.face_below_head_m) / z};
+          cy + static_cast<float>(calib.fy) * (f.y - body.detector_box_below_head_m) / z};
+}
+
+cv::Rect face_from_head(cv::Point2f head_px, float face_depth_m, const BodyModel& body,
+                        const hal::StereoCalibration& calib) noexcept {
+  if (!(face_depth_m > 0.f)) return {};
+  const cv::Point3f h = back_project(head_px, head_centre_depth(face_depth_m, body), calib);
+  const auto fx = static_cast<float>(calib.fx), fy = static_cast<float>(calib.fy);
+  const float cx = static_cast<float>(calib.cx) + fx * h.x / face_depth_m;
+  const float cy = static_cast<float>(calib.cy) + fy * (h.y + body.face_below_head_m) / face_depth_m;
+  const float w = fx * body.face_width_m / face_depth_m, hh = fy * body.face_height_m / face_depth_m;
+  return {static_cast<int>(std::lround(cx - 0.5f * w)), static_cast<int>(std::lround(cy - 0.5f * hh)),
+          static_cast<int>(std::lround(w)), static_cast<int>(std::lround(hh))};
 }
 
 cv::Point3f back_project(cv::Point2f px, float depth_m, const hal::StereoCalibration& calib) noexcept {

@@ -62,28 +62,6 @@ Status FlpfConfig::validate() const {
   return body.validate();
 }
 
-std::uint64_t FlpfTracker::Rng::next() noexcept {
-  s ^= s >> 12;
-  s ^= s << 25;
-  s ^= s >> 27;
-  return s * 2685821657736338717ull;
-}
-
-float FlpfTracker::Rng::gaussian() noexcept {
-  if (has_spare) {
-    has_spare = false;
-    return spare;
-  }
-  // 24-bit uniforms; u1 in (0, 1] so the log is finite.
-  const float u1 = static_cast<float>((next() >> 40) + 1) * (1.f / 16777216.f);
-  const float u2 = static_cast<float>(next() >> 40) * (1.f / 16777216.f);
-  const float r = std::sqrt(-2.f * std::log(u1));
-  const float a = 6.2831853f * u2;
-  spare = r * std::sin(a);
-  has_spare = true;
-  return r * std::cos(a);
-}
-
 Status FlpfTracker::init(const FlpfConfig& config, const hal::StereoCalibration& calib, fuzzy::Engine fsri,
                          fuzzy::Engine fsfi, fuzzy::Engine fsc, fuzzy::Engine fsppdi, fuzzy::Engine fsti) {
   ready_ = false;
@@ -138,7 +116,7 @@ cv::Point2f FlpfTracker::face_centre(cv::Point2f head_px, float depth_m) const n
   const cv::Point3f h = back_project(head_px, zc, calib_);
   const auto fx = static_cast<float>(calib_.fx), fy = static_cast<float>(calib_.fy);
   return {static_cast<float>(calib_.cx) + fx * h.x / depth_m,
-          static_cast<float>(calib_.cy) + fy * (h.y + config_.body.face_below_head_m) / depth_m};
+          static_cast<float>(calib_.cy) + fy * (h.y + config_.body.detector_box_below_head_m) / depth_m};
 }
 
 // The particle's depth: the median over the central half of its face of the
@@ -199,6 +177,9 @@ ParticleObservation FlpfTracker::observe(const Track& track, const FrameInputs& 
     ColourHistogram& h = k == 0 ? head_obs_ : torso_obs_;
     const int st = stride_for(e);
     const auto wgt = static_cast<double>(st * st);
+    // Epanechnikov weights (1 - r^2) when configured: the centre is the
+    // person, the border often the background, so rho peaks at the head.
+    const float inv_a = 1.f / std::max(e.half_axes.width, 0.5f), inv_b = 1.f / std::max(e.half_axes.height, 0.5f);
     for (Span s : EllipseSpans(e, size)) {
       if (s.y % st != 0) continue;
       const std::uint8_t* b = in.bins->ptr<std::uint8_t>(s.y);
@@ -207,6 +188,7 @@ ParticleObservation FlpfTracker::observe(const Track& track, const FrameInputs& 
       const std::uint8_t* l = labels ? labels->ptr<std::uint8_t>(s.y) : nullptr;
       int c_all = 0, c_free = 0, c_fg = 0, c_st = 0, c_n = 0;
       float hist_add = 0.f;
+      const float ry = (static_cast<float>(s.y) - e.centre.y) * inv_b, row = 1.f - ry * ry;
       for (int x = (s.x0 + st - 1) / st * st; x < s.x1; x += st) {
         ++c_all;
         if (l && !is_free(l[x], self)) continue;
@@ -215,8 +197,13 @@ ParticleObservation FlpfTracker::observe(const Track& track, const FrameInputs& 
         c_fg += is_fg;
         c_st += has;
         if (is_fg) {
-          h.bin[b[x]] += 1.f;
-          hist_add += 1.f;
+          float w = 1.f;
+          if (config_.kernel) {
+            const float rx = (static_cast<float>(x) - e.centre.x) * inv_a;
+            w = std::max(row - rx * rx, 0.f);
+          }
+          h.bin[b[x]] += w;
+          hist_add += w;
           if (has) {
             const double dz = static_cast<double>(d[x]) - z0;
             sum += dz;
@@ -266,12 +253,13 @@ void FlpfTracker::start(Track& track, const cv::Rect& face, float face_depth_m, 
   track.head_px = head_from_face(face, face_depth_m, config_.body, calib_);
   track.depth_m = face_depth_m;
   track.position_m = back_project(track.head_px, head_centre_depth(face_depth_m, config_.body), calib_);
-  track.face_rect = face;
+  track.face_rect = face_from_head(track.head_px, face_depth_m, config_.body, calib_);
   track.head_model.reset(config_.bins.size());
   track.torso_model.reset(config_.bins.size());
   const PersonProjection p = project_person(track.head_px, face_depth_m, config_.body, calib_);
   const cv::Mat* labels = in.occlusion ? &in.occlusion->labels() : nullptr;
   AccumulateOptions opt;
+  opt.kernel = config_.kernel;
   opt.stride = stride_for(p.head);
   accumulate(track.head_model, *in.bins, p.head, labels, track.label, in.foreground, opt);
   opt.stride = stride_for(p.torso);
@@ -293,6 +281,7 @@ void FlpfTracker::update_models(Track& track, const FrameInputs& in) noexcept {
     const Ellipse& e = k == 0 ? p.head : p.torso;
     ColourHistogram& obs = k == 0 ? head_obs_ : torso_obs_;
     AccumulateOptions opt;
+    opt.kernel = config_.kernel;
     opt.stride = stride_for(e);
     obs.reset(config_.bins.size());
     const int counted = accumulate(obs, *in.bins, e, labels, track.label, in.foreground, opt);
@@ -326,7 +315,6 @@ StepResult FlpfTracker::step(Track& track, const FrameInputs& in, std::span<cons
     heads_[nf++] = h;
   }
   const std::span<const cv::Point2f> heads(heads_.data(), nf);
-  const float old_depth = track.depth_m;
 
   // (1) The short-cut: the closest detected face, if near and convincing.
   if (cdf >= 0 && cdf_dist < config_.beta_px) {
@@ -337,7 +325,6 @@ StepResult FlpfTracker::step(Track& track, const FrameInputs& in, std::span<cons
       r.best_weight = r.mean_weight = o.weight;
       track.head_px = heads_[static_cast<std::size_t>(cdf)];
       track.depth_m = o.depth_m;
-      track.face_rect = detected_faces[static_cast<std::size_t>(cdf)];
       track.confidence = o.weight;
     }
   }
@@ -375,17 +362,14 @@ StepResult FlpfTracker::step(Track& track, const FrameInputs& in, std::span<cons
     track.head_px = {static_cast<float>(sx / sw), static_cast<float>(sy / sw)};
     track.depth_m = static_cast<float>(sz / sw);
     track.confidence = r.best_weight;
-    const float scale = old_depth / track.depth_m;
-    const cv::Point2f c = face_centre(track.head_px, track.depth_m);
-    const float fw = static_cast<float>(track.face_rect.width) * scale;
-    const float fh = static_cast<float>(track.face_rect.height) * scale;
-    track.face_rect = cv::Rect(static_cast<int>(std::lround(c.x - 0.5f * fw)), static_cast<int>(std::lround(c.y - 0.5f * fh)),
-                               std::max(1, static_cast<int>(std::lround(fw))), std::max(1, static_cast<int>(std::lround(fh))));
   } else {
     ++track.age_frames;
   }
   track.lost_frames = 0;
   track.position_m = back_project(track.head_px, head_centre_depth(track.depth_m, config_.body), calib_);
+  // The face from the estimate and its depth, not the detector's box: a box
+  // is 15% wider than the face and would make the size error the detector's.
+  track.face_rect = face_from_head(track.head_px, track.depth_m, config_.body, calib_);
   // (5) The colour models; the caller updates the occlusion map.
   update_models(track, in);
   return r;

@@ -7,6 +7,7 @@
 
 #include "rapport/hal/status.hpp"
 #include "rapport/perception/people_detector.hpp"
+#include "rapport/perception/people_tracker.hpp"
 
 namespace rapport::daemon {
 
@@ -79,6 +80,14 @@ struct DetectionSettings {
   }
 };
 
+// [tracking]: the people tracker (thesis Sec. 3.2.1, Fig. 3.8). Its rule
+// bases (FSRI, FSFI, FSC, FSPPDI, FSTI) come from [detection] fuzzy_dir and
+// its body model from [body]. Needs detection: tracks start on its faces.
+struct TrackingSettings {
+  bool enabled = true;
+  perception::TrackingConfig perception;
+};
+
 struct FaultConfig {
   std::int64_t stall_pipeline_after = -1;  // test only: stall the pipeline after N frames
 };
@@ -91,6 +100,7 @@ struct Config {
   StatusConfig status;
   RecordConfig record;
   DetectionSettings detection;
+  TrackingSettings tracking;
   LogLevel log_level = LogLevel::Info;
   FaultConfig fault;
   std::int64_t max_frames = -1;       // --frames: stop after N processed frames

@@ -26,7 +26,8 @@ struct StageStats {
   std::uint64_t overruns = 0;  // times the stage exceeded its budget
 };
 
-// One tracked person as the protocol shows it (filled once tracking lands).
+// One tracked person as the protocol shows it; interest and human_response
+// stay 0 until the cues stage fills them.
 struct PersonReport {
   std::int32_t id = 0;
   float head_px[2] = {0.f, 0.f};
@@ -76,6 +77,13 @@ struct DetectionTotals {
   std::array<std::uint64_t, kFaceOutcomeNames.size()> outcomes{};  // by kFaceOutcomeNames
 };
 
+// Tracking since start (thesis Sec. 3.2.1): the life cycle's counts.
+struct TrackingTotalsReport {
+  bool enabled = false;
+  std::uint64_t started = 0, ended = 0, merged = 0, displaced = 0, left_view = 0;
+  std::uint64_t steps = 0, shortcuts = 0, unsupported = 0, budget_cuts = 0;
+};
+
 struct StatusSnapshot {
   std::uint64_t sequence = 0;         // last processed frame's sequence number
   std::int64_t start_mono_ns = 0;     // daemon start, CLOCK_MONOTONIC
@@ -102,6 +110,7 @@ struct StatusSnapshot {
   std::array<PersonReport, kMaxPeople> people{};
   DetectionTotals detection_totals{};
   DetectionReport detection{};  // of frame `sequence`
+  TrackingTotalsReport tracking{};
 };
 
 struct FrameReport {

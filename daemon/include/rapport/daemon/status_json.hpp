@@ -15,7 +15,7 @@
 namespace rapport::daemon {
 
 inline constexpr int kProtoMajor = 1;
-inline constexpr int kProtoMinor = 1;  // 1: ?DETECTIONS; and STATUS.detection
+inline constexpr int kProtoMinor = 2;  // 1: ?DETECTIONS; and STATUS.detection; 2: tracked people, STATUS.tracking
 
 // Counters only the status server knows; they go into STATUS.clients.
 struct ClientCounters {

@@ -3,8 +3,9 @@
 // person and the occlusion map, and the new people accepted.
 //
 // Per frame: prepare() (grey, disparity, distance image, background), then
-// the trackers may draw the people they follow into occlusion() nearest
-// first, then detect(). No allocation after the first frame.
+// find_faces() (the trackers' closest-face short-cut reads them), then the
+// trackers may draw the people they follow into occlusion() nearest first,
+// then detect(). No allocation after the first frame.
 #pragma once
 
 #include <array>
@@ -90,10 +91,22 @@ class PeopleDetector {
   // between prepare() and detect(); accepted faces take the labels after.
   static constexpr std::uint8_t kFirstNewLabel = 9;
 
-  // Finds faces and tests them. `tracked`: 3D head positions of the people
+  // Runs the face detector on the prepared frame (once: later calls return
+  // the same faces). The rectangles come largest first.
+  std::span<const cv::Rect> find_faces();
+
+  // Tests the faces (finding them first if find_faces() was not called). `tracked`: 3D head positions of the people
   // already tracked (distNewFace). Until the background is learnt no face is
   // accepted (FST1 needs the foreground) but candidates are still reported.
   const DetectionFrame& detect(std::span<const cv::Point3f> tracked = {});
+
+  // detect()'s tests on given inputs: faces (e.g. a find_faces() result kept
+  // from this frame) against another distance image, foreground and
+  // occlusion map. For evaluations that run several trackers, each with its
+  // own occlusion map, on one detector's frames. Overwrites last().
+  const DetectionFrame& verify(std::span<const cv::Rect> faces, const cv::Mat& depth, const cv::Mat& foreground,
+                               bool background_ready, OcclusionMap& occlusion,
+                               std::span<const cv::Point3f> tracked = {});
 
   const cv::Mat& gray() const noexcept { return gray_right_; }  // the reference image
   const cv::Mat& depth() const noexcept { return stereo_.depth(); }
@@ -116,8 +129,11 @@ class PeopleDetector {
   PersonTests tests_;
   cv::Mat gray_left_, gray_right_;
   std::array<FaceReport, kMaxFaces> reports_{};
+  std::array<cv::Rect, kMaxFaces> rects_{};
+  std::array<int, kMaxFaces> neighbours_{};
+  std::size_t found_ = 0;
   DetectionFrame frame_{};
-  bool prepared_ = false;
+  bool prepared_ = false, faces_found_ = false;
 };
 
 }  // namespace rapport::perception

@@ -23,15 +23,27 @@ struct BodyModel {
   float torso_width_m = 0.40f;
   float torso_height_m = 0.60f;
   float head_to_torso_m = 0.45f;  // head centre to torso centre, straight down
-  // The detected face rectangle (brow to chin) is centred this far below the
-  // head-ellipse centre.
+  // The face (brow to chin, face_width_m x face_height_m) is centred this far
+  // below the head-ellipse centre: what a track reports as its face_rect.
   float face_below_head_m = 0.045f;
+  float face_width_m = 0.17f, face_height_m = 0.21f;
+  // A Viola-Jones box sits higher on a face than brow to chin (it spans brow
+  // to mouth, square): its centre lies this far below the head centre.
+  // Measured on the synthetic world's GENKI faces, whose features sit where
+  // a real face has them: the box centre is 0.10 face widths above the brow-
+  // to-chin centre (437 detections, median), 0.045 - 0.1 * 0.17 m.
+  float detector_box_below_head_m = 0.028f;
   // Front to back of the head: the face the stereo sees is half of it nearer
   // than the head centre.
   float head_depth_m = 0.22f;
 
   Status validate() const;
 };
+
+// The face rectangle (brow to chin) of a head at head_px whose face surface
+// is face_depth_m away: the synthetic world's truth convention.
+cv::Rect face_from_head(cv::Point2f head_px, float face_depth_m, const BodyModel& body,
+                        const hal::StereoCalibration& calib) noexcept;
 
 // An axis-aligned ellipse in pixels.
 struct Ellipse {

@@ -19,7 +19,7 @@ struct StereoConfig {
   // (tests/stereo) and as fast (tests/bench/stereo), hence the default.
   enum class Matcher : std::uint8_t { BlockMatching, SemiGlobal, Sad };
   Matcher matcher = Matcher::Sad;
-  int num_disparities = 64;  // multiple of 16; 64 px at f=400, b=0.12 reaches 0.75 m
+  int num_disparities = 80;  // multiple of 16; 80 px at f=400, b=0.12 reaches 0.6 m
   int block_size = 9;        // odd; SAD window (BM, Sad) or matched block (SGBM)
   int min_disparity = 0;
   int uniqueness_ratio = 10;     // % margin of the best cost over the second best

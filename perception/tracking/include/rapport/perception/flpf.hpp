@@ -28,6 +28,7 @@
 #include "rapport/hal/status.hpp"
 #include "rapport/perception/colour_model.hpp"
 #include "rapport/perception/occlusion_map.hpp"
+#include "rapport/perception/particle_rng.hpp"
 #include "rapport/perception/projection.hpp"
 #include "rapport/perception/track.hpp"
 
@@ -41,8 +42,12 @@ struct FlpfConfig {
   // head is within beta of the last head and its own weight pi_0 > gamma.
   // 15 px is about half a face width at 1.5 m: far enough for a walking
   // person at 15 fps, near enough not to jump to a neighbour.
+  // gamma: the thesis' 0.8 was tuned on its inputs; with SAD stereo and our
+  // background a detected face's pi_0 is 0.6-0.8 (rapport-eval track:
+  // track_walk head RMSE 13.7 px at 0.8, 3.8 at 0.5, 3.5 at 0.3, while a
+  // lower value lets a neighbour's face capture a track more easily).
   float beta_px = 15.f;
-  float gamma = 0.8f;
+  float gamma = 0.5f;
   HsvBins bins;
   BodyModel body;
   std::uint64_t seed = 0x9e3779b97f4a7c15ull;
@@ -60,6 +65,9 @@ struct FlpfConfig {
   // already resembles them (rho >= this): a drifting estimate would otherwise
   // teach the head model the shirt, the failure that then feeds itself.
   float adapt_min_rho = 0.8f;
+  // Colour histograms weigh pixels by the Epanechnikov profile 1 - r^2
+  // (Nummiaro et al.): see AccumulateOptions::kernel.
+  bool kernel = true;
 
   Status validate() const;
 };
@@ -67,12 +75,15 @@ struct FlpfConfig {
 // What step() reads; all of the reference image's size. bins: CV_8UC1 from
 // HsvQuantiser::bins(); depth: CV_32FC1 metres, non-finite = no stereo;
 // foreground: CV_8UC1 non-zero = foreground; occlusion: labels of the people
-// drawn so far this frame (may be null: nobody drawn).
+// drawn so far this frame (may be null: nobody drawn); gray: CV_8UC1, the
+// reference image in grey (the FLPF does not read it; the probabilistic
+// tracker's gradient cue does).
 struct FrameInputs {
   const cv::Mat* bins = nullptr;
   const cv::Mat* depth = nullptr;
   const cv::Mat* foreground = nullptr;
   const OcclusionMap* occlusion = nullptr;
+  const cv::Mat* gray = nullptr;  // last: positional initialisers of the four above stay valid
 };
 
 struct StepResult {
@@ -125,13 +136,7 @@ class FlpfTracker {
 
  private:
   static constexpr int kMaxFaces = 32;
-  struct Rng {  // xorshift64* with Box-Muller: deterministic, no state beyond this
-    std::uint64_t s = 1;
-    bool has_spare = false;
-    float spare = 0.f;
-    std::uint64_t next() noexcept;
-    float gaussian() noexcept;
-  };
+  using Rng = ParticleRng;
   bool inputs_ok(const FrameInputs& in) const noexcept;
   float measure_depth(cv::Point2f head_px, float last_depth_m, const FrameInputs& in,
                       std::uint8_t self) const noexcept;

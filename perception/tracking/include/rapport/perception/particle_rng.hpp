@@ -1,0 +1,37 @@
+// The particle filters' random numbers: xorshift64* with Box-Muller normals.
+// Deterministic for a seed, no state beyond this struct, no allocation, and
+// fast enough that drawing 50 particles costs nothing beside weighing them.
+#pragma once
+
+#include <cmath>
+#include <cstdint>
+
+namespace rapport::perception {
+
+struct ParticleRng {
+  std::uint64_t s = 1;  // never 0 (xorshift's fixed point): seed with seed | 1
+  bool has_spare = false;
+  float spare = 0.f;
+
+  std::uint64_t next() noexcept {
+    s ^= s >> 12;
+    s ^= s << 25;
+    s ^= s >> 27;
+    return s * 2685821657736338717ull;
+  }
+  float uniform() noexcept { return static_cast<float>(next() >> 40) * (1.f / 16777216.f); }  // [0, 1), 24 bits
+  float gaussian() noexcept {
+    if (has_spare) {
+      has_spare = false;
+      return spare;
+    }
+    const float u1 = static_cast<float>((next() >> 40) + 1) * (1.f / 16777216.f);  // (0, 1]: finite log
+    const float a = 6.2831853f * uniform();
+    const float r = std::sqrt(-2.f * std::log(u1));
+    spare = r * std::sin(a);
+    has_spare = true;
+    return r * std::cos(a);
+  }
+};
+
+}  // namespace rapport::perception
