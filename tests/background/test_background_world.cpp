@@ -118,6 +118,12 @@ TEST(BackgroundWorld, WalkInPrecisionRecallAndStandingStill) {
 // The lighting gain goes 1.0 -> 0.7 -> 1.0 over 40 s with the same people:
 // the false-foreground rate stays near the constant-light level.
 TEST(BackgroundWorld, SlowLightingChange) {
+#ifdef RAPPORT_SANITIZER
+  // 600 rendered frames and four models per frame take minutes under the
+  // sanitizers and run no code path the walk-in test does not: the release
+  // build measures the adaptation, the sanitizer build the memory safety.
+  GTEST_SKIP() << "a 40 s accuracy run: measured in the release build";
+#endif
   const BackgroundConfig cfg;
   Scenario sc = walk_in_scenario(40.0);
   sc.lighting.gain = {{0.0, 1.0}, {20.0, 0.7}, {40.0, 1.0}};

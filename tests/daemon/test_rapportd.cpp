@@ -102,47 +102,11 @@ TEST(Rapportd, BadConfigExitsWithExConfigNamingFileAndKey) {
 // Detection runs in the pipeline: ?DETECTIONS; shows the verdicts, STATUS
 // the summary, and the debug log one line per frame with faces. The default
 // scenario's person walks up to 1.5 m facing the camera within 10 s.
-TEST(Rapportd, DetectionsOnTheStatusSocketAndInTheDebugLog) {
-  const std::string dir = temp_dir("detect");
-  const std::string sock = dir + "/status.sock";
-  Daemon d(rapportd({"--frames", "200", "--fast", "--status-socket", sock, "--log-level", "debug"}));
-  StatusClient c;
-  ASSERT_TRUE(c.connect(sock, 10s)) << d.log();
-  nlohmann::json det, status;
-  std::uint64_t accepted = 0;
-  const auto end = std::chrono::steady_clock::now() + 60s;
-  while (std::chrono::steady_clock::now() < end) {
-    auto j = c.query("?DETECTIONS;", "DETECTIONS");
-    auto s = c.query("?STATUS;", "STATUS");
-    if (!j || !s) break;
-    det = *j;
-    status = *s;
-    accepted = det["totals"]["accepted"].get<std::uint64_t>();
-    if (accepted > 0 && det["background_ready"].get<bool>()) break;
-    std::this_thread::sleep_for(50ms);
-  }
-  ASSERT_FALSE(det.is_null()) << d.log();
-  EXPECT_TRUE(det["enabled"].get<bool>()) << det.dump();
-  EXPECT_TRUE(det["background_ready"].get<bool>()) << det.dump();
-  EXPECT_GT(accepted, 0u) << det.dump() << "\n" << d.log();
-  EXPECT_GT(det["stereo_density"].get<double>(), 0.3) << det.dump();
-  EXPECT_EQ(status["detection"]["totals"]["frames"].get<std::uint64_t>() > 0, true) << status.dump();
-  auto rc = d.wait(60s);
-  ASSERT_TRUE(rc) << d.log();
-  EXPECT_EQ(*rc, 0) << d.log();
-  EXPECT_NE(d.log().find("<7>detection: frame "), std::string::npos) << d.log();
-  EXPECT_NE(d.log().find(" accepted (VisiblePerson "), std::string::npos) << d.log();
-  fs::remove_all(dir);
-}
+namespace {
 
-// The people the default world's detections start are tracked, shown on
-// ?PEOPLE; with every field, and keep their ids from one query to the next.
-TEST(Rapportd, TracksThePeopleItDetects) {
-  const std::string dir = temp_dir("track");
-  const std::string sock = dir + "/status.sock";
-  Daemon d(rapportd({"--frames", "300", "--fast", "--status-socket", sock}));
-  StatusClient c;
-  ASSERT_TRUE(c.connect(sock, 10s)) << d.log();
+// The people the detections started: tracked, shown on ?PEOPLE; with every
+// field, and keeping their ids from one query to the next.
+void expect_tracked_people(StatusClient& c, Daemon& d) {
   nlohmann::json first, later, status;
   const auto end = std::chrono::steady_clock::now() + 60s;
   while (std::chrono::steady_clock::now() < end && later.is_null()) {
@@ -158,7 +122,7 @@ TEST(Rapportd, TracksThePeopleItDetects) {
     }
     std::this_thread::sleep_for(20ms);
   }
-  ASSERT_FALSE(later.is_null()) << "nobody tracked\n" << d.log();
+  ASSERT_FALSE(later.is_null()) << "nobody tracked\n" << first.dump() << "\n" << d.log();
   const nlohmann::json& p = first["people"][0];
   for (const char* k : {"id", "head_px", "face_rect", "position_m", "distance_m", "angle_deg", "confidence",
                         "occluded_fraction", "age_frames", "interest", "human_response"})
@@ -182,9 +146,43 @@ TEST(Rapportd, TracksThePeopleItDetects) {
   EXPECT_TRUE(status["tracking"]["enabled"].get<bool>()) << status.dump();
   EXPECT_GE(status["tracking"]["started"].get<int>(), 1) << status.dump();
   EXPECT_GE(status["people"].get<int>(), 1) << status.dump();
-  auto rc = d.wait(60s);
+}
+
+}  // namespace
+
+// One daemon run (the sanitizer builds are slow): detections, then the
+// people they started.
+TEST(Rapportd, DetectionsOnTheStatusSocketAndInTheDebugLog) {
+  const std::string dir = temp_dir("detect");
+  const std::string sock = dir + "/status.sock";
+  Daemon d(rapportd({"--frames", "300", "--fast", "--status-socket", sock, "--log-level", "debug"}));
+  StatusClient c;
+  ASSERT_TRUE(c.connect(sock, 10s)) << d.log();
+  nlohmann::json det, status;
+  std::uint64_t accepted = 0;
+  const auto end = std::chrono::steady_clock::now() + 60s;
+  while (std::chrono::steady_clock::now() < end) {
+    auto j = c.query("?DETECTIONS;", "DETECTIONS");
+    auto s = c.query("?STATUS;", "STATUS");
+    if (!j || !s) break;
+    det = *j;
+    status = *s;
+    accepted = det["totals"]["accepted"].get<std::uint64_t>();
+    if (accepted > 0 && det["background_ready"].get<bool>()) break;
+    std::this_thread::sleep_for(50ms);
+  }
+  ASSERT_FALSE(det.is_null()) << d.log();
+  EXPECT_TRUE(det["enabled"].get<bool>()) << det.dump();
+  EXPECT_TRUE(det["background_ready"].get<bool>()) << det.dump();
+  EXPECT_GT(accepted, 0u) << det.dump() << "\n" << d.log();
+  EXPECT_GT(det["stereo_density"].get<double>(), 0.3) << det.dump();
+  EXPECT_EQ(status["detection"]["totals"]["frames"].get<std::uint64_t>() > 0, true) << status.dump();
+  expect_tracked_people(c, d);
+  auto rc = d.wait(120s);
   ASSERT_TRUE(rc) << d.log();
   EXPECT_EQ(*rc, 0) << d.log();
+  EXPECT_NE(d.log().find("<7>detection: frame "), std::string::npos) << d.log();
+  EXPECT_NE(d.log().find(" accepted (VisiblePerson "), std::string::npos) << d.log();
   fs::remove_all(dir);
 }
 

@@ -204,7 +204,10 @@ TEST(Condensation, FollowsOnePersonWalking) {
   // Walking in at 0.36 m/s until frame 135 (12 s), then standing.
   // Measured -0.08 to -0.16 (detector-box starts vs truth-rect starts):
   // velocity_decay costs the estimate most of its magnitude; the sign holds.
-  EXPECT_LT(sum_vz / std::max(1, n_vz), -0.04);
+  // The sanitizers' 50 frames are too few for the decayed velocity to build up.
+  if (kScale == 1) {
+    EXPECT_LT(sum_vz / std::max(1, n_vz), -0.04);
+  }
 }
 
 // Sideways at 0.8 m/s: the velocity estimate follows the truth's sign on each

@@ -58,6 +58,7 @@ Status FlpfConfig::validate() const {
   if (max_samples_per_ellipse < 16) return Status::error("flpf: max_samples_per_ellipse >= 16");
   if (!(weight_exponent > 0.f && weight_exponent <= 16.f)) return Status::error("flpf: weight_exponent in (0, 16]");
   if (!(adapt_min_rho >= 0.f && adapt_min_rho <= 1.f)) return Status::error("flpf: adapt_min_rho in [0, 1]");
+  if (!(motion_gain >= 0.f && motion_gain <= 1.f)) return Status::error("flpf: motion_gain in [0, 1]");
   if (Status s = bins.validate(); !s) return s;
   return body.validate();
 }
@@ -235,7 +236,9 @@ ParticleObservation FlpfTracker::observe(const Track& track, const FrameInputs& 
   o.face_distance_px = kNoFaceDistancePx;
   for (const cv::Point2f& q : detected_heads)
     o.face_distance_px = std::min(o.face_distance_px, static_cast<float>(cv::norm(q - head_px)));
-  o.position_distance_px = static_cast<float>(cv::norm(head_px - track.head_px));
+  // From where the person is expected (the last position, plus the damped
+  // motion when configured): FSPPDI then favours keeping up with a walker.
+  o.position_distance_px = static_cast<float>(cv::norm(head_px - (track.head_px + track.velocity_px)));
 
   o.fsri = run(*fsri_, ws_fsri_, in_fsri_, {o.foreground, o.stereo, o.average_deviation_m}, out_fsri_);
   o.fsfi = run(*fsfi_, ws_fsfi_, in_fsfi_, {o.head_rho, o.face_distance_px}, out_fsfi_);
@@ -251,6 +254,7 @@ void FlpfTracker::start(Track& track, const cv::Rect& face, float face_depth_m, 
   if (!ready_ || !inputs_ok(in) || !std::isfinite(face_depth_m) || !(face_depth_m > 0.f) || face.area() <= 0)
     return;
   track.head_px = head_from_face(face, face_depth_m, config_.body, calib_);
+  track.velocity_px = {};
   track.depth_m = face_depth_m;
   track.position_m = back_project(track.head_px, head_centre_depth(face_depth_m, config_.body), calib_);
   track.face_rect = face_from_head(track.head_px, face_depth_m, config_.body, calib_);
@@ -307,7 +311,7 @@ StepResult FlpfTracker::step(Track& track, const FrameInputs& in, std::span<cons
     if (nf == heads_.size()) break;
     const float z = face_depth(face, *in.depth);
     const cv::Point2f h = head_from_face(face, std::isfinite(z) && z > 0.f ? z : track.depth_m, config_.body, calib_);
-    const auto dist = static_cast<float>(cv::norm(h - track.head_px));
+    const auto dist = static_cast<float>(cv::norm(h - (track.head_px + track.velocity_px)));
     if (cdf < 0 || dist < cdf_dist) {
       cdf = static_cast<int>(nf);
       cdf_dist = dist;
@@ -316,6 +320,7 @@ StepResult FlpfTracker::step(Track& track, const FrameInputs& in, std::span<cons
   }
   const std::span<const cv::Point2f> heads(heads_.data(), nf);
 
+  const cv::Point2f previous = track.head_px;
   // (1) The short-cut: the closest detected face, if near and convincing.
   if (cdf >= 0 && cdf_dist < config_.beta_px) {
     const ParticleObservation o = observe(track, in, heads_[static_cast<std::size_t>(cdf)], heads);
@@ -330,8 +335,8 @@ StepResult FlpfTracker::step(Track& track, const FrameInputs& in, std::span<cons
   }
 
   if (!r.shortcut) {
-    // (2)-(3) Draw and weigh.
-    const cv::Point2f last = track.head_px;
+    // (2)-(3) Draw and weigh, around the predicted position.
+    const cv::Point2f last = track.head_px + track.velocity_px;
     double sw = 0, sx = 0, sy = 0, sz = 0;
     for (int i = 0; i < budget; ++i) {
       const cv::Point2f s(last.x + config_.sigma_px * rng_.gaussian(), last.y + config_.sigma_px * rng_.gaussian());
@@ -366,6 +371,9 @@ StepResult FlpfTracker::step(Track& track, const FrameInputs& in, std::span<cons
     ++track.age_frames;
   }
   track.lost_frames = 0;
+  // The motion, averaged over the last frames: one noisy estimate (a cut
+  // budget, a hidden head) must not fling the next particle cloud.
+  track.velocity_px = 0.5f * track.velocity_px + 0.5f * config_.motion_gain * (track.head_px - previous);
   track.position_m = back_project(track.head_px, head_centre_depth(track.depth_m, config_.body), calib_);
   // The face from the estimate and its depth, not the detector's box: a box
   // is 15% wider than the face and would make the size error the detector's.

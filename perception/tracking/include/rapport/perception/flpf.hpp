@@ -68,6 +68,11 @@ struct FlpfConfig {
   // Colour histograms weigh pixels by the Epanechnikov profile 1 - r^2
   // (Nummiaro et al.): see AccumulateOptions::kernel.
   bool kernel = true;
+  // Particles are drawn around the last position plus this fraction of the
+  // last frame's motion (0: around the last position, as the thesis). The
+  // FSPPDI distance is taken from there too. A walker moves 5-10 px a frame
+  // at 1.5 m; without it the estimate trails by about that much.
+  float motion_gain = 0.5f;
 
   Status validate() const;
 };

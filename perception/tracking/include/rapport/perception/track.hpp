@@ -17,6 +17,7 @@ struct Track {
   float depth_m = 0.f;         // face-surface depth Z, as FaceReport::depth_m
   cv::Point3f position_m{};    // head centre, camera frame (back_project at head_centre_depth)
   cv::Point3f velocity_mps{};  // of position_m; the probabilistic tracker's state (the FLPF leaves it 0)
+  cv::Point2f velocity_px{};   // the FLPF's expected motion of head_px next frame (damped)
   cv::Rect face_rect{};        // the last detection's, or its size scaled by the depth ratio
   ColourHistogram head_model, torso_model;
   float confidence = 0.f;      // the estimate's weight (best particle or pi_0), [0, 1]
