@@ -54,6 +54,11 @@ drivers::synthetic::SyntheticSource open_source(const Scenario& sc) {
 // empty room again. Thresholds sit a few points under the measured values
 // (printed) so a regression in any rule shows.
 TEST(BackgroundWorld, WalkInPrecisionRecallAndStandingStill) {
+#ifdef RAPPORT_SANITIZER
+  // As SlowLightingChange: the model's code runs under the sanitizers in
+  // test_background and in the detection stage of every end-to-end test.
+  GTEST_SKIP() << "a 24 s accuracy run: measured in the release build";
+#endif
   const BackgroundConfig cfg;
   const Scenario sc = walk_in_scenario(24.0);
   const WorldRun run = run_world(sc, static_cast<int>(24.0 * kFps), cfg);

@@ -155,12 +155,15 @@ void expect_tracked_people(StatusClient& c, Daemon& d) {
 TEST(Rapportd, DetectionsOnTheStatusSocketAndInTheDebugLog) {
   const std::string dir = temp_dir("detect");
   const std::string sock = dir + "/status.sock";
-  Daemon d(rapportd({"--frames", "300", "--fast", "--status-socket", sock, "--log-level", "debug"}));
+  // In real time: a sanitizer build then skips frames rather than running
+  // the scenario ahead of the background model.
+  Daemon d(rapportd({"--scenario", RAPPORT_SOURCE_DIR "/tests/scenarios/daemon_people.toml", "--frames", "300",
+                     "--status-socket", sock, "--log-level", "debug"}));
   StatusClient c;
   ASSERT_TRUE(c.connect(sock, 10s)) << d.log();
   nlohmann::json det, status;
   std::uint64_t accepted = 0;
-  const auto end = std::chrono::steady_clock::now() + 60s;
+  const auto end = std::chrono::steady_clock::now() + 90s;
   while (std::chrono::steady_clock::now() < end) {
     auto j = c.query("?DETECTIONS;", "DETECTIONS");
     auto s = c.query("?STATUS;", "STATUS");
