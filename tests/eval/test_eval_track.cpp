@@ -42,9 +42,9 @@ TEST(EvalTrack, OurTrackersThroughACrossing) {
     const char* tracker;
     double rmse_px, size_px, switches;
   };
-  // Measured (3 seeds, 300 frames): flpf 12.7 px, size 1.2 px, 0 switches;
-  // pf 11.2 px, 1.6 px, 0.33 switches. First 120 frames, 1 seed: flpf 14.4,
-  // pf 23.5 px with 1 switch.
+  // Measured (3 seeds, 300 frames): flpf 12.1 px, size 1.0 px, 0 switches;
+  // pf 6.1 px, 1.6 px, 0 switches. The first 120 frames with one seed (the
+  // sanitizer builds' run) measured up to 14.4 and 23.5 px with 1 switch.
   for (const Bound& b : {Bound{"flpf", 20.0, 3.0, 0.0}, Bound{"pf", 30.0, 3.0, 1.0}}) {
     EvalRun r;
     const nlohmann::json j = track(b.tracker, "track_crossing.toml", r);

@@ -45,9 +45,12 @@ struct TrackingConfig {
   int max_people = kMaxTracks;  // 1..kMaxTracks
   // A frame supports a track when the closest-face short-cut took a detected
   // face, or when the best particle weighs at least support_weight: a person
-  // walking out of view or fully hidden gives neither. 15 frames (1 s at 15
-  // fps) ride out a crossing, in which the far person is hidden ~0.5 s.
-  int lose_after_frames = 15;
+  // walking out of view or fully hidden gives neither. 8 frames (0.53 s at
+  // 15 fps) ride out a crossing's ~0.5 s of a hidden face and end a track
+  // that slid onto the background before it costs much (rapport-eval track,
+  // the track_* suite: head RMSE FLPF 16.0 -> 9.4 px, probabilistic 9.7 ->
+  // 5.9 px against 15 frames, 3 seeds; 5 frames: FLPF 13.2 px).
+  int lose_after_frames = 8;
   float support_weight = 0.3f;
   // The probabilistic tracker's weights are likelihoods relative to its
   // best particle's, on another scale than the fuzzy outputs.
