@@ -27,13 +27,6 @@ std::int64_t sum(const std::array<std::int64_t, N>& a) {
   return s;
 }
 
-float percentile(std::vector<float> v, double q) {
-  if (v.empty()) return NAN;
-  const auto k = static_cast<std::size_t>(std::min<double>(static_cast<double>(v.size()) - 1,
-                                                          std::ceil(q * static_cast<double>(v.size())) - 1));
-  std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(k), v.end());
-  return v[k];
-}
 
 // JSON has no NaN: an undefined ratio (no cases) is null.
 ojson num(double v) { return std::isfinite(v) ? ojson(std::round(v * 10000.0) / 10000.0) : ojson(nullptr); }
@@ -41,6 +34,14 @@ ojson num(double v) { return std::isfinite(v) ? ojson(std::round(v * 10000.0) / 
 bool in_07_3(float d) { return d >= 0.7f && d < 3.0f; }
 
 }  // namespace
+
+float percentile(std::vector<float> v, double q) {
+  if (v.empty()) return NAN;
+  const auto k = static_cast<std::size_t>(std::min<double>(static_cast<double>(v.size()) - 1,
+                                                          std::ceil(q * static_cast<double>(v.size())) - 1));
+  std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(k), v.end());
+  return v[k];
+}
 
 void DetectCounts::add(const DetectCounts& o) {
   frames += o.frames;

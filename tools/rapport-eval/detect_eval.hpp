@@ -40,6 +40,9 @@ struct DetectCounts {
   void add(const DetectCounts& o);
 };
 
+// The q-quantile (0..1) of a sample, nearest rank; NaN when empty.
+float percentile(std::vector<float> v, double q);
+
 // The detection stage as the daemon builds it from `settings`, with the
 // scenario's camera height for the height gate.
 Result<std::unique_ptr<perception::PeopleDetector>> make_detector(const drivers::synthetic::Scenario& sc,

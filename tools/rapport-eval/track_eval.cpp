@@ -29,14 +29,6 @@ float ms_between(Clock::time_point a, Clock::time_point b) {
   return std::chrono::duration<float, std::milli>(b - a).count();
 }
 
-float percentile(std::vector<float> v, double q) {
-  if (v.empty()) return NAN;
-  const auto k = static_cast<std::size_t>(std::min<double>(static_cast<double>(v.size()) - 1,
-                                                          std::ceil(q * static_cast<double>(v.size())) - 1));
-  std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(k), v.end());
-  return v[k];
-}
-
 ojson num(double v, double scale = 1000.0) {
   return std::isfinite(v) ? ojson(std::round(v * scale) / scale) : ojson(nullptr);
 }
