@@ -4,6 +4,10 @@
 #include <cstdlib>
 #include <limits>
 
+#if defined(__SANITIZE_ADDRESS__)
+#include <sanitizer/asan_interface.h>
+#endif
+
 namespace rapport::perception::detail {
 
 namespace {
@@ -14,6 +18,24 @@ constexpr Cost kMaxCost = std::numeric_limits<Cost>::max();
 // num_disparities a multiple of it) lets GCC's -O2 "very cheap" vectoriser
 // replace the loop whole, with no scalar epilogue or alias versioning.
 constexpr int kLanes = 16;
+
+// Under ASan+UBSan a check on every byte keeps GCC from vectorising the
+// per-disparity kernels, and the sanitizer suite spent 70% of its time in
+// them (perf, rapport-eval detect). So those kernels run uninstrumented, and
+// their callers check, once per row, that every region the kernels index is
+// addressable: an overrun is still reported, against the whole region.
+#if defined(__SANITIZE_ADDRESS__)
+#define RAPPORT_KERNEL __attribute__((no_sanitize("address", "undefined")))
+void require_addressable(const void* p, std::size_t bytes) noexcept {
+  if (void* bad = __asan_region_is_poisoned(const_cast<void*>(p), bytes)) {
+    __asan_describe_address(bad);
+    std::abort();
+  }
+}
+#else
+#define RAPPORT_KERNEL
+inline void require_addressable(const void*, std::size_t) noexcept {}
+#endif
 
 // Blocks of 16 outputs; the last block is moved back to end at w - 1 and
 // overlaps the one before (recomputing a pure function), so there is no
@@ -54,7 +76,7 @@ const cv::Mat& mirror_into(const cv::Mat& src, cv::Mat& dst) noexcept {
 
 // |a - b| as (max - a) | (max - b), one of the two being 0: four SSE2 byte
 // operations, where max - min makes GCC add a compare-and-blend.
-inline std::uint8_t absdiff(std::uint8_t a, std::uint8_t b) noexcept {
+RAPPORT_KERNEL inline std::uint8_t absdiff(std::uint8_t a, std::uint8_t b) noexcept {
   const std::uint8_t m = a > b ? a : b;
   return static_cast<std::uint8_t>((m - a) | (m - b));
 }
@@ -62,13 +84,13 @@ inline std::uint8_t absdiff(std::uint8_t a, std::uint8_t b) noexcept {
 // A column sum moved down one row: the entering row's cost in, the leaving
 // row's out. Sums wrap modulo 2^16 in between but end in range (the
 // block_size and prefilter_cap limit of StereoConfig::validate).
-inline Cost moved(Cost sum, std::uint8_t a_in, std::uint8_t b_in, std::uint8_t a_out,
+RAPPORT_KERNEL inline Cost moved(Cost sum, std::uint8_t a_in, std::uint8_t b_in, std::uint8_t a_out,
                   std::uint8_t b_out) noexcept {
   return static_cast<Cost>(sum + absdiff(a_in, b_in) - absdiff(a_out, b_out));
 }
 
 // The entering row of one column, for every disparity.
-void move_column(Cost* __restrict col, std::uint8_t a_in, const std::uint8_t* __restrict b_in,
+RAPPORT_KERNEL void move_column(Cost* __restrict col, std::uint8_t a_in, const std::uint8_t* __restrict b_in,
                  std::uint8_t a_out, const std::uint8_t* __restrict b_out, int ndisp) noexcept {
   for (int d0 = 0; d0 < ndisp; d0 += kLanes)
     for (int k = 0; k < kLanes; ++k) {
@@ -89,14 +111,14 @@ struct Lanes {
 
 // Lane 0 = the minimum of the lanes, by halves (one vector operation each).
 template <int H>
-inline void fold_min(Cost* m) noexcept {
+RAPPORT_KERNEL inline void fold_min(Cost* m) noexcept {
   for (int k = 0; k < H; ++k) {
     const Cost m0 = m[k], m1 = m[k + H];
     m[k] = m1 < m0 ? m1 : m0;
   }
 }
 
-inline Cost min_of(Cost* m) noexcept {
+RAPPORT_KERNEL inline Cost min_of(Cost* m) noexcept {
   fold_min<8>(m);
   fold_min<4>(m);
   fold_min<2>(m);
@@ -112,13 +134,14 @@ inline Cost min_of(Cost* m) noexcept {
 // so the selects if-convert (conditional loads or std::min's references keep
 // GCC's loop scalar). An argmin is kept as the max of "improved ? key : 0"
 // with a key that grows along the scan: the last improvement is the argmin.
-void slide(Cost* __restrict col_in, const Cost* __restrict col_out, Cost* __restrict window,
+RAPPORT_KERNEL void slide(Cost* __restrict col_in, const Cost* __restrict col_out, Cost* __restrict window,
            Cost* __restrict target_min, Cost* __restrict target_key, const Cost* __restrict iota,
            const Cost* __restrict down, std::uint8_t a_in, const std::uint8_t* __restrict b_in,
            std::uint8_t a_out, const std::uint8_t* __restrict b_out, int ndisp, Lanes& lanes) noexcept {
-  std::fill(lanes.min, lanes.min + kLanes, kMaxCost);
-  std::fill(lanes.arg, lanes.arg + kLanes, Cost{0});
-  std::fill(lanes.second, lanes.second + kLanes, kMaxCost);
+  for (int k = 0; k < kLanes; ++k) {  // not std::fill: an instrumented call under ASan
+    lanes.min[k] = lanes.second[k] = kMaxCost;
+    lanes.arg[k] = 0;
+  }
   for (int d0 = 0; d0 < ndisp; d0 += kLanes)
     for (int k = 0; k < kLanes; ++k) {
       const int d = d0 + k;
@@ -146,9 +169,9 @@ struct Winner {
   Cost runner_up;  // smallest sum away from d and its two neighbours
 };
 
-Winner pick(const Lanes& lanes) noexcept {
+RAPPORT_KERNEL Winner pick(const Lanes& lanes) noexcept {
   Cost m[kLanes], first[kLanes], away[kLanes];
-  std::copy(lanes.min, lanes.min + kLanes, m);
+  for (int k = 0; k < kLanes; ++k) m[k] = lanes.min[k];
   const Cost best = min_of(m);
   for (int k = 0; k < kLanes; ++k) {
     const Cost lm = lanes.min[k], la = lanes.arg[k];
@@ -165,7 +188,7 @@ Winner pick(const Lanes& lanes) noexcept {
 
 // The winning disparity index, or -1 when the range's edge or the
 // uniqueness test rejects it.
-int choose(const Lanes& lanes, int ndisp, int uniqueness_ratio) noexcept {
+RAPPORT_KERNEL int choose(const Lanes& lanes, int ndisp, int uniqueness_ratio) noexcept {
   const Winner w = pick(lanes);
   // A winner at either end of the range may only be where a cost still
   // falling beyond it was cut off (a person nearer than the range reaches).
@@ -251,9 +274,13 @@ void SadMatcher::compute(const cv::Mat& left, const cv::Mat& right, cv::Mat& dis
   std::fill(col_sums_.begin(), col_sums_.end(), Cost{0});
   std::fill(tex_cols_.begin(), tex_cols_.end(), 0);
   const int x0 = x_first_ - radius_, shift = config_.min_disparity;
+  const auto span = static_cast<std::size_t>(col_count_ - 1 + ndisp_);  // bytes a kernel row reads from x0
+  require_addressable(col_sums_.data(), col_sums_.size() * sizeof(Cost));
   for (int y = 0; y < 2 * radius_; ++y) {
     const std::uint8_t* a = pre_ref_.data() + static_cast<std::ptrdiff_t>(y) * width_;
     const std::uint8_t* b = pre_tgt_.data() + static_cast<std::ptrdiff_t>(y) * width_ + shift;
+    require_addressable(b + x0, span);
+    require_addressable(neutral_row_.data() + shift + x0, span);
     for (int k = 0; k < col_count_; ++k) {
       const int x = x0 + k;
       move_column(col_sums_.data() + static_cast<std::ptrdiff_t>(k) * ndisp_, a[x], b + x,
@@ -285,6 +312,17 @@ void SadMatcher::match_row(int y, std::int16_t* out) noexcept {
   const std::uint8_t* b_out = row(pre_tgt_, y - r - 1) + shift;
   const int x0 = x_first_ - r;
   Cost* cols = col_sums_.data();
+  // What the (uninstrumented, under ASan) kernels below index: column k and
+  // target pixel i + d for d < nd, k < col_count_, i < x_count_.
+  const auto span = static_cast<std::size_t>(col_count_ - 1 + nd);
+  const auto cost_bytes = [](std::size_t n) { return n * sizeof(Cost); };
+  require_addressable(b_in + x0, span);
+  require_addressable(b_out + x0, span);
+  require_addressable(cols, cost_bytes(static_cast<std::size_t>(col_count_) * static_cast<std::size_t>(nd)));
+  require_addressable(target_min_.data(), cost_bytes(static_cast<std::size_t>(x_count_ - 1 + nd)));
+  require_addressable(target_key_.data(), cost_bytes(static_cast<std::size_t>(x_count_ - 1 + nd)));
+  for (const Cost* v : {window_.data(), zero_col_.data(), iota_.data(), down_.data()})
+    require_addressable(v, cost_bytes(static_cast<std::size_t>(nd)));
   const auto column = [&](int k) { return cols + static_cast<std::ptrdiff_t>(k) * nd; };
   const auto texture_in = [&](int x) { return std::abs(a_in[x] - cap) - std::abs(a_out[x] - cap); };
 
