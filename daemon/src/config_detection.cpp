@@ -89,6 +89,10 @@ std::string read_tracking(const toml::table& root, const std::string& origin, Co
   s.get_in("sigma_px", t.flpf.sigma_px, 0.1, 200.0);
   s.get_in("beta_px", t.flpf.beta_px, 0.0, 200.0);
   s.get_in("gamma", t.flpf.gamma, 0.0, 1.0);
+  s.get_in("beta_face_widths", t.flpf.beta_face_widths, 0.0, 4.0);
+  s.get_in("shortcut_max_dz_m", t.flpf.shortcut_max_dz_m, 0.0, 5.0);
+  s.get_in("silhouette_weight", t.flpf.silhouette_weight, 0.0, 1.0);
+  s.get_in("depth_gate_m", t.flpf.depth_gate_m, 0.0, 5.0);
   s.get_in("duplicate_m", t.duplicate_m, 0.0, 5.0);
   std::string err = s.finish();
   // Tracks start on detected faces: without detection, tracking is off, and

@@ -6,6 +6,7 @@ add_library(rapport_tracking
   src/hsv_quantiser.cpp
   src/colour_histogram.cpp
   src/flpf.cpp
+  src/silhouette_head.cpp
   src/condensation.cpp
   src/condensation_cues.cpp
   src/people_tracker.cpp)

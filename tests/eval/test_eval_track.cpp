@@ -42,10 +42,10 @@ TEST(EvalTrack, OurTrackersThroughACrossing) {
     const char* tracker;
     double rmse_px, size_px, switches;
   };
-  // Measured (3 seeds, 300 frames): flpf 12.1 px, size 1.0 px, 0 switches;
+  // Measured (3 seeds, 300 frames): flpf 3.4 px, size 1.0 px, 0 switches;
   // pf 6.1 px, 1.6 px, 0 switches. The first 120 frames with one seed (the
-  // sanitizer builds' run) measured up to 14.4 and 23.5 px with 1 switch.
-  for (const Bound& b : {Bound{"flpf", 20.0, 3.0, 0.0}, Bound{"pf", 30.0, 3.0, 1.0}}) {
+  // sanitizer builds' run): flpf 4.0 px; pf up to 23.5 px with 1 switch.
+  for (const Bound& b : {Bound{"flpf", 8.0, 3.0, 0.0}, Bound{"pf", 30.0, 3.0, 1.0}}) {
     EvalRun r;
     const nlohmann::json j = track(b.tracker, "track_crossing.toml", r);
     ASSERT_EQ(r.rc, 0) << r.out;

@@ -4,9 +4,11 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <string>
 
 #include "rapport/perception/person_tests.hpp"
+#include "silhouette_head.hpp"
 
 namespace rapport::perception {
 
@@ -59,6 +61,10 @@ Status FlpfConfig::validate() const {
   if (!(weight_exponent > 0.f && weight_exponent <= 16.f)) return Status::error("flpf: weight_exponent in (0, 16]");
   if (!(adapt_min_rho >= 0.f && adapt_min_rho <= 1.f)) return Status::error("flpf: adapt_min_rho in [0, 1]");
   if (!(motion_gain >= 0.f && motion_gain <= 1.f)) return Status::error("flpf: motion_gain in [0, 1]");
+  if (!(beta_face_widths >= 0.f && beta_face_widths <= 4.f)) return Status::error("flpf: beta_face_widths in [0, 4]");
+  if (!(shortcut_max_dz_m >= 0.f)) return Status::error("flpf: shortcut_max_dz_m >= 0");
+  if (!(silhouette_weight >= 0.f && silhouette_weight <= 1.f)) return Status::error("flpf: silhouette_weight in [0, 1]");
+  if (!(depth_gate_m >= 0.f)) return Status::error("flpf: depth_gate_m >= 0");
   if (Status s = bins.validate(); !s) return s;
   return body.validate();
 }
@@ -134,6 +140,9 @@ float FlpfTracker::measure_depth(cv::Point2f head_px, float last_depth_m, const 
                                  static_cast<int>(w)) &
                         cv::Rect(0, 0, in.depth->cols, in.depth->rows);
   if (core.empty()) return last_depth_m;
+  // Only pixels near the last depth: someone nearer whom nobody tracks
+  // would otherwise pull the depth, and then the track, onto themselves.
+  const float gate = config_.depth_gate_m > 0.f ? config_.depth_gate_m : std::numeric_limits<float>::infinity();
   const int step =
       std::max(1, static_cast<int>(std::ceil(std::sqrt(static_cast<double>(core.area()) / kDepthSamples))));
   std::array<float, kDepthSamples + 16> v;
@@ -144,7 +153,8 @@ float FlpfTracker::measure_depth(cv::Point2f head_px, float last_depth_m, const 
     const std::uint8_t* fg = in.foreground->ptr<std::uint8_t>(y);
     const std::uint8_t* l = labels ? labels->ptr<std::uint8_t>(y) : nullptr;
     for (int x = core.x; x < core.x + core.width && n < static_cast<int>(v.size()); x += step)
-      if (fg[x] && std::isfinite(d[x]) && d[x] > 0.f && (!l || is_free(l[x], self))) v[static_cast<std::size_t>(n++)] = d[x];
+      if (fg[x] && std::isfinite(d[x]) && std::fabs(d[x] - last_depth_m) <= gate && (!l || is_free(l[x], self)))
+        v[static_cast<std::size_t>(n++)] = d[x];
   }
   if (n < 3) return last_depth_m;
   std::nth_element(v.begin(), v.begin() + n / 2, v.begin() + n);
@@ -171,7 +181,11 @@ ParticleObservation FlpfTracker::observe(const Track& track, const FrameInputs& 
   head_obs_.count = torso_obs_.count = config_.bins.size();
   // One pass per ellipse gathers the FSRI ratios and the histogram; samples
   // weigh stride^2 so a coarsely read torso still counts for its area.
-  double total = 0, free = 0, fg = 0, stereo = 0, n = 0, sum = 0, sum2 = 0;
+  // Ratios per ellipse, each pixel weighted by the kernel when configured,
+  // then head and torso averaged: area-pooled, the torso (four times the
+  // head) made the ratios nearly flat as the head ellipse slid off the head.
+  double total = 0, free = 0, n = 0, sum = 0, sum2 = 0;
+  double fg_ratio = 0, st_ratio = 0, parts = 0;
   const double z0 = static_cast<double>(o.depth_m);
   for (int k = 0; k < 2; ++k) {
     const Ellipse& e = k == 0 ? p.head : p.torso;
@@ -181,28 +195,30 @@ ParticleObservation FlpfTracker::observe(const Track& track, const FrameInputs& 
     // Epanechnikov weights (1 - r^2) when configured: the centre is the
     // person, the border often the background, so rho peaks at the head.
     const float inv_a = 1.f / std::max(e.half_axes.width, 0.5f), inv_b = 1.f / std::max(e.half_axes.height, 0.5f);
+    double w_free = 0, w_fg = 0, w_st = 0;
     for (Span s : EllipseSpans(e, size)) {
       if (s.y % st != 0) continue;
       const std::uint8_t* b = in.bins->ptr<std::uint8_t>(s.y);
       const std::uint8_t* f = in.foreground->ptr<std::uint8_t>(s.y);
       const float* d = in.depth->ptr<float>(s.y);
       const std::uint8_t* l = labels ? labels->ptr<std::uint8_t>(s.y) : nullptr;
-      int c_all = 0, c_free = 0, c_fg = 0, c_st = 0, c_n = 0;
-      float hist_add = 0.f;
+      int c_all = 0, c_free = 0, c_n = 0;
+      float hist_add = 0.f, r_free = 0.f, r_fg = 0.f, r_st = 0.f;
       const float ry = (static_cast<float>(s.y) - e.centre.y) * inv_b, row = 1.f - ry * ry;
       for (int x = (s.x0 + st - 1) / st * st; x < s.x1; x += st) {
         ++c_all;
         if (l && !is_free(l[x], self)) continue;
         ++c_free;
         const bool is_fg = f[x] != 0, has = std::isfinite(d[x]);
-        c_fg += is_fg;
-        c_st += has;
+        float w = 1.f;
+        if (config_.kernel) {
+          const float rx = (static_cast<float>(x) - e.centre.x) * inv_a;
+          w = std::max(row - rx * rx, 0.f);
+        }
+        r_free += w;
+        r_st += has ? w : 0.f;
         if (is_fg) {
-          float w = 1.f;
-          if (config_.kernel) {
-            const float rx = (static_cast<float>(x) - e.centre.x) * inv_a;
-            w = std::max(row - rx * rx, 0.f);
-          }
+          r_fg += w;
           h.bin[b[x]] += w;
           hist_add += w;
           if (has) {
@@ -216,15 +232,21 @@ ParticleObservation FlpfTracker::observe(const Track& track, const FrameInputs& 
       h.total += hist_add;
       total += wgt * c_all;
       free += wgt * c_free;
-      fg += wgt * c_fg;
-      stereo += wgt * c_st;
+      w_free += static_cast<double>(r_free);
+      w_fg += static_cast<double>(r_fg);
+      w_st += static_cast<double>(r_st);
       n += c_n;
+    }
+    if (w_free > 0) {
+      fg_ratio += w_fg / w_free;
+      st_ratio += w_st / w_free;
+      ++parts;
     }
   }
   if (total > 0) o.non_occluded = static_cast<float>(free / total);
-  if (free > 0) {
-    o.foreground = static_cast<float>(fg / free);
-    o.stereo = static_cast<float>(stereo / free);
+  if (parts > 0) {
+    o.foreground = static_cast<float>(fg_ratio / parts);
+    o.stereo = static_cast<float>(st_ratio / parts);
   }
   if (n > 0) {
     const double mean = sum / n;
@@ -310,9 +332,12 @@ StepResult FlpfTracker::step(Track& track, const FrameInputs& in, std::span<cons
   for (const cv::Rect& face : detected_faces) {
     if (nf == heads_.size()) break;
     const float z = face_depth(face, *in.depth);
-    const cv::Point2f h = head_from_face(face, std::isfinite(z) && z > 0.f ? z : track.depth_m, config_.body, calib_);
+    const bool has_z = std::isfinite(z) && z > 0.f;
+    const cv::Point2f h = head_from_face(face, has_z ? z : track.depth_m, config_.body, calib_);
     const auto dist = static_cast<float>(cv::norm(h - (track.head_px + track.velocity_px)));
-    if (cdf < 0 || dist < cdf_dist) {
+    const bool same_depth =
+        config_.shortcut_max_dz_m <= 0.f || !has_z || std::fabs(z - track.depth_m) <= config_.shortcut_max_dz_m;
+    if (same_depth && (cdf < 0 || dist < cdf_dist)) {
       cdf = static_cast<int>(nf);
       cdf_dist = dist;
     }
@@ -322,7 +347,9 @@ StepResult FlpfTracker::step(Track& track, const FrameInputs& in, std::span<cons
 
   const cv::Point2f previous = track.head_px;
   // (1) The short-cut: the closest detected face, if near and convincing.
-  if (cdf >= 0 && cdf_dist < config_.beta_px) {
+  const float face_px = static_cast<float>(calib_.fx) * config_.body.face_width_m / track.depth_m;
+  const float beta = std::max(config_.beta_px, config_.beta_face_widths * face_px);
+  if (cdf >= 0 && cdf_dist < beta) {
     const ParticleObservation o = observe(track, in, heads_[static_cast<std::size_t>(cdf)], heads);
     r.pi0 = o.weight;
     if (o.weight > config_.gamma) {
@@ -341,7 +368,11 @@ StepResult FlpfTracker::step(Track& track, const FrameInputs& in, std::span<cons
     for (int i = 0; i < budget; ++i) {
       const cv::Point2f s(last.x + config_.sigma_px * rng_.gaussian(), last.y + config_.sigma_px * rng_.gaussian());
       const ParticleObservation o = observe(track, in, s, heads);
-      const double w = std::pow(static_cast<double>(o.weight), static_cast<double>(config_.weight_exponent));
+      // The power sharpens what the particle sees (FSC, FSTI); FSPPDI is the
+      // prior of where the person is expected and stays a plain factor:
+      // raised too, it outweighs the image and the estimate lags a walker.
+      const double seen = static_cast<double>(o.fsc) * static_cast<double>(o.fsti);
+      const double w = static_cast<double>(o.fsppdi) * std::pow(seen, static_cast<double>(config_.weight_exponent));
       samples_[static_cast<std::size_t>(i)] = s;
       weights_[static_cast<std::size_t>(i)] = o.weight;
       depths_[static_cast<std::size_t>(i)] = o.depth_m;
@@ -367,6 +398,10 @@ StepResult FlpfTracker::step(Track& track, const FrameInputs& in, std::span<cons
     track.head_px = {static_cast<float>(sx / sw), static_cast<float>(sy / sw)};
     track.depth_m = static_cast<float>(sz / sw);
     track.confidence = r.best_weight;
+    if (config_.silhouette_weight > 0.f) {
+      if (const auto h = detail::silhouette_head(track.head_px, track.depth_m, in, track.label, config_.body, calib_))
+        track.head_px += config_.silhouette_weight * (*h - track.head_px);
+    }
   } else {
     ++track.age_frames;
   }

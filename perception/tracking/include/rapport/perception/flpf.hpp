@@ -48,6 +48,21 @@ struct FlpfConfig {
   // lower value lets a neighbour's face capture a track more easily).
   float beta_px = 15.f;
   float gamma = 0.5f;
+  // beta grows with the person: at least this many face widths at the
+  // track's depth (a walker near the camera moves a face width in 4 frames).
+  float beta_face_widths = 0.6f;
+  // A face whose depth differs from the track's by more than this is someone
+  // else (6 m/s in depth at 15 fps): no short-cut to it. 0 = off.
+  float shortcut_max_dz_m = 0.3f;
+  // Not in the thesis: after the weighted mean (no face short-cut), the head
+  // is pulled this far (0 = off, 1 = all the way) to where the top of the
+  // person's depth silhouette puts it. The fuzzy weights barely change as a
+  // head ellipse slides half off a head turned away or partly hidden; the
+  // crown at the person's depth does.
+  float silhouette_weight = 1.f;
+  // A particle's depth is read from pixels within this of the track's last
+  // depth (0 = all): a walker moves 0.1 m per frame at 1.5 m/s.
+  float depth_gate_m = 0.25f;
   HsvBins bins;
   BodyModel body;
   std::uint64_t seed = 0x9e3779b97f4a7c15ull;
@@ -55,7 +70,8 @@ struct FlpfConfig {
   // Ellipses whose area exceeds this many pixels are read on a coarser grid
   // (stride 2, 3, ...) so a near person costs about what a far one does.
   int max_samples_per_ellipse = 700;
-  // The estimate weighs particles by pi^weight_exponent. The thesis' plain
+  // The estimate weighs particles by OutFSPPDI * (OutFSC * OutFSTI)^weight_exponent
+  // (the prior of where the person is expected stays plain). The thesis' plain
   // weighted mean (1) averages a likelihood that is broad vertically (torso
   // and body ratios barely change as the head slides down the body) with the
   // cloud's centre, so the estimate lags and drifts; a power keeps the mean

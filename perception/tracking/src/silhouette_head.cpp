@@ -1,0 +1,95 @@
+#include "silhouette_head.hpp"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+
+namespace rapport::perception::detail {
+
+namespace {
+
+constexpr int kMaxColumns = 64;
+
+}  // namespace
+
+std::optional<cv::Point2f> silhouette_head(cv::Point2f guess, float face_depth_m, const FrameInputs& in,
+                                           std::uint8_t self, const BodyModel& body,
+                                           const hal::StereoCalibration& calib,
+                                           const SilhouetteHeadConfig& config) noexcept {
+  if (!in.depth || !in.foreground || !(face_depth_m > 0.f) || !std::isfinite(guess.x) || !std::isfinite(guess.y))
+    return std::nullopt;
+  const float zc = head_centre_depth(face_depth_m, body);
+  const float head_w = static_cast<float>(calib.fx) * body.head_width_m / zc;
+  const float head_h = static_cast<float>(calib.fy) * body.head_height_m / zc;
+  const int cols = in.depth->cols, rows = in.depth->rows;
+  const int x0 = std::max(0, static_cast<int>(std::floor(guess.x - config.search_head_widths * head_w)));
+  const int x1 = std::min(cols - 1, static_cast<int>(std::ceil(guess.x + config.search_head_widths * head_w)));
+  const int y0 = std::max(0, static_cast<int>(std::floor(guess.y - 1.5f * head_h)));
+  const int y1 = std::min(rows - 2, static_cast<int>(std::ceil(guess.y + 1.0f * head_h)));
+  if (x1 < x0 || y1 <= y0) return std::nullopt;
+  // Columns on a grid fine enough for kMaxColumns across the search.
+  const int step = std::max(1, (x1 - x0 + kMaxColumns) / kMaxColumns);
+  const cv::Mat* labels = in.occlusion ? &in.occlusion->labels() : nullptr;
+  // The surface seen spans the face to the back of the head and the shoulders.
+  // In a column without any depth (the band at the image's side that only
+  // one camera sees, num_disparities wide) foreground alone counts; elsewhere
+  // the pixel must be matched at the person's depth.
+  const float z_ref = face_depth_m + 0.05f;
+  bool blind = false;
+  const auto person = [&](int x, int y) {
+    const float d = in.depth->ptr<float>(y)[x];
+    if (!in.foreground->ptr<std::uint8_t>(y)[x]) return false;
+    if (std::isfinite(d) ? std::fabs(d - z_ref) > config.max_dz_m : !blind) return false;
+    if (!labels) return true;
+    const std::uint8_t l = labels->ptr<std::uint8_t>(y)[x];
+    return l == 0 || l == self;
+  };
+
+  std::array<int, kMaxColumns + 1> top{}, top_x{};
+  int n = 0;
+  for (int x = x0; x <= x1 && n < static_cast<int>(top.size()); x += step) {
+    blind = true;
+    for (int y = y0; y <= y1 && blind; ++y) blind = !std::isfinite(in.depth->ptr<float>(y)[x]);
+    for (int y = y0; y < y1; ++y) {
+      // Two pixels in a row: one stray stereo match is not a crown.
+      if (person(x, y) && person(x, y + 1)) {
+        top[static_cast<std::size_t>(n)] = y;
+        top_x[static_cast<std::size_t>(n)] = x;
+        ++n;
+        break;
+      }
+    }
+  }
+  const float need = config.min_columns * head_w / static_cast<float>(step);
+  if (static_cast<float>(n) < std::max(need, 2.f)) return std::nullopt;
+  // The crown: a low percentile of the tops, robust to one spike above it.
+  std::array<int, kMaxColumns + 1> sorted = top;
+  const auto k = static_cast<std::ptrdiff_t>(n / 10);
+  std::nth_element(sorted.begin(), sorted.begin() + k, sorted.begin() + n);
+  const int crown = sorted[static_cast<std::size_t>(k)];
+  // Already the person on the first row searched: the crown is above the
+  // search (the guess far too low, or the head cut by the image's top).
+  if (crown <= y0) return std::nullopt;
+  const float band = crown + head_h / 3.f;
+  float sum_x = 0.f;
+  int m = 0, left = x1, right = x0;
+  for (int i = 0; i < n; ++i)
+    if (static_cast<float>(top[static_cast<std::size_t>(i)]) <= band) {
+      const int x = top_x[static_cast<std::size_t>(i)];
+      sum_x += static_cast<float>(x);
+      left = std::min(left, x);
+      right = std::max(right, x);
+      ++m;
+    }
+  if (static_cast<float>(m) < std::max(need, 2.f)) return std::nullopt;
+  // A band much wider than a head is a shoulder line or two people, not a
+  // head; a crown far from the guess is someone's torso under a hidden head.
+  if (static_cast<float>(right - left) > config.max_width_heads * head_w) return std::nullopt;
+  const cv::Point2f head(sum_x / static_cast<float>(m), static_cast<float>(crown) + 0.5f * head_h);
+  if (std::fabs(head.x - guess.x) > config.max_shift_heads * head_w ||
+      std::fabs(head.y - guess.y) > config.max_shift_heads * head_h)
+    return std::nullopt;
+  return head;
+}
+
+}  // namespace rapport::perception::detail
