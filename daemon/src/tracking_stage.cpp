@@ -84,16 +84,10 @@ void TrackingStage::end_frame(const perc::DetectionFrame& detection, std::array<
   totals_.steps = t.steps;
   totals_.shortcuts = t.shortcuts;
   totals_.unsupported = t.lost_steps;
-  // Nearest first, as they were tracked.
-  std::array<int, kMaxPeople> order{};
-  int n = 0;
+  // Nearest first; a coasting track (no support this frame) is not shown.
+  std::array<int, perc::PeopleTracker::kMaxTracks> order{};
+  const int n = tracker_->reported(order);
   const std::span<const perc::Track> tracks = tracker_->tracks();
-  for (int i = 0; i < static_cast<int>(tracks.size()); ++i)
-    if (tracks[static_cast<std::size_t>(i)].active) order[static_cast<std::size_t>(n++)] = i;
-  const auto depth = [&](int k) { return tracks[static_cast<std::size_t>(order[static_cast<std::size_t>(k)])].depth_m; };
-  for (int i = 1; i < n; ++i)  // insertion sort: four at most
-    for (int j = i; j > 0 && depth(j) < depth(j - 1); --j)
-      std::swap(order[static_cast<std::size_t>(j)], order[static_cast<std::size_t>(j - 1)]);
   for (int k = 0; k < n; ++k) {
     const int slot = order[static_cast<std::size_t>(k)];
     const perc::Track& tr = tracks[static_cast<std::size_t>(slot)];

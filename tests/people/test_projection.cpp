@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <numbers>
+#include <vector>
 
 #include "rapport/perception/projection.hpp"
 #include "world.hpp"
@@ -68,6 +69,27 @@ TEST(EllipseSpans, CoverExactlyThePixelsInside) {
   // Degenerate ellipses have no pixels.
   EXPECT_EQ(EllipseSpans(Ellipse{{50.f, 50.f}, {0.f, 10.f}}, img).area(), 0);
   EXPECT_EQ(EllipseSpans(Ellipse{{NAN, 50.f}, {5.f, 10.f}}, img).area(), 0);
+}
+
+// A row step walks exactly the rows of the full walk that are multiples of
+// it, with the same spans: the samplers' grid, without visiting the rest.
+TEST(EllipseSpans, RowStepKeepsTheRowsOnItsGrid) {
+  const cv::Size img(320, 240);
+  for (const Ellipse& e : {Ellipse{{160.f, 120.f}, {20.f, 30.f}}, Ellipse{{10.3f, 5.7f}, {40.f, 25.f}},
+                           Ellipse{{319.5f, 239.f}, {12.f, 7.f}}, Ellipse{{100.f, 100.f}, {0.4f, 0.4f}}}) {
+    for (int step : {1, 2, 3, 7}) {
+      std::vector<Span> want, got;
+      for (Span s : EllipseSpans(e, img))
+        if (s.y % step == 0) want.push_back(s);
+      for (Span s : EllipseSpans(e, img, step)) got.push_back(s);
+      ASSERT_EQ(got.size(), want.size()) << "step " << step;
+      for (std::size_t i = 0; i < got.size(); ++i) {
+        EXPECT_EQ(got[i].y, want[i].y);
+        EXPECT_EQ(got[i].x0, want[i].x0);
+        EXPECT_EQ(got[i].x1, want[i].x1);
+      }
+    }
+  }
 }
 
 TEST(Projection, SizesFollowTheBodyModelAndDepth) {

@@ -90,8 +90,12 @@ class FlpfInstance final : public Instance {
           det.verify(f.faces, det.depth(), det.foreground(), det.background().ready(), occlusion, tracker_.positions());
       tracker_.end_frame(d);
     }
-    for (const perc::Track& t : tracker_.tracks())
-      if (t.active) out.push_back({t.id, t.head_px, static_cast<float>(t.face_rect.width)});
+    // What the daemon reports: the tracks this frame supported.
+    std::array<int, perc::PeopleTracker::kMaxTracks> slots{};
+    for (int k = 0, n = tracker_.reported(slots); k < n; ++k) {
+      const perc::Track& t = tracker_.tracks()[static_cast<std::size_t>(slots[static_cast<std::size_t>(k)])];
+      out.push_back({t.id, t.head_px, static_cast<float>(t.face_rect.width)});
+    }
     if (trace_)
       for (const perc::Track& t : tracker_.tracks())
         if (t.active)

@@ -20,7 +20,8 @@ Status BodyModel::validate() const {
   return Status::ok();
 }
 
-EllipseSpans::EllipseSpans(const Ellipse& e, cv::Size image) noexcept : e_(e), image_(image) {
+EllipseSpans::EllipseSpans(const Ellipse& e, cv::Size image, int row_step) noexcept
+    : e_(e), image_(image), step_(std::max(row_step, 1)) {
   const float a = e.half_axes.width, b = e.half_axes.height;
   if (!(a > 0.f) || !(b > 0.f) || !std::isfinite(e.centre.x) || !std::isfinite(e.centre.y)) {
     y_begin_ = y_end_ = 0;
@@ -32,6 +33,9 @@ EllipseSpans::EllipseSpans(const Ellipse& e, cv::Size image) noexcept : e_(e), i
   y_begin_ = static_cast<int>(std::clamp(top, 0.f, static_cast<float>(image.height)));
   y_end_ = static_cast<int>(std::clamp(bottom + 1.f, 0.f, static_cast<float>(image.height)));
   if (y_end_ < y_begin_) y_end_ = y_begin_;
+  // Sampled rows are the multiples of the step (a grid shared by all
+  // ellipses, so the same pixels are read wherever an ellipse lies).
+  y_begin_ = std::min((y_begin_ + step_ - 1) / step_ * step_, y_end_);
 }
 
 Span EllipseSpans::row(int y) const noexcept {
@@ -57,13 +61,13 @@ void EllipseSpans::iterator::settle() noexcept {
   while (span_.y < owner_->y_end_) {
     span_ = owner_->row(span_.y);
     if (span_.x1 > span_.x0) return;
-    ++span_.y;
+    span_.y += owner_->step_;
   }
   span_ = Span{owner_->y_end_, 0, 0};
 }
 
 EllipseSpans::iterator& EllipseSpans::iterator::operator++() noexcept {
-  ++span_.y;
+  span_.y += owner_->step_;
   settle();
   return *this;
 }

@@ -102,8 +102,7 @@ int accumulate_spans(ColourHistogram& h, const cv::Mat& bins, const Ellipse& e, 
   using T = std::conditional_t<kKernel, float, std::uint32_t>;
   Tally<T> tally;
   int n = 0;
-  for (Span s : EllipseSpans(e, bins.size())) {
-    if (s.y % stride != 0) continue;
+  for (Span s : EllipseSpans(e, bins.size(), stride)) {
     const int x0 = (s.x0 + stride - 1) / stride * stride;  // first grid column in the span
     const float dy = static_cast<float>(s.y) - e.centre.y;
     n += accumulate_row<kLabels, kForeground, kKernel>(

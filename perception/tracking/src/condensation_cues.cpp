@@ -43,8 +43,7 @@ CondensationTracker::EllipseStats CondensationTracker::measure(const Ellipse& e,
   const float ia = 1.f / e.half_axes.width, ib = 1.f / e.half_axes.height;
   double sw = 0, swz = 0;
   int total = 0, pixels = 0, stereo = 0;
-  for (Span s : EllipseSpans(e, in.bins->size())) {
-    if (s.y % step != 0) continue;
+  for (Span s : EllipseSpans(e, in.bins->size(), step)) {
     const std::uint8_t* b = in.bins->ptr<std::uint8_t>(s.y);
     const float* d = in.depth->ptr<float>(s.y);
     const std::uint8_t* l = labels ? labels->ptr<std::uint8_t>(s.y) : nullptr;

@@ -196,8 +196,7 @@ ParticleObservation FlpfTracker::observe(const Track& track, const FrameInputs& 
     // person, the border often the background, so rho peaks at the head.
     const float inv_a = 1.f / std::max(e.half_axes.width, 0.5f), inv_b = 1.f / std::max(e.half_axes.height, 0.5f);
     double w_free = 0, w_fg = 0, w_st = 0;
-    for (Span s : EllipseSpans(e, size)) {
-      if (s.y % st != 0) continue;
+    for (Span s : EllipseSpans(e, size, st)) {
       const std::uint8_t* b = in.bins->ptr<std::uint8_t>(s.y);
       const std::uint8_t* f = in.foreground->ptr<std::uint8_t>(s.y);
       const float* d = in.depth->ptr<float>(s.y);

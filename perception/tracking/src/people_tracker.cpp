@@ -132,6 +132,18 @@ TrackStep PeopleTracker::step_next(int max_particles) noexcept {
   return out;
 }
 
+int PeopleTracker::reported(std::array<int, kMaxTracks>& slots) const noexcept {
+  int n = 0;
+  for (int i = 0; i < kMaxTracks; ++i) {
+    const Track& t = tracks_[static_cast<std::size_t>(i)];
+    if (t.active && t.lost_frames == 0) slots[static_cast<std::size_t>(n++)] = i;
+  }
+  std::sort(slots.begin(), slots.begin() + n, [this](int a, int b) {
+    return tracks_[static_cast<std::size_t>(a)].depth_m < tracks_[static_cast<std::size_t>(b)].depth_m;
+  });
+  return n;
+}
+
 std::span<const cv::Point3f> PeopleTracker::positions() noexcept {
   std::size_t n = 0;
   for (const Track& t : tracks_)

@@ -62,7 +62,8 @@ struct Span {
 // OpenCV and the calibration) lies inside it.
 class EllipseSpans {
  public:
-  EllipseSpans(const Ellipse& e, cv::Size image) noexcept;
+  // row_step > 1: only the rows y that are multiples of it.
+  EllipseSpans(const Ellipse& e, cv::Size image, int row_step = 1) noexcept;
 
   class iterator {
    public:
@@ -80,14 +81,14 @@ class EllipseSpans {
   iterator begin() const noexcept { return iterator(this, y_begin_); }
   iterator end() const noexcept { return iterator(this, y_end_); }
 
-  // Pixels in the clipped ellipse (walks the rows).
+  // Pixels in the clipped ellipse on the rows walked.
   std::int64_t area() const noexcept;
 
  private:
   Span row(int y) const noexcept;
   Ellipse e_;
   cv::Size image_;
-  int y_begin_ = 0, y_end_ = 0;
+  int y_begin_ = 0, y_end_ = 0, step_ = 1;
 };
 
 struct PersonProjection {

@@ -13,7 +13,8 @@
 //   end_frame()     after detect(): tracks start on accepted faces, tracks
 //                   without support for lose_after_frames frames end, two
 //                   tracks on one person become one, and at most max_people
-//                   stay, the nearest and most visible preferred.
+//                   stay, the nearest and most visible preferred;
+//   reported()      the tracks this frame supported, nearest first.
 //
 // Pure computation: nothing here allocates, locks or does I/O after init().
 #pragma once
@@ -104,6 +105,12 @@ class PeopleTracker {
 
   // Fixed slots; Track::active says which hold a person.
   std::span<const Track> tracks() const noexcept { return tracks_; }
+  // After end_frame(): the slots of the people to report, nearest first, and
+  // how many. A track is reported when this frame supported it (or it just
+  // started); one without support coasts, kept for lose_after_frames frames
+  // so the person is found again under the same id, but its position is
+  // then a guess and is not reported.
+  int reported(std::array<int, kMaxTracks>& slots) const noexcept;
   int active_count() const noexcept;
   float occluded_fraction(int slot) const noexcept { return occluded_[static_cast<std::size_t>(slot)]; }
   const TrackingTotals& totals() const noexcept { return totals_; }
