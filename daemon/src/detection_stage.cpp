@@ -4,6 +4,7 @@
 #include <cstdio>
 
 #include "rapport/fuzzy/fcl.hpp"
+#include "rapport/perception/flpf_rule_bases.hpp"
 
 namespace rapport::daemon {
 
@@ -20,9 +21,8 @@ Status check_detection_files(const DetectionSettings& settings, bool tracking) {
     if (auto e = fuzzy::load_fcl(settings.fuzzy_dir + name); !e)
       return Status::error("[detection] fuzzy_dir: " + e.message());
   if (tracking)
-    for (const char* name : {"/FSRI.fcl", "/FSFI.fcl", "/FSC.fcl", "/FSPPDI.fcl", "/FSTI.fcl"})
-      if (auto e = fuzzy::load_fcl(settings.fuzzy_dir + name); !e)
-        return Status::error("[detection] fuzzy_dir (the tracker's rule bases): " + e.message());
+    if (auto r = perc::load_flpf_rule_bases(settings.fuzzy_dir); !r)
+      return Status::error("[detection] fuzzy_dir (the tracker's rule bases): " + r.message());
   if (std::FILE* f = std::fopen(settings.perception.faces.cascade_path.c_str(), "rb")) {
     std::fclose(f);
   } else {

@@ -19,16 +19,10 @@ Status TrackingStage::init(const TrackingSettings& settings, const std::string& 
   tracker_.reset();
   totals_ = {};
   if (!settings.enabled) return Status::ok();
-  std::vector<fuzzy::Engine> engines;
-  for (const char* name : {"FSRI", "FSFI", "FSC", "FSPPDI", "FSTI"}) {
-    auto e = fuzzy::load_fcl(fuzzy_dir + "/" + name + ".fcl");
-    if (!e) return Status::error("[tracking] " + e.message());
-    engines.push_back(std::move(e.value()));
-  }
+  auto rules = perc::load_flpf_rule_bases(fuzzy_dir);
+  if (!rules) return Status::error("[tracking] " + rules.message());
   auto t = std::make_unique<perc::PeopleTracker>();
-  if (Status s = t->init(settings.perception, calib, std::move(engines[0]), std::move(engines[1]),
-                         std::move(engines[2]), std::move(engines[3]), std::move(engines[4]));
-      !s)
+  if (Status s = t->init(settings.perception, calib, std::move(rules.value())); !s)
     return Status::error("[tracking] " + s.message());
   tracker_ = std::move(t);
   totals_.enabled = true;

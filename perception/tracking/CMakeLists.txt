@@ -6,6 +6,7 @@ add_library(rapport_tracking
   src/hsv_quantiser.cpp
   src/colour_histogram.cpp
   src/flpf.cpp
+  src/flpf_rule_bases.cpp
   src/silhouette_head.cpp
   src/condensation.cpp
   src/condensation_cues.cpp

@@ -4,10 +4,13 @@
 // the tracker's own.
 #include <gtest/gtest.h>
 
+#include <filesystem>
+
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <filesystem>
 #include <memory>
 #include <string>
 #include <vector>
@@ -35,7 +38,7 @@ fuzzy::Engine load(const char* name) {
 }
 
 Status init_tracker(FlpfTracker& t, const hal::StereoCalibration& calib, FlpfConfig cfg = {}) {
-  return t.init(cfg, calib, load("FSRI"), load("FSFI"), load("FSC"), load("FSPPDI"), load("FSTI"));
+  return t.init(cfg, calib, {load("FSRI"), load("FSFI"), load("FSC"), load("FSPPDI"), load("FSTI")});
 }
 
 float dist(cv::Point2f a, cv::Point2f b) { return static_cast<float>(cv::norm(a - b)); }
@@ -73,7 +76,7 @@ TEST(Flpf, ConfigValidation) {
 TEST(Flpf, InitRejectsSwappedEngines) {
   FlpfTracker t;
   const hal::StereoCalibration calib = hal::StereoCalibration::ideal({320, 240}, 400.0, 0.12);
-  Status s = t.init({}, calib, load("FSFI"), load("FSRI"), load("FSC"), load("FSPPDI"), load("FSTI"));
+  Status s = t.init({}, calib, {load("FSFI"), load("FSRI"), load("FSC"), load("FSPPDI"), load("FSTI")});
   EXPECT_FALSE(s);
   EXPECT_TRUE(init_tracker(t, calib));
 }
@@ -301,4 +304,21 @@ TEST(Flpf, BadInputsGiveADefinedResult) {
   // Faces far outside the image and a degenerate one do not matter.
   const cv::Rect odd[] = {cv::Rect(-500, -500, 10, 10), cv::Rect(5000, 10, 0, 0), cv::Rect(150, 100, 1, 1)};
   EXPECT_TRUE(t.step(track, s.inputs(), odd).valid);
+}
+
+// The five rule bases load as one; a missing one is named.
+TEST(FlpfRuleBases, LoadTheFiveAndNameAMissingOne) {
+  auto ok = load_flpf_rule_bases(RAPPORT_SOURCE_DIR "/config/fuzzy");
+  ASSERT_TRUE(ok) << ok.message();
+  EXPECT_EQ(ok.value().fsppdi.name(), "FSPPDI");
+  const std::filesystem::path dir = std::filesystem::temp_directory_path() / "rapport_flpf_rules";
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  for (const char* f : {"FSRI", "FSFI", "FSC", "FSPPDI"})
+    std::filesystem::copy_file(std::string(RAPPORT_SOURCE_DIR "/config/fuzzy/") + f + ".fcl",
+                               dir / (std::string(f) + ".fcl"));
+  auto missing = load_flpf_rule_bases(dir.string());
+  EXPECT_FALSE(missing);
+  EXPECT_NE(missing.message().find("FSTI.fcl"), std::string::npos) << missing.message();
+  std::filesystem::remove_all(dir);
 }

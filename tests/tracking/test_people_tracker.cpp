@@ -30,7 +30,7 @@ fuzzy::Engine load(const char* name) {
 }
 
 Status init_tracker(PeopleTracker& t, const hal::StereoCalibration& calib, TrackingConfig cfg = {}) {
-  return t.init(cfg, calib, load("FSRI"), load("FSFI"), load("FSC"), load("FSPPDI"), load("FSTI"));
+  return t.init(cfg, calib, {load("FSRI"), load("FSFI"), load("FSC"), load("FSPPDI"), load("FSTI")});
 }
 
 // Three people side by side at 1.8, 2.6 and 3.4 m walking slowly right,

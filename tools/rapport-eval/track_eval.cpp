@@ -64,16 +64,9 @@ class FlpfInstance final : public Instance {
     cfg.flpf.seed = seed_of(seed);
     cfg.probabilistic.seed = seed_of(seed);
     if (opt.tracker == "pf") cfg.method = perc::TrackingConfig::Method::Probabilistic;
-    std::vector<fuzzy::Engine> e;
-    for (const char* name : {"FSRI", "FSFI", "FSC", "FSPPDI", "FSTI"}) {
-      auto r = fuzzy::load_fcl(opt.detection.fuzzy_dir + "/" + name + ".fcl");
-      if (!r) return Status::error(r.message());
-      e.push_back(std::move(r.value()));
-    }
-    if (Status s = tracker_.init(cfg, calib, std::move(e[0]), std::move(e[1]), std::move(e[2]), std::move(e[3]),
-                                 std::move(e[4]));
-        !s)
-      return s;
+    auto rules = perc::load_flpf_rule_bases(opt.detection.fuzzy_dir);
+    if (!rules) return rules.status();
+    if (Status s = tracker_.init(cfg, calib, std::move(rules.value())); !s) return s;
     return occlusion.init(calib.image_size, opt.detection.perception.silhouette, calib);
   }
   void frame(const Shared& f, perc::PeopleDetector& det, std::vector<float>& step_ms,

@@ -69,8 +69,8 @@ Status FlpfConfig::validate() const {
   return body.validate();
 }
 
-Status FlpfTracker::init(const FlpfConfig& config, const hal::StereoCalibration& calib, fuzzy::Engine fsri,
-                         fuzzy::Engine fsfi, fuzzy::Engine fsc, fuzzy::Engine fsppdi, fuzzy::Engine fsti) {
+Status FlpfTracker::init(const FlpfConfig& config, const hal::StereoCalibration& calib, FlpfRuleBases rules) {
+  fuzzy::Engine &fsri = rules.fsri, &fsfi = rules.fsfi, &fsc = rules.fsc, &fsppdi = rules.fsppdi, &fsti = rules.fsti;
   ready_ = false;
   if (Status s = config.validate(); !s) return s;
   if (Status s = calib.validate(); !s) return s;

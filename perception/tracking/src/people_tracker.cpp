@@ -28,16 +28,12 @@ Status TrackingConfig::validate() const {
   return flpf.validate();
 }
 
-Status PeopleTracker::init(const TrackingConfig& config, const hal::StereoCalibration& calib, fuzzy::Engine fsri,
-                           fuzzy::Engine fsfi, fuzzy::Engine fsc, fuzzy::Engine fsppdi, fuzzy::Engine fsti) {
+Status PeopleTracker::init(const TrackingConfig& config, const hal::StereoCalibration& calib, FlpfRuleBases rules) {
   ready_ = false;
   if (Status s = config.validate(); !s) return s;
   config_ = config;
   calib_ = calib;
-  if (Status s = flpf_.init(config.flpf, calib, std::move(fsri), std::move(fsfi), std::move(fsc), std::move(fsppdi),
-                            std::move(fsti));
-      !s)
-    return s;
+  if (Status s = flpf_.init(config.flpf, calib, std::move(rules)); !s) return s;
   if (config.method == TrackingConfig::Method::Probabilistic) {
     CondensationConfig pc = config.probabilistic;
     pc.bins = config.flpf.bins;

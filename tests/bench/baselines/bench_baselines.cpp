@@ -86,22 +86,14 @@ void BM_Baseline(benchmark::State& state, const char* kind) {
       [&](std::size_t i) { return t->update(s.inputs(i)).head_px; });
 }
 
-std::optional<fuzzy::Engine> load(const char* name) {
-  auto e = fuzzy::load_fcl(std::string(RAPPORT_SOURCE_DIR "/config/fuzzy/") + name + ".fcl");
-  if (!e) return std::nullopt;
-  return std::move(e).value();
-}
-
 // The FLPF as the pipeline runs it for one person: 50 particles weighted by
 // FSRI, FSFI -> FSC, FSPPDI, FSTI, no detections (no short-cut).
 void BM_Flpf(benchmark::State& state) {
   const test::BaselineSequence& s = walk();
-  auto fsri = load("FSRI"), fsfi = load("FSFI"), fsc = load("FSC"), fsppdi = load("FSPPDI"), fsti = load("FSTI");
-  if (!fsri || !fsfi || !fsc || !fsppdi || !fsti) return state.SkipWithError("FCL files");
+  auto rules = load_flpf_rule_bases(RAPPORT_SOURCE_DIR "/config/fuzzy");
+  if (!rules) return state.SkipWithError(rules.message().c_str());
   auto flpf = std::make_unique<FlpfTracker>();
-  if (Status st = flpf->init({}, s.calib, std::move(*fsri), std::move(*fsfi), std::move(*fsc), std::move(*fsppdi),
-                             std::move(*fsti));
-      !st)
+  if (Status st = flpf->init({}, s.calib, std::move(rules.value())); !st)
     return state.SkipWithError(st.message().c_str());
   auto track = std::make_unique<Track>();
   auto inputs = [&](std::size_t i) {

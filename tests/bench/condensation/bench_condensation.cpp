@@ -114,7 +114,7 @@ void BM_Flpf_Step(benchmark::State& state) {
   FlpfConfig cfg;
   cfg.particles = static_cast<int>(state.range(0));
   FlpfTracker t;
-  if (!t.init(cfg, s.w.calib, load("FSRI"), load("FSFI"), load("FSC"), load("FSPPDI"), load("FSTI")))
+  if (!t.init(cfg, s.w.calib, {load("FSRI"), load("FSFI"), load("FSC"), load("FSPPDI"), load("FSTI")}))
     return state.SkipWithError("init");
   Track track;
   track.id = track.label = 1;

@@ -27,6 +27,7 @@
 #include "rapport/hal/calibration.hpp"
 #include "rapport/hal/status.hpp"
 #include "rapport/perception/colour_model.hpp"
+#include "rapport/perception/flpf_rule_bases.hpp"
 #include "rapport/perception/occlusion_map.hpp"
 #include "rapport/perception/particle_rng.hpp"
 #include "rapport/perception/projection.hpp"
@@ -130,8 +131,7 @@ class FlpfTracker {
  public:
   // The engines of config/fuzzy/FSRI, FSFI, FSC, FSPPDI, FSTI.fcl, checked for
   // the variable names the README lists.
-  Status init(const FlpfConfig& config, const hal::StereoCalibration& calib, fuzzy::Engine fsri,
-              fuzzy::Engine fsfi, fuzzy::Engine fsc, fuzzy::Engine fsppdi, fuzzy::Engine fsti);
+  Status init(const FlpfConfig& config, const hal::StereoCalibration& calib, FlpfRuleBases rules);
 
   // Starts (or restarts) `track` on a detected face at face_depth_m: position,
   // face rectangle and both colour models from the frame. Keeps id and label.

@@ -87,8 +87,7 @@ class PeopleTracker {
   static constexpr int kMaxTracks = TrackingConfig::kMaxTracks;
 
   // The FLPF's rule bases (config/fuzzy FSRI, FSFI, FSC, FSPPDI, FSTI).
-  Status init(const TrackingConfig& config, const hal::StereoCalibration& calib, fuzzy::Engine fsri,
-              fuzzy::Engine fsfi, fuzzy::Engine fsc, fuzzy::Engine fsppdi, fuzzy::Engine fsti);
+  Status init(const TrackingConfig& config, const hal::StereoCalibration& calib, FlpfRuleBases rules);
 
   // bgr: the reference image (CV_8UC3); gray, depth, foreground and the
   // occlusion map as PeopleDetector holds them after prepare(); faces: this
