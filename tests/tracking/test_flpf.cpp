@@ -4,8 +4,6 @@
 // the tracker's own.
 #include <gtest/gtest.h>
 
-#include <filesystem>
-
 #include <chrono>
 #include <cmath>
 #include <cstdio>
