@@ -82,6 +82,10 @@ TEST(EvalTrack, TableAndErrors) {
   ASSERT_EQ(r.rc, 0) << r.out;
   EXPECT_NE(r.out.find("rmse_px"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("overall"), std::string::npos) << r.out;
+  // --trace K: per frame, on stderr, the truth (and seed K's tracks).
+  r = run(kEval + " --frames 5 --seeds 1 --trace 0 " + kScenarios + "default.toml 2>&1 >/dev/null");
+  ASSERT_EQ(r.rc, 0) << r.out;
+  EXPECT_NE(r.out.find("frame 4 truth "), std::string::npos) << r.out;
   r = run(kEval + " --tracker meanshift " + kScenarios + "default.toml 2>&1");
   EXPECT_NE(r.rc, 0);
   EXPECT_NE(r.out.find("meanshift"), std::string::npos) << r.out;

@@ -3,7 +3,7 @@
 //   rapport-eval detect SCENARIO... [--json] [--frames N] [--seed S]
 //                [--config rapportd.toml] [--fuzzy-dir DIR] [--explain]
 //   rapport-eval track SCENARIO... [--tracker flpf|pf|nummiaro|camshift|csrt|kcf]
-//                [--seeds N] [--json] [--frames N] [--seed S] [--config] [--fuzzy-dir]
+//                [--seeds N] [--json] [--frames N] [--seed S] [--config] [--fuzzy-dir] [--trace K]
 #include <cstdio>
 #include <filesystem>
 #include <string>
@@ -40,20 +40,17 @@ Result<daemon::DetectionSettings> settings_from(const std::string& config, const
   return c.value().detection;
 }
 
+// opt: the command line's tracker, seeds, frames, scene seed and trace.
 int run_track(const std::vector<std::string>& scenarios, const std::string& config, const std::string& fuzzy_dir,
-              const std::string& tracker, int seeds, int frames, long long seed, bool json) {
+              eval::TrackOptions opt, bool json) {
   auto c = config_from(config, fuzzy_dir);
   if (!c) {
     std::fprintf(stderr, "rapport-eval: %s\n", c.message().c_str());
     return 1;
   }
-  eval::TrackOptions opt;
   opt.detection = c.value().detection;
   opt.tracking = c.value().tracking;
-  opt.tracker = tracker;
-  opt.seeds = seeds;
-  opt.max_frames = frames;
-  if (seed >= 0) opt.scene_seed = static_cast<std::uint64_t>(seed);
+  const std::string& tracker = opt.tracker;
   nlohmann::ordered_json out = nlohmann::ordered_json::object();
   out["tracker"] = tracker;
   out["scenarios"] = nlohmann::ordered_json::array();
@@ -165,8 +162,19 @@ int main(int argc, char** argv) {
   track->add_option("--frames", frames, "frames per scenario (default: its length)")->check(CLI::NonNegativeNumber);
   track->add_option("--seed", seed, "override each scenario's seed (sensor noise)")->check(CLI::NonNegativeNumber);
   track->add_flag("--json", json, "one JSON object instead of the table");
+  int trace = -1;
+  track->add_option("--trace", trace, "print, per frame, the faces, the truth and seed K's tracks on stderr")
+      ->check(CLI::NonNegativeNumber);
   CLI11_PARSE(app, argc, argv);
   if (*detect) return run_detect(scenarios, config, fuzzy_dir, frames, seed, json, explain);
-  if (*track) return run_track(scenarios, config, fuzzy_dir, tracker, seeds, frames, seed, json);
+  if (*track) {
+    eval::TrackOptions opt;
+    opt.tracker = tracker;
+    opt.seeds = seeds;
+    opt.max_frames = frames;
+    if (seed >= 0) opt.scene_seed = static_cast<std::uint64_t>(seed);
+    opt.trace_seed = trace;
+    return run_track(scenarios, config, fuzzy_dir, opt, json);
+  }
   return 2;
 }

@@ -57,9 +57,7 @@ class Instance {
 class FlpfInstance final : public Instance {
  public:
   Status init(const TrackOptions& opt, const hal::StereoCalibration& calib, int seed) {
-    // RAPPORT_EVAL_TRACE=k prints seed k's tracks per frame on stderr (debugging).
-    const char* tr = std::getenv("RAPPORT_EVAL_TRACE");
-    trace_ = tr && std::atoi(tr) == seed;
+    trace_ = opt.trace_seed == seed;
     perc::TrackingConfig cfg = opt.tracking.perception;
     cfg.flpf.seed = seed_of(seed);
     cfg.probabilistic.seed = seed_of(seed);
@@ -244,14 +242,14 @@ Result<TrackRun> evaluate_track(const std::string& path, const TrackOptions& opt
       truth.push_back({t.id, t.head_px, static_cast<float>(t.face_rect.width), t.in_view && t.visible_fraction >= 0.3f});
     }
     ++run.frames;
-    if (std::getenv("RAPPORT_EVAL_TRACE")) {
+    if (opt.trace_seed >= 0) {
       for (const cv::Rect& r : faces) std::fprintf(stderr, "frame %d face %d %d %d %d\n", i, r.x, r.y, r.width, r.height);
       for (int p = 0; p < frame.truth.count; ++p) {
         const cv::Rect& r = frame.truth.people[static_cast<std::size_t>(p)].face_rect;
         std::fprintf(stderr, "frame %d truthface %d %d %d %d\n", i, r.x, r.y, r.width, r.height);
       }
     }
-    if (std::getenv("RAPPORT_EVAL_TRACE"))
+    if (opt.trace_seed >= 0)
       for (const TruthHead& t : truth)
         std::fprintf(stderr, "frame %d truth %d head %.1f %.1f w %.0f vis %d\n", i, t.person,
                      static_cast<double>(t.head_px.x), static_cast<double>(t.head_px.y),
