@@ -52,13 +52,6 @@ float OcclusionMap::non_occluded_ratio(const PersonProjection& p) const noexcept
   return total > 0 ? static_cast<float>(free) / static_cast<float>(total) : 0.f;
 }
 
-inline bool OcclusionMap::fits(int idx, float z, float tol, const std::uint8_t* fg,
-                               const float* depth) const noexcept {
-  // NaN depth fails the comparison: unmatched pixels never join a silhouette,
-  // since nothing says they are at the person's depth.
-  return fg[idx] != 0 && labels_.data[idx] == 0 && std::fabs(depth[idx] - z) <= tol;
-}
-
 Silhouette OcclusionMap::draw(std::uint8_t label, const PersonProjection& p, const cv::Mat& foreground,
                               const cv::Mat& depth) noexcept {
   Silhouette out;
@@ -88,12 +81,12 @@ Silhouette OcclusionMap::draw(std::uint8_t label, const PersonProjection& p, con
   const int w = size.width;
   std::size_t head = 0, tail = 0;
   int x0 = size.width, y0 = size.height, x1 = -1, y1 = -1;
-  auto claim = [&](int idx) {
+  // NaN depth fails the comparison: unmatched pixels never join a silhouette,
+  // since nothing says they are at the person's depth.
+  const auto fits = [&](int idx) { return fg[idx] != 0 && lab[idx] == 0 && std::fabs(d[idx] - z) <= tol; };
+  const auto claim = [&](int idx) {
     lab[idx] = label;
     queue_[tail++] = idx;
-    const int x = idx % w, y = idx / w;
-    x0 = std::min(x0, x); x1 = std::max(x1, x);
-    y0 = std::min(y0, y); y1 = std::max(y1, y);
   };
   // Seeds: the projection itself, so a silhouette survives holes in the
   // foreground or the disparity at the face centre.
@@ -102,25 +95,30 @@ Silhouette OcclusionMap::draw(std::uint8_t label, const PersonProjection& p, con
       for (int x = std::max(s.x0, reach.x); x < std::min(s.x1, reach.x + reach.width); ++x) {
         if (s.y < reach.y || s.y >= reach.y + reach.height) continue;
         const int idx = s.y * w + x;
-        if (fits(idx, z, tol, fg, d)) claim(idx);
+        if (fits(idx)) claim(idx);
       }
   const int rx0 = reach.x, rx1 = reach.x + reach.width - 1, ry0 = reach.y, ry1 = reach.y + reach.height - 1;
   while (head < tail) {
     const int idx = queue_[head++];
-    const int x = idx % w, y = idx / w;
+    // Every claimed pixel is popped once: the bounds are taken here.
+    const int y = idx / w, x = idx - y * w;
+    x0 = std::min(x0, x);
+    x1 = std::max(x1, x);
+    y0 = std::min(y0, y);
+    y1 = std::max(y1, y);
     // 8-connected: thin limbs meet the body at a corner as often as an edge.
     const bool left = x > rx0, right = x < rx1;
-    if (left && fits(idx - 1, z, tol, fg, d)) claim(idx - 1);
-    if (right && fits(idx + 1, z, tol, fg, d)) claim(idx + 1);
+    if (left && fits(idx - 1)) claim(idx - 1);
+    if (right && fits(idx + 1)) claim(idx + 1);
     if (y > ry0) {
-      if (fits(idx - w, z, tol, fg, d)) claim(idx - w);
-      if (left && fits(idx - w - 1, z, tol, fg, d)) claim(idx - w - 1);
-      if (right && fits(idx - w + 1, z, tol, fg, d)) claim(idx - w + 1);
+      if (fits(idx - w)) claim(idx - w);
+      if (left && fits(idx - w - 1)) claim(idx - w - 1);
+      if (right && fits(idx - w + 1)) claim(idx - w + 1);
     }
     if (y < ry1) {
-      if (fits(idx + w, z, tol, fg, d)) claim(idx + w);
-      if (left && fits(idx + w - 1, z, tol, fg, d)) claim(idx + w - 1);
-      if (right && fits(idx + w + 1, z, tol, fg, d)) claim(idx + w + 1);
+      if (fits(idx + w)) claim(idx + w);
+      if (left && fits(idx + w - 1)) claim(idx + w - 1);
+      if (right && fits(idx + w + 1)) claim(idx + w + 1);
     }
   }
   out.pixels = static_cast<std::int32_t>(tail);

@@ -63,7 +63,6 @@ class OcclusionMap {
   float tolerance_at(float depth_m) const noexcept;
 
  private:
-  bool fits(int idx, float z, float tol, const std::uint8_t* fg, const float* depth) const noexcept;
   SilhouetteConfig config_;
   float fb_ = 0.f, fx_ = 0.f, fy_ = 0.f;
   cv::Mat labels_;
