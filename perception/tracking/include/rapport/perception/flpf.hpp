@@ -46,7 +46,9 @@ struct FlpfConfig {
   // gamma: the thesis' 0.8 was tuned on its inputs; with SAD stereo and our
   // background a detected face's pi_0 is 0.6-0.8 (rapport-eval track:
   // track_walk head RMSE 13.7 px at 0.8, 3.8 at 0.5, 3.5 at 0.3, while a
-  // lower value lets a neighbour's face capture a track more easily).
+  // lower value lets a neighbour's face capture a track more easily; with
+  // the silhouette and the depth gate, the whole track_* suite at 4 seeds:
+  // 2.09 px and 2.5 ID switches at 0.5, 2.87 px and 4.5 at 0.8).
   float beta_px = 15.f;
   float gamma = 0.5f;
   // beta grows with the person: at least this many face widths at the
