@@ -20,49 +20,11 @@
 #include <cstdint>
 
 #include "baselines_internal.hpp"
+#include "rapport/perception/particle_rng.hpp"
 
 namespace rapport::perception::baselines {
 
 namespace {
-
-// xorshift64* seeded through splitmix64, with Box-Muller normals: small,
-// deterministic for a seed, and identical on every platform we build for.
-class Rng {
- public:
-  void seed(std::uint64_t seed) noexcept {
-    std::uint64_t z = seed + 0x9e3779b97f4a7c15ull;
-    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ull;
-    z = (z ^ (z >> 27)) * 0x94d049bb133111ebull;
-    state_ = (z ^ (z >> 31)) | 1u;  // xorshift must not start at 0
-    has_spare_ = false;
-  }
-  // Uniform in [0, 1), 24 bits.
-  float uniform() noexcept { return static_cast<float>(next() >> 40) * (1.f / 16777216.f); }
-  float gaussian() noexcept {
-    if (has_spare_) {
-      has_spare_ = false;
-      return spare_;
-    }
-    const float u1 = 1.f - uniform();  // (0, 1]: log stays finite
-    const float u2 = uniform();
-    const float r = std::sqrt(-2.f * std::log(u1));
-    const float a = 6.2831853f * u2;
-    spare_ = r * std::sin(a);
-    has_spare_ = true;
-    return r * std::cos(a);
-  }
-
- private:
-  std::uint64_t next() noexcept {
-    state_ ^= state_ >> 12;
-    state_ ^= state_ << 25;
-    state_ ^= state_ >> 27;
-    return state_ * 0x2545f4914f6cdd1dull;
-  }
-  std::uint64_t state_ = 1;
-  bool has_spare_ = false;
-  float spare_ = 0.f;
-};
 
 struct Particle {
   float x = 0.f, y = 0.f;    // head-ellipse centre, pixels
@@ -200,7 +162,7 @@ class NummiaroTracker final : public BaselineTracker {
   NummiaroConfig config_;
   std::size_t n_;
   float inv_two_sigma2_ = 1.f;
-  Rng rng_;
+  ParticleRng rng_;
   std::array<Particle, NummiaroConfig::kMaxParticles> particles_{}, selected_{};
   std::array<float, NummiaroConfig::kMaxParticles> weights_{};
   ColourHistogram model_, observed_;

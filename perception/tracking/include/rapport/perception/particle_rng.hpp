@@ -13,6 +13,14 @@ struct ParticleRng {
   bool has_spare = false;
   float spare = 0.f;
 
+  // A seed spread through splitmix64, so nearby seeds start far apart.
+  void seed(std::uint64_t seed) noexcept {
+    std::uint64_t z = seed + 0x9e3779b97f4a7c15ull;
+    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ull;
+    z = (z ^ (z >> 27)) * 0x94d049bb133111ebull;
+    s = (z ^ (z >> 31)) | 1u;
+    has_spare = false;
+  }
   std::uint64_t next() noexcept {
     s ^= s >> 12;
     s ^= s << 25;
