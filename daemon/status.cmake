@@ -2,6 +2,7 @@
 # daemon/CMakeLists.txt; kept apart so it builds and tests on its own.
 add_library(rapport_status
   ${CMAKE_CURRENT_LIST_DIR}/src/status_server.cpp
+  ${CMAKE_CURRENT_LIST_DIR}/src/status_socket.cpp
   ${CMAKE_CURRENT_LIST_DIR}/src/status_json.cpp)
 target_include_directories(rapport_status PUBLIC ${CMAKE_CURRENT_LIST_DIR}/include)
 target_link_libraries(rapport_status

@@ -1,13 +1,8 @@
 #include "rapport/daemon/status_server.hpp"
 
-#include <fcntl.h>
 #include <poll.h>
 #include <sys/socket.h>
-#include <sys/stat.h>
-#include <sys/un.h>
 #include <unistd.h>
-
-#include <systemd/sd-daemon.h>
 
 #include <algorithm>
 #include <cerrno>
@@ -15,12 +10,12 @@
 #include <cstddef>
 #include <cstring>
 #include <string_view>
-#include <system_error>
 #include <utility>
 #include <vector>
 
 #include "rapport/daemon/status_json.hpp"
 #include "rapport/hal/stereo_frame.hpp"
+#include "status_socket.hpp"
 
 namespace rapport::daemon {
 namespace {
@@ -34,40 +29,6 @@ constexpr std::size_t kMinClientBuffer = 8 * 1024;
 // Reports drained per loop iteration at most, so requests are served even if
 // the pipeline somehow outruns us.
 constexpr int kMaxDrainPerIteration = 1024;
-
-std::string errno_text(int e) { return std::error_code(e, std::system_category()).message(); }
-
-Status sys_error(const std::string& what, int e) { return Status::error(what + ": " + errno_text(e)); }
-
-bool set_nonblocking_cloexec(int fd) {
-  const int fl = fcntl(fd, F_GETFL);
-  if (fl < 0 || fcntl(fd, F_SETFL, fl | O_NONBLOCK) < 0) return false;
-  const int fdfl = fcntl(fd, F_GETFD);
-  return fdfl >= 0 && fcntl(fd, F_SETFD, fdfl | FD_CLOEXEC) >= 0;
-}
-
-Status mkdir_parents(const std::string& path) {
-  const auto slash = path.find_last_of('/');
-  if (slash == std::string::npos || slash == 0) return Status::ok();
-  const std::string dir = path.substr(0, slash);
-  for (std::size_t pos = 1; pos <= dir.size(); ++pos) {
-    if (pos != dir.size() && dir[pos] != '/') continue;
-    const std::string part = dir.substr(0, pos);
-    if (::mkdir(part.c_str(), 0755) != 0 && errno != EEXIST)
-      return sys_error("cannot create directory " + part, errno);
-  }
-  struct stat st{};
-  if (::stat(dir.c_str(), &st) != 0) return sys_error("cannot stat " + dir, errno);
-  if (!S_ISDIR(st.st_mode)) return Status::error(dir + " is not a directory");
-  return Status::ok();
-}
-
-sockaddr_un unix_address(const std::string& path) {
-  sockaddr_un addr{};
-  addr.sun_family = AF_UNIX;
-  std::memcpy(addr.sun_path, path.data(), path.size());  // length checked by the caller
-  return addr;
-}
 
 std::string_view trim(std::string_view s) {
   const auto ws = [](char c) { return c == ' ' || c == '\t' || c == '\r' || c == '\n'; };
@@ -117,11 +78,7 @@ struct StatusServer::Impl {
   std::function<void(StatusSnapshot&)> read_snapshot;
   std::function<bool(FrameReport&)> pop_report;
 
-  int listen_fd = -1;
-  bool activated = false;
-  bool created_file = false;
-  dev_t file_dev = 0;
-  ino_t file_ino = 0;
+  ListenSocket sock;
 
   std::size_t buffer_limit = 0;   // per-client output bound
   std::size_t update_limit = 0;   // FRAME updates may fill only up to here, the rest is kept for replies
@@ -327,7 +284,7 @@ struct StatusServer::Impl {
 
   void accept_clients() {
     for (;;) {
-      const int fd = ::accept4(listen_fd, nullptr, nullptr, SOCK_NONBLOCK | SOCK_CLOEXEC);
+      const int fd = ::accept4(sock.fd, nullptr, nullptr, SOCK_NONBLOCK | SOCK_CLOEXEC);
       if (fd < 0) return;  // EAGAIN, or a transient error (EMFILE...): retry next poll
       if (static_cast<int>(conns.size()) >= opts.max_clients) {
         const std::string line = to_line(error_json(
@@ -386,7 +343,7 @@ struct StatusServer::Impl {
 
   void serve_once(int timeout_ms) {
     pfds.clear();
-    pfds.push_back({listen_fd, POLLIN, 0});
+    pfds.push_back({sock.fd, POLLIN, 0});
     for (const Client& c : conns) {
       short ev = 0;
       if (!c.eof && c.in.size() < kInputCap && c.pending() <= update_limit) ev |= POLLIN;
@@ -426,84 +383,6 @@ struct StatusServer::Impl {
     std::erase_if(conns, [](const Client& c) { return c.fd < 0; });
     connected.store(static_cast<int>(conns.size()), std::memory_order_relaxed);
   }
-
-  Status adopt_activated() {
-    const int n = sd_listen_fds(0);
-    if (n < 0) return sys_error("sd_listen_fds", -n);
-    int any = -1;
-    for (int fd = SD_LISTEN_FDS_START; fd < SD_LISTEN_FDS_START + n; ++fd) {
-      if (!opts.socket_path.empty() && sd_is_socket_unix(fd, SOCK_STREAM, 1, opts.socket_path.c_str(), 0) > 0) {
-        any = fd;
-        break;
-      }
-      if (any < 0 && sd_is_socket_unix(fd, SOCK_STREAM, 1, nullptr, 0) > 0) any = fd;
-    }
-    if (any < 0) return Status::ok();  // nothing for us: bind as usual
-    if (!set_nonblocking_cloexec(any)) return sys_error("cannot configure activated socket", errno);
-    listen_fd = any;
-    activated = true;
-    // Report the path systemd really bound, which may differ from the configured one.
-    sockaddr_un bound{};
-    socklen_t len = sizeof bound;
-    if (::getsockname(any, reinterpret_cast<sockaddr*>(&bound), &len) == 0 &&
-        len > offsetof(sockaddr_un, sun_path) && bound.sun_path[0] != '\0')
-      opts.socket_path.assign(bound.sun_path, ::strnlen(bound.sun_path, sizeof bound.sun_path));
-    return Status::ok();
-  }
-
-  Status bind_path() {
-    const std::string& path = opts.socket_path;
-    if (path.empty()) return Status::error("status socket: no path configured");
-    if (path.size() >= sizeof(sockaddr_un::sun_path))
-      return Status::error("status socket path too long (max " + std::to_string(sizeof(sockaddr_un::sun_path) - 1) +
-                           " bytes): " + path);
-    if (Status s = mkdir_parents(path); !s) return s;
-
-    struct stat st{};
-    if (::lstat(path.c_str(), &st) == 0) {
-      if (!S_ISSOCK(st.st_mode)) return Status::error(path + " exists and is not a socket; not touching it");
-      // A live daemon answers connect(); a dead one leaves a file that refuses.
-      const int probe = ::socket(AF_UNIX, SOCK_STREAM | SOCK_CLOEXEC, 0);
-      if (probe < 0) return sys_error("socket", errno);
-      const sockaddr_un addr = unix_address(path);
-      const int rc = ::connect(probe, reinterpret_cast<const sockaddr*>(&addr), sizeof addr);
-      const int e = errno;
-      ::close(probe);
-      if (rc == 0) return Status::error("another process is already listening on " + path);
-      if (e != ECONNREFUSED && e != ENOENT) return sys_error("cannot probe existing socket " + path, e);
-      if (e == ECONNREFUSED && ::unlink(path.c_str()) != 0 && errno != ENOENT)
-        return sys_error("cannot remove stale socket " + path, errno);
-    } else if (errno != ENOENT) {
-      return sys_error("cannot stat " + path, errno);
-    }
-
-    const int fd = ::socket(AF_UNIX, SOCK_STREAM | SOCK_NONBLOCK | SOCK_CLOEXEC, 0);
-    if (fd < 0) return sys_error("socket", errno);
-    // bind() creates the file with the socket inode's mode minus the umask, so
-    // restrict it before bind (never more open than asked, even briefly), then
-    // chmod to the exact mode whatever the umask was. No umask() call: it is
-    // process-wide and other threads may be creating files.
-    const auto mode = static_cast<mode_t>(opts.mode & 07777);
-    (void)::fchmod(fd, mode);
-    const sockaddr_un addr = unix_address(path);
-    if (::bind(fd, reinterpret_cast<const sockaddr*>(&addr), sizeof addr) != 0) {
-      const int e = errno;
-      ::close(fd);
-      return sys_error("cannot bind " + path, e);
-    }
-    created_file = true;
-    if (::chmod(path.c_str(), mode) != 0 || ::stat(path.c_str(), &st) != 0 || ::listen(fd, 64) != 0) {
-      const int e = errno;
-      ::close(fd);
-      ::unlink(path.c_str());
-      created_file = false;
-      return sys_error("cannot set up " + path, e);
-    }
-    file_dev = st.st_dev;
-    file_ino = st.st_ino;
-    listen_fd = fd;
-    return Status::ok();
-  }
 };
 
 StatusServer::StatusServer(StatusServerOptions opts, std::function<void(StatusSnapshot&)> read_snapshot,
@@ -521,16 +400,17 @@ StatusServer::StatusServer(StatusServerOptions opts, std::function<void(StatusSn
 StatusServer::~StatusServer() { close(); }
 
 Status StatusServer::open() {
-  if (impl_->listen_fd >= 0) return Status::error("status socket already open");
-  if (impl_->opts.socket_activation) {
-    if (Status s = impl_->adopt_activated(); !s) return s;
-    if (impl_->listen_fd >= 0) return Status::ok();
+  Impl& m = *impl_;
+  if (m.sock.fd >= 0) return Status::error("status socket already open");
+  if (m.opts.socket_activation) {
+    if (Status s = adopt_activated_socket(m.opts.socket_path, m.sock); !s) return s;
+    if (m.sock.fd >= 0) return Status::ok();
   }
-  return impl_->bind_path();
+  return bind_socket_path(m.opts.socket_path, m.opts.mode, m.sock);
 }
 
 void StatusServer::run(const std::atomic<bool>& stop) {
-  if (impl_->listen_fd < 0) return;
+  if (impl_->sock.fd < 0) return;
   // acquire: whoever sets stop may have prepared state we read afterwards.
   while (!stop.load(std::memory_order_acquire)) impl_->serve_once(impl_->opts.poll_timeout_ms);
 }
@@ -540,20 +420,12 @@ void StatusServer::close() {
   for (Client& c : m.conns) m.close_client(c);
   m.conns.clear();
   m.connected.store(0, std::memory_order_relaxed);
-  if (m.listen_fd >= 0) ::close(m.listen_fd);
-  m.listen_fd = -1;
-  if (m.created_file) {
-    // Unlink only our own file: a successor may have replaced it already.
-    struct stat st{};
-    if (::lstat(m.opts.socket_path.c_str(), &st) == 0 && st.st_dev == m.file_dev && st.st_ino == m.file_ino)
-      ::unlink(m.opts.socket_path.c_str());
-    m.created_file = false;
-  }
+  close_listen_socket(m.sock, m.opts.socket_path);
 }
 
 std::uint64_t StatusServer::dropped_updates() const { return impl_->dropped_total.load(std::memory_order_relaxed); }
 int StatusServer::clients() const { return impl_->connected.load(std::memory_order_relaxed); }
-bool StatusServer::socket_activated() const { return impl_->activated; }
+bool StatusServer::socket_activated() const { return impl_->sock.activated; }
 const std::string& StatusServer::socket_path() const { return impl_->opts.socket_path; }
 
 }  // namespace rapport::daemon
