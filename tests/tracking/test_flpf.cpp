@@ -297,7 +297,7 @@ TEST(Flpf, BadInputsGiveADefinedResult) {
   const StepResult r = t.step(track, blank, {});
   EXPECT_TRUE(r.valid);
   EXPECT_TRUE(r.lost);
-  EXPECT_EQ(track.lost_frames, 1);
+  EXPECT_EQ(track.lost_frames, before.lost_frames) << "frames without support are the life cycle's count";
   EXPECT_EQ(track.head_px, before.head_px);
   // Faces far outside the image and a degenerate one do not matter.
   const cv::Rect odd[] = {cv::Rect(-500, -500, 10, 10), cv::Rect(5000, 10, 0, 0), cv::Rect(150, 100, 1, 1)};

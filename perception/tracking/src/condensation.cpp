@@ -126,6 +126,7 @@ CondensationTracker::Slot* CondensationTracker::slot_for(const Track& track) noe
 // init sigmas (depth twice as much: stereo's coarsest axis).
 void CondensationTracker::seed_slot(Slot& slot, const Track& track, float spread) noexcept {
   if (!slot.valid || slot.id != track.id) {
+    slot.misses = 0;
     slot.rng = Rng{};
     slot.rng.s = mix(config_.seed ^ (static_cast<std::uint64_t>(track.label) << 56) ^
                      static_cast<std::uint64_t>(static_cast<std::uint32_t>(track.id)));
@@ -300,9 +301,9 @@ StepResult CondensationTracker::step(Track& track, const FrameInputs& in, std::s
     // set. Keep the track; re-seed around it, wider each lost frame, so the
     // set neither drifts off on its velocities nor collapses on the spot.
     r.lost = true;
-    ++track.lost_frames;
+    ++slot->misses;
     track.confidence = 0.f;
-    seed_slot(*slot, track, static_cast<float>(std::min(1 + track.lost_frames, 4)));
+    seed_slot(*slot, track, static_cast<float>(std::min(1 + slot->misses, 4)));
     return r;
   }
   // Weights relative to the best (its is 1), so the sums cannot underflow.
@@ -350,7 +351,7 @@ StepResult CondensationTracker::step(Track& track, const FrameInputs& in, std::s
     track.face_rect = face_from_head(track.head_px, track.depth_m, config_.body, calib_);
     update_models(track, at);
   }
-  track.lost_frames = 0;
+  slot->misses = 0;
   return r;
 }
 

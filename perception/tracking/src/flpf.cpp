@@ -389,7 +389,6 @@ StepResult FlpfTracker::step(Track& track, const FrameInputs& in, std::span<cons
     ++track.age_frames;
     if (!(sw > 0)) {
       r.lost = true;
-      ++track.lost_frames;
       track.confidence = 0.f;
       return r;
     }
@@ -404,7 +403,6 @@ StepResult FlpfTracker::step(Track& track, const FrameInputs& in, std::span<cons
   } else {
     ++track.age_frames;
   }
-  track.lost_frames = 0;
   // The motion, averaged over the last frames: one noisy estimate (a cut
   // budget, a hidden head) must not fling the next particle cloud.
   track.velocity_px = 0.5f * track.velocity_px + 0.5f * config_.motion_gain * (track.head_px - previous);

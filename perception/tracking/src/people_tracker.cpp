@@ -113,8 +113,8 @@ TrackStep PeopleTracker::step_next(int max_particles) noexcept {
   out.result = flpf ? flpf_.step(t, in, faces, max_particles) : probabilistic_.step(t, in, faces, max_particles);
   const float support = flpf ? config_.support_weight : config_.probabilistic_support_weight;
   const bool supported = out.result.shortcut || (out.result.valid && !out.result.lost && out.result.best_weight >= support);
-  // The trackers count only all-zero weights (and reset on any estimate);
-  // the life cycle counts frames without support, kept here across steps.
+  // The trackers report a step whose weights were all zero (StepResult::lost);
+  // frames without support are counted here, across steps, and only here.
   int& unsupported = unsupported_[static_cast<std::size_t>(slot)];
   unsupported = supported ? 0 : unsupported + 1;
   t.lost_frames = unsupported;

@@ -162,6 +162,7 @@ class CondensationTracker {
     std::array<cv::Point3f, CondensationConfig::kMaxParticles> pos{}, vel{};  // head centre, m and m/s
     int id = 0;
     bool valid = false;
+    int misses = 0;  // consecutive steps where every particle stopped early
     Rng rng;
   };
   // What one pass over an ellipse gathers.

@@ -113,7 +113,7 @@ struct FrameInputs {
 struct StepResult {
   bool valid = false;       // inputs usable and the track active; otherwise the track is untouched
   bool shortcut = false;    // the closest detected face was taken (no particles drawn)
-  bool lost = false;        // every weight was 0: position kept, lost_frames counted
+  bool lost = false;        // every weight was 0: position kept
   int evaluated = 0;        // particles weighed (pi_0 is not one of them)
   float pi0 = -1.f;         // the closest face's weight when the short-cut was tried
   float best_weight = 0.f;
