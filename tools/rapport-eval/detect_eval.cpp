@@ -82,6 +82,114 @@ Result<std::unique_ptr<perc::PeopleDetector>> make_detector(const syn::Scenario&
   return R(std::move(det));
 }
 
+namespace {
+
+// The raw detector runs on a block of frames after the stage has run on all
+// of them. Interleaved, its unbounded search evicted the stage's cascade and
+// models from the cache before every frame, which put 2.5 ms on the stage's
+// p99 (15.0 against 12.5-12.7 ms on detect_*): a cost the daemon, which runs
+// no second detector, never pays. A block bounds the images held.
+constexpr int kBlock = 256;
+
+// What scoring the raw detector needs of a frame the stage has run on.
+struct StagedFrame {
+  hal::FrameTruth truth;  // the people; depth_m dropped (the renderer reuses it)
+  std::vector<FaceTruth> faces;
+  std::vector<cv::Rect> accepted;
+  std::array<bool, hal::kMaxTruthPeople> accepted_person{};
+  cv::Mat gray, depth;  // the stage's, the raw detector's input
+};
+
+void explain_rejections(int frame, const perc::DetectionFrame& d, const hal::FrameTruth& truth) {
+  for (const perc::FaceReport& f : d.faces) {
+    const int who = match_person(f.rect, truth);
+    if (who < 0 || f.outcome == perc::FaceOutcome::Accepted || f.outcome == perc::FaceOutcome::Known) continue;
+    const hal::PersonTruth& p = truth.people[static_cast<std::size_t>(who)];
+    const perc::ProjectionMeasures& m = f.measures;
+    std::fprintf(stderr,
+                 "frame %d person %d at %.2f m (visible %.2f): %s, Z %.2f; fg %.2f stereo %.2f free %.2f -> %.2f; "
+                 "diff %.2f sd %.2f -> %.2f\n",
+                 frame, p.id, static_cast<double>(p.distance_m), static_cast<double>(p.visible_fraction),
+                 perc::to_string(f.outcome), static_cast<double>(f.depth_m),
+                 static_cast<double>(m.foreground_ratio), static_cast<double>(m.stereo_ratio),
+                 static_cast<double>(m.non_occluded_ratio), static_cast<double>(f.verdict.visible_person),
+                 static_cast<double>(m.average_difference_m), static_cast<double>(m.depth_sd_m),
+                 static_cast<double>(f.verdict.similar_depth));
+  }
+}
+
+// Scores the accepted people and keeps what score_raw needs. A second
+// acceptance of the same person is a false positive. No depth: counted in the
+// nearest band.
+StagedFrame stage_frame(const perc::DetectionFrame& d, const hal::FrameTruth& truth,
+                        const hal::StereoCalibration& calib, const perc::PeopleDetector& det, DetectCounts& c) {
+  StagedFrame f;
+  f.truth.valid = truth.valid;
+  f.truth.count = truth.count;
+  f.truth.people = truth.people;
+  f.faces = faces_in(truth, calib);
+  for (const perc::FaceReport& r : d.faces) {
+    if (r.outcome != perc::FaceOutcome::Accepted) continue;
+    f.accepted.push_back(r.rect);
+    const int who = match_person(r.rect, truth);
+    const auto band = static_cast<std::size_t>(std::max(0, band_of(r.depth_m)));
+    ++c.accepted[band];
+    if (who >= 0 && !f.accepted_person[static_cast<std::size_t>(who)]) {
+      f.accepted_person[static_cast<std::size_t>(who)] = true;
+      ++c.accepted_true[band];
+    }
+  }
+  f.gray = det.gray().clone();
+  f.depth = det.depth().clone();
+  return f;
+}
+
+// The raw detector on one staged frame, the face posters, and recall.
+void score_raw(const StagedFrame& f, perc::FaceDetector& raw_detector, const std::vector<cv::Rect>& posters,
+               DetectCounts& c) {
+  std::array<bool, hal::kMaxTruthPeople> raw_person{};
+  for (const perc::FaceCandidate& r : raw_detector.detect(f.gray, f.depth, cv::Mat())) {
+    const int who = match_person(r.rect, f.truth);
+    const auto band = static_cast<std::size_t>(std::max(0, band_of(perc::face_depth(r.rect, f.depth))));
+    ++c.raw[band];
+    if (who >= 0 && !raw_person[static_cast<std::size_t>(who)]) {
+      raw_person[static_cast<std::size_t>(who)] = true;
+      ++c.raw_true[band];
+    }
+    if (who >= 0) continue;
+    // A face on a poster: rejected unless the stage accepted a face there.
+    const cv::Point centre(r.rect.x + r.rect.width / 2, r.rect.y + r.rect.height / 2);
+    for (const cv::Rect& p : posters) {
+      if (!p.contains(centre)) continue;
+      ++c.poster_raw;
+      for (const cv::Rect& a : f.accepted)
+        if (iou(a, r.rect) > 0.3) {
+          ++c.poster_accepted;
+          break;
+        }
+      break;
+    }
+  }
+  for (const FaceTruth& ft : f.faces) {
+    if (!ft.expected()) continue;
+    const int band = band_of(ft.distance_m);
+    if (band < 0) continue;
+    const auto b = static_cast<std::size_t>(band);
+    const bool found = f.accepted_person[static_cast<std::size_t>(ft.person)];
+    const bool raw_found = raw_person[static_cast<std::size_t>(ft.person)];
+    ++c.expected[b];
+    c.found[b] += found;
+    c.raw_found[b] += raw_found;
+    if (in_07_3(ft.distance_m)) {
+      ++c.expected_07_3;
+      c.found_07_3 += found;
+      c.raw_found_07_3 += raw_found;
+    }
+  }
+}
+
+}  // namespace
+
 Result<DetectCounts> evaluate_detect(const std::string& path, const DetectOptions& opt) {
   auto sc = syn::load_scenario(path);
   if (!sc) return Result<DetectCounts>::error(sc.message());
@@ -111,91 +219,29 @@ Result<DetectCounts> evaluate_detect(const std::string& path, const DetectOption
   frame.allocate(calib.image_size, true);
   DetectCounts c;
   const int n = opt.max_frames > 0 ? std::min(opt.max_frames, sc.value().frame_count()) : sc.value().frame_count();
+  std::vector<StagedFrame> block;
+  block.reserve(static_cast<std::size_t>(std::min(n, kBlock)));
   for (int i = 0; i < n; ++i) {
     if (src.render(static_cast<std::uint64_t>(i), frame) != hal::GrabStatus::Ok)
       return Result<DetectCounts>::error(path + ": rendering failed at frame " + std::to_string(i));
     if (Status s = det.prepare(frame.left, frame.right); !s) return Result<DetectCounts>::error(s.message());
     const perc::DetectionFrame& d = det.detect();
-    if (!d.background_ready) {
+    if (d.background_ready) {
+      ++c.frames;
+      const perc::DetectionTimings& t = d.timings;
+      c.stage_ms.push_back(t.convert_ms + t.stereo_ms + t.background_ms + t.faces_ms + t.tests_ms);
+      c.stereo_ms.push_back(t.stereo_ms);
+      c.background_ms.push_back(t.background_ms);
+      c.faces_ms.push_back(t.faces_ms);
+      c.tests_ms.push_back(t.tests_ms);
+      if (opt.explain) explain_rejections(i, d, frame.truth);
+      block.push_back(stage_frame(d, frame.truth, calib, det, c));
+    } else {
       ++c.learning_frames;
-      continue;
     }
-    ++c.frames;
-    const perc::DetectionTimings& t = d.timings;
-    c.stage_ms.push_back(t.convert_ms + t.stereo_ms + t.background_ms + t.faces_ms + t.tests_ms);
-    c.stereo_ms.push_back(t.stereo_ms);
-    c.background_ms.push_back(t.background_ms);
-    c.faces_ms.push_back(t.faces_ms);
-    c.tests_ms.push_back(t.tests_ms);
-
-    const hal::FrameTruth& truth = frame.truth;
-    std::array<bool, hal::kMaxTruthPeople> accepted_person{}, raw_person{};
-    if (opt.explain) {
-      for (const perc::FaceReport& f : d.faces) {
-        const int who = match_person(f.rect, truth);
-        if (who < 0 || f.outcome == perc::FaceOutcome::Accepted || f.outcome == perc::FaceOutcome::Known) continue;
-        const hal::PersonTruth& p = truth.people[static_cast<std::size_t>(who)];
-        const perc::ProjectionMeasures& m = f.measures;
-        std::fprintf(stderr,
-                     "frame %d person %d at %.2f m (visible %.2f): %s, Z %.2f; fg %.2f stereo %.2f free %.2f -> %.2f; "
-                     "diff %.2f sd %.2f -> %.2f\n",
-                     i, p.id, static_cast<double>(p.distance_m), static_cast<double>(p.visible_fraction),
-                     perc::to_string(f.outcome), static_cast<double>(f.depth_m),
-                     static_cast<double>(m.foreground_ratio), static_cast<double>(m.stereo_ratio),
-                     static_cast<double>(m.non_occluded_ratio), static_cast<double>(f.verdict.visible_person),
-                     static_cast<double>(m.average_difference_m), static_cast<double>(m.depth_sd_m),
-                     static_cast<double>(f.verdict.similar_depth));
-      }
-    }
-    // Accepted people. A second acceptance of the same person is a false
-    // positive. No depth: counted in the nearest band.
-    for (const perc::FaceReport& f : d.faces) {
-      if (f.outcome != perc::FaceOutcome::Accepted) continue;
-      const int who = match_person(f.rect, truth);
-      const auto band = static_cast<std::size_t>(std::max(0, band_of(f.depth_m)));
-      ++c.accepted[band];
-      if (who >= 0 && !accepted_person[static_cast<std::size_t>(who)]) {
-        accepted_person[static_cast<std::size_t>(who)] = true;
-        ++c.accepted_true[band];
-      }
-    }
-    for (const perc::FaceCandidate& f : raw_detector.detect(det.gray(), det.depth(), cv::Mat())) {
-      const int who = match_person(f.rect, truth);
-      const auto band = static_cast<std::size_t>(std::max(0, band_of(perc::face_depth(f.rect, det.depth()))));
-      ++c.raw[band];
-      if (who >= 0 && !raw_person[static_cast<std::size_t>(who)]) {
-        raw_person[static_cast<std::size_t>(who)] = true;
-        ++c.raw_true[band];
-      }
-      if (who >= 0) continue;
-      // A face on a poster: rejected unless the stage accepted a face there.
-      const cv::Point centre(f.rect.x + f.rect.width / 2, f.rect.y + f.rect.height / 2);
-      for (const cv::Rect& p : posters) {
-        if (!p.contains(centre)) continue;
-        ++c.poster_raw;
-        for (const perc::FaceReport& a : d.faces)
-          if (a.outcome == perc::FaceOutcome::Accepted && iou(a.rect, f.rect) > 0.3) {
-            ++c.poster_accepted;
-            break;
-          }
-        break;
-      }
-    }
-    for (const FaceTruth& ft : faces_in(truth, calib)) {
-      if (!ft.expected()) continue;
-      const int band = band_of(ft.distance_m);
-      if (band < 0) continue;
-      const auto b = static_cast<std::size_t>(band);
-      const bool found = accepted_person[static_cast<std::size_t>(ft.person)];
-      const bool raw_found = raw_person[static_cast<std::size_t>(ft.person)];
-      ++c.expected[b];
-      c.found[b] += found;
-      c.raw_found[b] += raw_found;
-      if (in_07_3(ft.distance_m)) {
-        ++c.expected_07_3;
-        c.found_07_3 += found;
-        c.raw_found_07_3 += raw_found;
-      }
+    if (static_cast<int>(block.size()) == kBlock || (i + 1 == n && !block.empty())) {
+      for (const StagedFrame& f : block) score_raw(f, raw_detector, posters, c);
+      block.clear();
     }
   }
   return c;

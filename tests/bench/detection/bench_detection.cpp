@@ -6,7 +6,9 @@
 // Frames are rendered before timing (the renderer is not measured) from the
 // built-in default scenario, or from RAPPORT_BENCH_SCENARIO (a TOML file),
 // rendered at 320x240 and at 640x480. The background is learnt first. p50 and
-// p99 are over every frame timed; one thread.
+// p99 are over every frame timed; one thread. Ours runs twice: with the face
+// search unbounded (the library's default) and with the daemon's default
+// window budget ([detection] max_windows), which is what rapportd runs.
 #include <algorithm>
 #include <cstdlib>
 #include <string>
@@ -19,6 +21,7 @@
 #include <opencv2/objdetect.hpp>
 #include <opencv2/video/background_segm.hpp>
 
+#include "rapport/daemon/config.hpp"
 #include "rapport/drivers/synthetic/synthetic_source.hpp"
 #include "rapport/fuzzy/fcl.hpp"
 #include "rapport/perception/people_detector.hpp"
@@ -81,6 +84,7 @@ double since_ms(std::int64_t t0) {
 void BM_RapportDetection(benchmark::State& state) {
   const Clip& c = clip(static_cast<int>(state.range(0)));
   perc::DetectionConfig cfg;
+  if (state.range(1) != 0) cfg = daemon::DetectionSettings{}.perception;
   cfg.faces.camera_height_m = static_cast<float>(c.camera_height);
   auto f1 = fuzzy::load_fcl(RAPPORT_SOURCE_DIR "/config/fuzzy/FST1.fcl");
   auto f2 = fuzzy::load_fcl(RAPPORT_SOURCE_DIR "/config/fuzzy/FST2.fcl");
@@ -110,6 +114,7 @@ void BM_RapportDetection(benchmark::State& state) {
   }
   report(state, ms, static_cast<double>(allocs) / static_cast<double>(frames));
   state.counters["accepted_per_frame"] = static_cast<double>(accepted) / static_cast<double>(frames);
+  state.counters["max_windows"] = cfg.faces.max_windows;
 }
 
 // The same steps the straightforward OpenCV way: whole-frame search, no
@@ -151,6 +156,9 @@ void BM_OpenCvSteps(benchmark::State& state) {
 
 }  // namespace
 
-BENCHMARK(BM_RapportDetection)->Arg(320)->Arg(640)->Unit(benchmark::kMillisecond)->MinTime(3.0);
+BENCHMARK(BM_RapportDetection)
+    ->ArgsProduct({{320, 640}, {0, 1}})
+    ->ArgNames({"width", "daemon_budget"})
+    ->Unit(benchmark::kMillisecond)->MinTime(3.0);
 BENCHMARK(BM_OpenCvSteps)->Arg(320)->Arg(640)->Unit(benchmark::kMillisecond)->MinTime(3.0);
 BENCHMARK_MAIN();
