@@ -106,6 +106,51 @@ TEST(PersonTests, RealPersonPassesBothPosterFailsFst1) {
   EXPECT_EQ(realtime::thread_allocations() - before, 0u);
 }
 
+// A person at 3.2 m, half behind a nearer one at 1.8 m.
+const char* kBehindANearerPerson = R"([scenario]
+loop = false
+duration_s = 1.0
+[room]
+depth_m = 5.0
+[[person]]
+path = [[0.0, -0.05, 1.8]]
+[[person]]
+path = [[0.0, 0.45, 3.2]]
+)";
+
+TEST(PersonTests, ANearerPersonInTheMapIsNoDepthEvidence) {
+  test::WorldFrame w = test::render_world(kBehindANearerPerson);
+  ASSERT_EQ(w.frame.truth.count, 2);
+  PersonTests tests = load_tests();
+  OcclusionMap occ;
+  ASSERT_TRUE(occ.init(w.calib.image_size, SilhouetteConfig{}, w.calib));
+  const BodyModel body;
+  const cv::Mat& depth = w.frame.truth.depth_m;
+  auto projection = [&](const hal::PersonTruth& t, float z) {
+    return project_person(head_from_face(t.face_rect, z, body, w.calib), z, body, w.calib);
+  };
+  const hal::PersonTruth& near = w.frame.truth.people[0];
+  const hal::PersonTruth& far = w.frame.truth.people[1];
+  const float z_near = face_depth(near.face_rect, depth), z_far = face_depth(far.face_rect, depth);
+  ASSERT_NEAR(z_far, far.head_m[2] - 0.1f, 0.05f);  // its face is in view
+  const PersonProjection pf = projection(far, z_far);
+
+  const ProjectionMeasures before = measure_projection(pf, z_far, w.foreground, depth, occ);
+  (void)occ.draw(1, projection(near, z_near), w.foreground, depth);
+  const ProjectionMeasures m = measure_projection(pf, z_far, w.foreground, depth, occ);
+  const TestVerdict v = tests.evaluate(m);
+  std::printf("behind: free %.2f; diff %.2f sd %.2f (%.2f %.2f with nobody in the map) -> SimilarDepth %.2f\n",
+              D(m.non_occluded_ratio), D(m.average_difference_m), D(m.depth_sd_m), D(before.average_difference_m),
+              D(before.depth_sd_m), D(v.similar_depth));
+  // The nearer person covers a good part of the projection and, unknown,
+  // spoils its depth; once in the map, only the far person's pixels count.
+  EXPECT_LT(m.non_occluded_ratio, 0.85f);
+  EXPECT_GT(before.depth_sd_m, 0.3f);
+  EXPECT_LT(m.depth_sd_m, 0.15f);
+  EXPECT_LT(m.average_difference_m, 0.1f);
+  EXPECT_TRUE(v.passed_fst2);
+}
+
 TEST(PersonTests, InconsistentDepthFailsFst2) {
   PersonTests tests = load_tests();
   ProjectionMeasures m;

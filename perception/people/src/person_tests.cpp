@@ -78,7 +78,7 @@ ProjectionMeasures measure_projection(const PersonProjection& p, float face_dept
         fg += f[x] != 0;
         stereo += has_depth;
         free += l[x] == 0;
-        if (has_depth && f[x] != 0) {
+        if (has_depth && f[x] != 0 && l[x] == 0) {
           // Relative to the face depth, so the sums stay well conditioned.
           const double dz = static_cast<double>(d[x]) - z0;
           sum += dz;
