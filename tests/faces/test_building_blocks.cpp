@@ -248,3 +248,60 @@ TEST(FaceDetector, BadInputGivesAnEmptyResult) {
   EXPECT_TRUE(d.detect(g, depth, cv::Mat(240, 320, CV_8U, cv::Scalar(0))).empty());
   EXPECT_EQ(d.stats().windows_evaluated, 0);  // no foreground anywhere
 }
+
+// Four windows at once give every lane exactly the single window's result,
+// at steps 1 and 2, with lanes left out, on noise and on rendered faces
+// (which reach the last stages and pass them).
+TEST(FaceCascade, FourWindowsAtOnceMatchOneAtATime) {
+  if (!test::cascade_present()) GTEST_SKIP() << "opencv-data not installed";
+  faces::Cascade c;
+  ASSERT_TRUE(faces::load_cascade(test::haar("haarcascade_frontalface_default.xml"), c));
+  test::SyntheticFrame rendered;
+  ASSERT_TRUE(test::render(R"([scenario]
+seed = 4
+[camera]
+height_m = 1.5
+[[person]]
+head_height_m = 1.55
+path = [[0.0, -0.3, 0.9]]
+[[person]]
+head_height_m = 1.6
+path = [[0.0, 0.4, 1.6]]
+)",
+                           rendered));
+  int accepted = 0, deep = 0, compared = 0;
+  for (const cv::Mat& img : {textured({160, 120}, 7), rendered.gray}) {
+    const int stride = img.cols + 3;
+    std::vector<std::int32_t> s(static_cast<std::size_t>(stride) * static_cast<std::size_t>(img.rows + 1));
+    std::vector<std::uint32_t> q(s.size());
+    faces::integral(img.data, img.step, img.cols, img.rows, s.data(), q.data(), stride);
+    faces::CompiledCascade cc;
+    cc.compile(c, stride);
+    ASSERT_TRUE(cc.batches());
+    const cv::Size w = cc.window();
+    for (int step = 1; step <= 2; ++step)
+      for (int y = 0; y + w.height <= img.rows; ++y)
+        for (int x = 0; x + 3 * step + w.width <= img.cols; x += 3) {
+          const std::int32_t* sp = s.data() + static_cast<std::ptrdiff_t>(y) * stride + x;
+          const std::uint32_t* qp = q.data() + static_cast<std::ptrdiff_t>(y) * stride + x;
+          const bool all[4] = {true, true, true, true};
+          const bool some[4] = {(x & 1) == 0, true, false, (x & 2) == 0};
+          int r4[4], r4s[4];
+          cc.evaluate4(sp, qp, step, all, r4);
+          cc.evaluate4(sp, qp, step, some, r4s);
+          for (int k = 0; k < 4; ++k) {
+            const int r = cc.evaluate(sp + k * step, qp + k * step);
+            ASSERT_EQ(r4[k], r) << "step " << step << " at " << x + k * step << "," << y;
+            if (some[k]) {
+              ASSERT_EQ(r4s[k], r) << "step " << step << " at " << x + k * step << "," << y << " (some)";
+            }
+            accepted += r == 1;
+            deep += r <= -10;
+            ++compared;
+          }
+        }
+  }
+  std::printf("%d windows compared: %d past stage 10, %d accepted\n", compared, deep, accepted);
+  EXPECT_GT(deep, 0);
+  EXPECT_GT(accepted, 0);
+}

@@ -95,11 +95,26 @@ class CompiledCascade {
   // window sums stay far below 2^32, so the differences are exact.
   int evaluate(const std::int32_t* sum, const std::uint32_t* sqsum) const noexcept;
 
+  // Four windows of one row, at sum + k * step for k = 0..3 (step 1 or 2),
+  // those with live[k]: out[k] is what evaluate() returns for it (others:
+  // unspecified). The four run through the stages together until all are
+  // rejected: four lanes cost about what one window costs alone, so this
+  // pays even when only one lane is left (bench_faces: 2.9x on ungated
+  // frames, 1.7x gated, with all stages against only the first three).
+  // Every window read must lie inside the integral images. Only for stump
+  // cascades (batches()).
+  void evaluate4(const std::int32_t* sum, const std::uint32_t* sqsum, int step, const bool live[4],
+                 int out[4]) const noexcept;
+  bool batches() const noexcept { return stumps_only_; }
+
   cv::Size window() const noexcept { return window_; }
   int stride() const noexcept { return stride_; }
 
  private:
+  bool normalise(const std::int32_t* sum, const std::uint32_t* sqsum, float& vnf) const noexcept;
   int evaluate_stumps(const std::int32_t* sum, float vnf) const noexcept;
+  template <int Step>
+  void stumps4(const std::int32_t* sum, const float vnf[4], bool alive[4], int out[4]) const noexcept;
   int evaluate_trees(const std::int32_t* sum, float vnf) const noexcept;
 
   cv::Size window_;

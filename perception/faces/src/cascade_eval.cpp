@@ -1,7 +1,9 @@
 // Evaluation of a compiled cascade on one window, arithmetic for arithmetic as
 // OpenCV's HaarEvaluator + predictOrderedStump / predictOrdered, so that the
 // same integral images give the same decisions.
+#include <algorithm>
 #include <cmath>
+#include <cstring>
 
 #include "cascade.hpp"
 
@@ -40,7 +42,92 @@ inline float feature_value(const CompiledFeature& f, const std::int32_t* p) noex
   return v + f.w[2] * static_cast<float>(rect_sum(f.r[2], p));
 }
 
+// Four windows side by side in GCC's generic vectors (SSE2 on any x86-64,
+// NEON on arm64): lane k is the window k steps right of the first. Each lane
+// does the scalar path's operations in the scalar path's order (int sums,
+// exact int -> float, (w0*s0 + w1*s1) + w2*s2, * vnf, leaves added in
+// double), and -ffp-contract=off keeps them unfused, so a lane's decision is
+// the scalar one bit for bit.
+using v4si = std::int32_t __attribute__((vector_size(16)));
+using v4sf = float __attribute__((vector_size(16)));
+
+// The four lanes' values of one integral-image entry. Step 2 reads p[0..6]
+// (two overlapping loads), never past the last window's own entry.
+template <int Step>
+inline v4si load4(const std::int32_t* p) noexcept {
+  v4si a;
+  std::memcpy(&a, p, sizeof a);
+  if constexpr (Step == 1) {
+    return a;
+  } else {
+    v4si b;
+    std::memcpy(&b, p + 3, sizeof b);
+    return __builtin_shuffle(a, b, v4si{0, 2, 5, 7});
+  }
+}
+
+template <int Step>
+inline v4sf rect_sum4(const RectOffsets& o, const std::int32_t* p) noexcept {
+  const v4si s = load4<Step>(p + o.p0) - load4<Step>(p + o.p1) - load4<Step>(p + o.p2) + load4<Step>(p + o.p3);
+  return __builtin_convertvector(s, v4sf);
+}
+
+template <int Step>
+inline v4sf feature_value4(const CompiledFeature& f, const std::int32_t* p) noexcept {
+  const v4sf v = f.w[0] * rect_sum4<Step>(f.r[0], p) + f.w[1] * rect_sum4<Step>(f.r[1], p);
+  return v + f.w[2] * rect_sum4<Step>(f.r[2], p);
+}
+
 }  // namespace
+
+template <int Step>
+void CompiledCascade::stumps4(const std::int32_t* sum, const float vnf[4], bool alive[4],
+                              int out[4]) const noexcept {
+  const v4sf norm = {vnf[0], vnf[1], vnf[2], vnf[3]};
+  const Stump* st = stumps_.data();
+  const int nstages = static_cast<int>(stages_.size());
+  for (int si = 0; si < nstages; ++si) {
+    const Stage& stage = stages_[static_cast<std::size_t>(si)];
+    double acc[4] = {0.0, 0.0, 0.0, 0.0};
+    for (int i = 0; i < stage.nweak; ++i) {
+      const Stump& s = st[i];
+      const v4sf value = feature_value4<Step>(s.f, sum) * norm;
+      const v4sf leaf = value < s.threshold ? v4sf{s.left, s.left, s.left, s.left}
+                                            : v4sf{s.right, s.right, s.right, s.right};
+      for (int k = 0; k < 4; ++k) acc[k] += static_cast<double>(leaf[k]);
+    }
+    bool any = false;
+    for (int k = 0; k < 4; ++k) {
+      if (alive[k] && acc[k] < static_cast<double>(stage.threshold)) {
+        out[k] = -si;
+        alive[k] = false;
+      }
+      any = any || alive[k];
+    }
+    if (!any) return;
+    st += stage.nweak;
+  }
+  for (int k = 0; k < 4; ++k)
+    if (alive[k]) out[k] = 1;
+}
+
+void CompiledCascade::evaluate4(const std::int32_t* sum, const std::uint32_t* sqsum, int step, const bool live[4],
+                                int out[4]) const noexcept {
+  float vnf[4] = {0.f, 0.f, 0.f, 0.f};
+  bool alive[4];
+  for (int k = 0; k < 4; ++k) {
+    alive[k] = live[k] && normalise(sum + k * step, sqsum + k * step, vnf[k]);
+    out[k] = kVarianceReject;
+  }
+  if (step == 1) {
+    stumps4<1>(sum, vnf, alive, out);
+  } else if (step == 2) {
+    stumps4<2>(sum, vnf, alive, out);
+  } else {
+    for (int k = 0; k < 4; ++k)
+      if (alive[k]) out[k] = evaluate_stumps(sum + k * step, vnf[k]);
+  }
+}
 
 void CompiledCascade::compile(const Cascade& c, int stride) {
   window_ = c.window;
@@ -82,17 +169,22 @@ void CompiledCascade::compile(const Cascade& c, int stride) {
   }
 }
 
-int CompiledCascade::evaluate(const std::int32_t* sum, const std::uint32_t* sqsum) const noexcept {
+bool CompiledCascade::normalise(const std::int32_t* sum, const std::uint32_t* sqsum, float& vnf) const noexcept {
   const int s = rect_sum(norm_, sum);
   // Unsigned wrap-around gives exactly OpenCV's int32 squared-sum difference.
   const std::uint32_t q = sqsum[norm_.p0] - sqsum[norm_.p1] - sqsum[norm_.p2] + sqsum[norm_.p3];
   double nf = norm_area_ * static_cast<double>(q) - static_cast<double>(s) * static_cast<double>(s);
-  if (!(nf > 0.)) return kVarianceReject;
+  if (!(nf > 0.)) return false;
   nf = std::sqrt(nf);
-  const auto vnf = static_cast<float>(1. / nf);
+  vnf = static_cast<float>(1. / nf);
   // OpenCV rejects windows whose grey-level standard deviation is below 10:
   // area * (1 / (area * sigma)) < 0.1.
-  if (!(norm_area_ * static_cast<double>(vnf) < 1e-1)) return kVarianceReject;
+  return norm_area_ * static_cast<double>(vnf) < 1e-1;
+}
+
+int CompiledCascade::evaluate(const std::int32_t* sum, const std::uint32_t* sqsum) const noexcept {
+  float vnf = 0.f;
+  if (!normalise(sum, sqsum, vnf)) return kVarianceReject;
   return stumps_only_ ? evaluate_stumps(sum, vnf) : evaluate_trees(sum, vnf);
 }
 

@@ -157,6 +157,7 @@ void FaceDetector::Impl::search_region(int li, int xa, int xb, int ya, int yb, c
                     sqsum.data(), stride);
   }
   const auto cap = static_cast<int>(raw.size());
+  const bool batch = compiled.batches() && (L.step == 1 || L.step == 2);
   const std::int64_t budget = cfg.max_windows > 0 ? cfg.max_windows : std::numeric_limits<std::int64_t>::max();
   for (int y = ya; y <= yb && stats.windows_evaluated < budget; y += L.step) {
     const auto yi = static_cast<std::size_t>(y);
@@ -164,16 +165,38 @@ void FaceDetector::Impl::search_region(int li, int xa, int xb, int ya, int yb, c
     const std::uint32_t* qrow = sqsum.data() + static_cast<std::ptrdiff_t>(y - roi.y) * stride - roi.x;
     const std::uint8_t* fgrow = fg.empty() ? nullptr : fg.ptr<std::uint8_t>(L.centre_px_y[yi]);
     const std::size_t cell_row = static_cast<std::size_t>(L.cell_y[yi]) * static_cast<std::size_t>(cells_w);
+    auto gated = [&](int wx) {
+      if (!cell_gate) return false;
+      const auto xi = static_cast<std::size_t>(wx);
+      const std::size_t ci = cell_row + static_cast<std::size_t>(L.cell_x[xi]);
+      return li < cell_level_lo[ci] || li > cell_level_hi[ci] || (fgrow && fgrow[L.centre_px_x[xi]] == 0);
+    };
+    // Windows go through the cascade four at a time when at least two of the
+    // four need it; the scan still decides, window by window as OpenCV does,
+    // which results count (gates, the skip after a first-stage rejection).
+    int batch_x = std::numeric_limits<int>::min();
+    int batch_r[4] = {0, 0, 0, 0};
     for (int x = xa; x <= xb; x += L.step) {
-      const auto xi = static_cast<std::size_t>(x);
-      if (cell_gate) {
-        const std::size_t ci = cell_row + static_cast<std::size_t>(L.cell_x[xi]);
-        if (li < cell_level_lo[ci] || li > cell_level_hi[ci] || (fgrow && fgrow[L.centre_px_x[xi]] == 0)) {
-          ++stats.windows_gated;
-          continue;
+      if (gated(x)) {
+        ++stats.windows_gated;
+        continue;
+      }
+      int r;
+      if (x >= batch_x && x < batch_x + 4 * L.step) {
+        r = batch_r[(x - batch_x) / L.step];
+      } else {
+        bool live[4] = {true, false, false, false};
+        int nlive = 1;
+        if (batch && x + 3 * L.step <= xb)
+          for (int k = 1; k < 4; ++k) nlive += live[k] = !gated(x + k * L.step);
+        if (nlive >= 2) {
+          compiled.evaluate4(srow + x, qrow + x, L.step, live, batch_r);
+          batch_x = x;
+          r = batch_r[0];
+        } else {
+          r = compiled.evaluate(srow + x, qrow + x);
         }
       }
-      const int r = compiled.evaluate(srow + x, qrow + x);
       ++stats.windows_evaluated;
       if (r > 0) {
         if (nraw < cap) {

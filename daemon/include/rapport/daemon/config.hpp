@@ -73,12 +73,13 @@ struct DetectionSettings {
 
   // The robot's camera height (the PeopleBot's and the synthetic world's
   // default) turns the face search's height gate on.
-  // A window budget bounds the face search's work per frame: 8000 kept the
-  // stage's p99 under 15 ms on the detect_* scenarios here (12.5-15.1 ms in
-  // three runs; 12000: 15.8-19.8 ms) for 3% of the 0.7-3 m recall ratio.
+  // A window budget bounds the face search's work per frame. With four
+  // windows evaluated at once, 12000 keeps the stage's p99 at 8.9-9.2 ms on
+  // the detect_* scenarios here, and the 0.7-3 m recall ratio at 0.998
+  // (8000: 7.8 ms and 0.970; beyond 12000 the budget rarely binds).
   DetectionSettings() {
     perception.faces.camera_height_m = 1.2f;
-    perception.faces.max_windows = 8000;
+    perception.faces.max_windows = 12000;
   }
 };
 
