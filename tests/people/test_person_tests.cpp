@@ -26,6 +26,12 @@ PersonTests load_tests() {
   return t;
 }
 
+// The projection of a person for a face rectangle at depth z.
+PersonProjection project_face(const cv::Rect& face, float z, const hal::StereoCalibration& calib) {
+  const BodyModel body;
+  return project_person(head_from_face(face, z, body, calib), z, body, calib);
+}
+
 // One person at 2.5 m, a face poster on the back wall at 4.5 m.
 const char* kPersonAndPoster = R"([scenario]
 loop = false
@@ -64,13 +70,12 @@ TEST(PersonTests, RealPersonPassesBothPosterFailsFst1) {
   PersonTests tests = load_tests();
   OcclusionMap occ;
   ASSERT_TRUE(occ.init(w.calib.image_size, SilhouetteConfig{}, w.calib));
-  const BodyModel body;
   const cv::Mat& depth = w.frame.truth.depth_m;
 
   const hal::PersonTruth& t = w.frame.truth.people[0];
   const float z = face_depth(t.face_rect, depth);
   EXPECT_NEAR(z, t.head_m[2] - 0.1f, 0.05f);  // the face's front surface
-  const PersonProjection p = project_person(head_from_face(t.face_rect, z, body, w.calib), z, body, w.calib);
+  const PersonProjection p = project_face(t.face_rect, z, w.calib);
   const ProjectionMeasures m = measure_projection(p, z, w.foreground, depth, occ);
   const TestVerdict v = tests.evaluate(m);
   std::printf("person: fg %.2f stereo %.2f free %.2f -> VisiblePerson %.2f; diff %.2f sd %.2f -> SimilarDepth %.2f\n",
@@ -88,7 +93,7 @@ TEST(PersonTests, RealPersonPassesBothPosterFailsFst1) {
   const cv::Rect pf(px - fw / 2, py - fw / 2, fw, fw);
   const float zp = face_depth(pf, depth);
   EXPECT_NEAR(zp, 4.5f, 0.05f);
-  const PersonProjection pp = project_person(head_from_face(pf, zp, body, w.calib), zp, body, w.calib);
+  const PersonProjection pp = project_face(pf, zp, w.calib);
   const ProjectionMeasures mp = measure_projection(pp, zp, w.foreground, depth, occ);
   const TestVerdict vp = tests.evaluate(mp);
   std::printf("poster: fg %.2f stereo %.2f free %.2f -> VisiblePerson %.2f\n", D(mp.foreground_ratio),
@@ -124,19 +129,15 @@ TEST(PersonTests, ANearerPersonInTheMapIsNoDepthEvidence) {
   PersonTests tests = load_tests();
   OcclusionMap occ;
   ASSERT_TRUE(occ.init(w.calib.image_size, SilhouetteConfig{}, w.calib));
-  const BodyModel body;
   const cv::Mat& depth = w.frame.truth.depth_m;
-  auto projection = [&](const hal::PersonTruth& t, float z) {
-    return project_person(head_from_face(t.face_rect, z, body, w.calib), z, body, w.calib);
-  };
   const hal::PersonTruth& near = w.frame.truth.people[0];
   const hal::PersonTruth& far = w.frame.truth.people[1];
   const float z_near = face_depth(near.face_rect, depth), z_far = face_depth(far.face_rect, depth);
   ASSERT_NEAR(z_far, far.head_m[2] - 0.1f, 0.05f);  // its face is in view
-  const PersonProjection pf = projection(far, z_far);
+  const PersonProjection pf = project_face(far.face_rect, z_far, w.calib);
 
   const ProjectionMeasures before = measure_projection(pf, z_far, w.foreground, depth, occ);
-  (void)occ.draw(1, projection(near, z_near), w.foreground, depth);
+  (void)occ.draw(1, project_face(near.face_rect, z_near, w.calib), w.foreground, depth);
   const ProjectionMeasures m = measure_projection(pf, z_far, w.foreground, depth, occ);
   const TestVerdict v = tests.evaluate(m);
   std::printf("behind: free %.2f; diff %.2f sd %.2f (%.2f %.2f with nobody in the map) -> SimilarDepth %.2f\n",

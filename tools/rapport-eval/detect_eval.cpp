@@ -124,9 +124,8 @@ void explain_rejections(int frame, const perc::DetectionFrame& d, const hal::Fra
 StagedFrame stage_frame(const perc::DetectionFrame& d, const hal::FrameTruth& truth,
                         const hal::StereoCalibration& calib, const perc::PeopleDetector& det, DetectCounts& c) {
   StagedFrame f;
-  f.truth.valid = truth.valid;
-  f.truth.count = truth.count;
-  f.truth.people = truth.people;
+  f.truth = truth;
+  f.truth.depth_m = cv::Mat();
   f.faces = faces_in(truth, calib);
   for (const perc::FaceReport& r : d.faces) {
     if (r.outcome != perc::FaceOutcome::Accepted) continue;

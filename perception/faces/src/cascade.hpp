@@ -95,7 +95,8 @@ class CompiledCascade {
   // window sums stay far below 2^32, so the differences are exact.
   int evaluate(const std::int32_t* sum, const std::uint32_t* sqsum) const noexcept;
 
-  // Four windows of one row, at sum + k * step for k = 0..3 (step 1 or 2),
+  // Four windows of one row, at sum + k * step for k = 0..3 (vectorised for
+  // steps 1 and 2, OpenCV's; other steps go one window at a time),
   // those with live[k]: out[k] is what evaluate() returns for it (others:
   // unspecified). The four run through the stages together until all are
   // rejected: four lanes cost about what one window costs alone, so this

@@ -1,7 +1,6 @@
 // Evaluation of a compiled cascade on one window, arithmetic for arithmetic as
 // OpenCV's HaarEvaluator + predictOrderedStump / predictOrdered, so that the
 // same integral images give the same decisions.
-#include <algorithm>
 #include <cmath>
 #include <cstring>
 

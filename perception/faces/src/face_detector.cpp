@@ -157,7 +157,7 @@ void FaceDetector::Impl::search_region(int li, int xa, int xb, int ya, int yb, c
                     sqsum.data(), stride);
   }
   const auto cap = static_cast<int>(raw.size());
-  const bool batch = compiled.batches() && (L.step == 1 || L.step == 2);
+  const bool batch = compiled.batches();
   const std::int64_t budget = cfg.max_windows > 0 ? cfg.max_windows : std::numeric_limits<std::int64_t>::max();
   for (int y = ya; y <= yb && stats.windows_evaluated < budget; y += L.step) {
     const auto yi = static_cast<std::size_t>(y);
