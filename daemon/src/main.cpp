@@ -214,7 +214,7 @@ int run(const Cli& cli) {
       next_status = now + 5'000'000'000;
     }
     if (pipeline.finished()) {
-      LOG_INFO("processed %" PRIu64 " frames (--frames): stopping", pipeline.processed());
+      LOG_INFO("processed %" PRIu64 " frames (--frames or end of stream): stopping", pipeline.processed());
       break;
     }
   }

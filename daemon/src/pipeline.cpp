@@ -88,6 +88,7 @@ struct Pipeline::Impl {
   std::atomic<bool> stop{false};
   std::atomic<bool> camera_done{false};
   std::atomic<bool> finished{false};
+  std::atomic<bool> source_ended{false};  // a finite source delivered its last frame
 
   // Written by the pipeline thread, read anywhere. Relaxed: they are counters
   // for supervision, never used to publish other data.
@@ -134,9 +135,13 @@ void Pipeline::Impl::camera_loop() {
   hal::StereoFrame* held = nullptr;  // a free buffer kept until a grab fills it
   std::uint64_t grabs = 0;
   const cv::Size size = source->frame_size();
+  const bool lossless = source->paced_by_consumer();
   while (!stop.load(std::memory_order_relaxed)) {
     const hal::SourceState st = source->state();
     if (st == hal::SourceState::EndOfStream) {
+      // Release: the frames published before are visible to the pipeline
+      // once it sees the flag.
+      source_ended.store(true, std::memory_order_release);
       sleep_ns(10'000'000);
       continue;
     }
@@ -165,7 +170,13 @@ void Pipeline::Impl::camera_loop() {
       }
       continue;
     }
-    if (!held) held = ring.acquire_or_scratch();
+    if (!held) {
+      held = lossless ? ring.try_acquire() : ring.acquire_or_scratch();
+      if (!held) {  // lossless: the pipeline holds every buffer; it releases one per frame
+        sleep_ns(200'000);
+        continue;
+      }
+    }
     const std::uint64_t allocs_before = rt::thread_allocations();
     const hal::GrabStatus g = source->grab(*held);
     if (g == hal::GrabStatus::Ok) {
@@ -286,6 +297,7 @@ void Pipeline::Impl::pipeline_loop() {
   apply_rt("rapport-pipe", cfg.realtime.pipeline);
   rt::prefault_stack();
   FrameReport report;
+  const bool lossless = source->paced_by_consumer();
   const std::int64_t stall_after = cfg.fault.stall_pipeline_after;
   while (!stop.load(std::memory_order_relaxed)) {
     heartbeat.fetch_add(1, std::memory_order_relaxed);
@@ -295,13 +307,21 @@ void Pipeline::Impl::pipeline_loop() {
       break;
     }
 
-    if (!ring.wait_for_frame(kIdleWait)) {
+    // Read before the ring: acquire pairs with the camera's release, so a
+    // set flag and an empty ring mean every frame was processed.
+    const bool ended = source_ended.load(std::memory_order_acquire);
+    hal::StereoFrame* frame = nullptr;
+    if (ring.wait_for_frame(kIdleWait)) frame = lossless ? ring.acquire_next() : ring.acquire_latest();
+    if (!frame) {
       const std::int64_t now = rt::now_ns();
+      if (ended) {  // end of stream ends the run
+        write_snapshot(now);
+        finished.store(true, std::memory_order_release);
+        break;
+      }
       if (now - last_snapshot_ns > kIdleSnapshotNs) write_snapshot(now);
       continue;
     }
-    hal::StereoFrame* frame = ring.acquire_latest();
-    if (!frame) continue;
 
     const std::uint64_t allocs_before = rt::thread_allocations();
     sched.begin_frame();

@@ -39,6 +39,11 @@ class FrameSource {
   cv::Size frame_size() const noexcept { return calibration().image_size; }
   virtual double nominal_fps() const noexcept = 0;
   virtual bool provides_truth() const noexcept { return false; }
+  // True for a source that is no clock (a recording or the synthetic world
+  // run as fast as possible): the camera thread then waits for a free buffer
+  // instead of dropping, and the pipeline takes every frame in order, so
+  // such a run processes each frame once, deterministically.
+  virtual bool paced_by_consumer() const noexcept { return false; }
 
   // Blocks at most until the next frame is due (hardware, or pacing for
   // synthetic/replay sources), then fills `out` in place.

@@ -49,6 +49,7 @@ class ReplaySource final : public hal::FrameSource {
   const hal::StereoCalibration& calibration() const noexcept override { return calib_; }
   double nominal_fps() const noexcept override;  // of the recording
   bool provides_truth() const noexcept override;
+  bool paced_by_consumer() const noexcept override { return opts_.pace == ReplayOptions::Pace::Fast; }
 
   // Decodes the next frame (file I/O and PNG decoding on the calling thread;
   // `out`'s buffers are only copied into, never reallocated once allocated

@@ -51,6 +51,7 @@ class SyntheticSource final : public hal::FrameSource {
   const hal::StereoCalibration& calibration() const noexcept override { return calib_; }
   double nominal_fps() const noexcept override { return scenario_.fps; }
   bool provides_truth() const noexcept override { return true; }
+  bool paced_by_consumer() const noexcept override { return options_.pacing == Pacing::AsFastAsPossible; }
   // Realtime pacing: sleeps until the next absolute deadline (CLOCK_MONOTONIC);
   // when more than a period late, the missed frames are skipped and counted.
   hal::GrabStatus grab(hal::StereoFrame& out) noexcept override;
