@@ -4,15 +4,14 @@ include(${CMAKE_CURRENT_SOURCE_DIR}/status.cmake)
 add_library(rapport_daemon_core
   src/config.cpp
   src/config_detection.cpp
-  src/detection_stage.cpp
   src/log.cpp
   src/notify.cpp
+  src/people_setup.cpp
   src/pipeline.cpp
-  src/sources.cpp
-  src/tracking_stage.cpp)
+  src/sources.cpp)
 target_include_directories(rapport_daemon_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(rapport_daemon_core
-  PUBLIC rapport_hal rapport_realtime rapport_status rapport_detection rapport_tracking
+  PUBLIC rapport_hal rapport_realtime rapport_status rapport_frame
   PRIVATE rapport_synthetic rapport_replay rapport_recording tomlplusplus::tomlplusplus
           PkgConfig::SYSTEMD Threads::Threads)
 if(TARGET rapport_aravis)

@@ -12,6 +12,7 @@
 #include <toml++/toml.h>
 
 #include "config_section.hpp"
+#include "rapport/daemon/protocol.hpp"
 
 namespace rapport::daemon {
 
@@ -97,13 +98,17 @@ Result<Config> parse_config(std::string_view text, const std::string& origin) {
   }
   if (err.empty()) {
     Section s(root, "pipeline", origin);
-    s.get_in("fps", c.pipeline.fps, 1.0, 120.0);
+    realtime::BudgetConfig& b = c.pipeline.budget;
+    const auto ms = [&b](realtime::Stage st) -> double& { return b.stage_budget_ms[static_cast<std::size_t>(st)]; };
+    s.get_in("fps", b.fps, 1.0, 120.0);
     s.get_in("ring_buffers", c.pipeline.ring_buffers, 3, 32);
-    s.get_in("acquire_ms", c.pipeline.acquire_ms, 0.0, 1000.0);
-    s.get_in("detect_ms", c.pipeline.detect_ms, 0.0, 1000.0);
-    s.get_in("tracker_ms", c.pipeline.tracker_ms, 0.0, 1000.0);
-    s.get_in("cues_ms", c.pipeline.cues_ms, 0.0, 1000.0);
-    s.get_in("publish_ms", c.pipeline.publish_ms, 0.0, 1000.0);
+    s.get_in("acquire_ms", ms(realtime::Stage::Acquire), 0.0, 1000.0);
+    s.get_in("detect_ms", ms(realtime::Stage::Detect), 0.0, 1000.0);
+    // One budget for every tracker slot.
+    s.get_in("tracker_ms", ms(realtime::Stage::Track0), 0.0, 1000.0);
+    for (int k = 1; k < realtime::kTrackerSlots; ++k) ms(realtime::tracker_stage(k)) = ms(realtime::Stage::Track0);
+    s.get_in("cues_ms", ms(realtime::Stage::Cues), 0.0, 1000.0);
+    s.get_in("publish_ms", ms(realtime::Stage::Publish), 0.0, 1000.0);
     s.get_in("warmup_frames", c.pipeline.warmup_frames, 0, 100000);
     err = s.finish();
   }
@@ -158,13 +163,14 @@ Result<Config> load_config(const std::string& path) {
 }
 
 Status validate(const Config& c) {
-  const auto& p = c.pipeline;
-  const double budget_ms = 1000.0 / p.fps;
-  const double sum = p.acquire_ms + p.detect_ms + 4 * p.tracker_ms + p.cues_ms + p.publish_ms;
-  if (sum > budget_ms + 1e-9) {
+  const realtime::BudgetConfig& b = c.pipeline.budget;
+  if (!b.valid()) {
+    double sum = 0.0;
+    for (double v : b.stage_budget_ms) sum += v;
     std::ostringstream m;
-    m << "[pipeline] stage budgets (acquire + detect + 4 x tracker + cues + publish = " << sum
-      << " ms) exceed the frame budget 1000/fps = " << budget_ms << " ms";
+    m << "[pipeline] stage budgets (acquire + detect + " << realtime::kTrackerSlots
+      << " x tracker + cues + publish = " << sum << " ms) exceed the frame budget 1000/fps = " << 1000.0 / b.fps
+      << " ms";
     return Status::error(m.str());
   }
   if (c.detection.enabled) {
@@ -225,7 +231,7 @@ std::string resolve_socket_path(const Config& c) {
     dir = dir.substr(0, dir.find(':'));  // systemd may list several
     return dir + "/status.sock";
   }
-  if (::access("/run", W_OK) == 0) return "/run/rapportd/status.sock";
+  if (::access("/run", W_OK) == 0) return std::string(protocol::kDefaultSocket);
   if (const char* xdg = std::getenv("XDG_RUNTIME_DIR"); xdg && *xdg)
     return std::string(xdg) + "/rapportd/status.sock";
   return "/tmp/rapportd/status.sock";

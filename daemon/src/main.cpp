@@ -12,10 +12,11 @@
 #include <CLI/CLI.hpp>
 
 #include "rapport/daemon/config.hpp"
+#include "rapport/hal/clock.hpp"
 #include "rapport/daemon/log.hpp"
 #include "rapport/daemon/notify.hpp"
 #include "rapport/daemon/pipeline.hpp"
-#include "detection_stage.hpp"
+#include "rapport/daemon/people_setup.hpp"
 #include "rapport/daemon/status_json.hpp"
 #include "rapport/daemon/status_server.hpp"
 #include "rapport/realtime/rt_setup.hpp"
@@ -39,12 +40,6 @@ struct Cli {
   std::int64_t frames = -1;
   bool fast = false;
 };
-
-std::int64_t mono_ns() {
-  timespec ts{};
-  clock_gettime(CLOCK_MONOTONIC, &ts);
-  return static_cast<std::int64_t>(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec;
-}
 
 // Loads the file (or the built-in defaults) and applies the command line.
 Result<Config> build_config(const Cli& cli) {
@@ -77,6 +72,16 @@ Result<Config> build_config(const Cli& cli) {
   }
   if (auto s = validate(c); !s) return Result<Config>::error(c.origin + ": " + s.message());
   return c;
+}
+
+// The source's files (the source registry's entries will list their own).
+std::vector<std::string> source_files(const Config& c) {
+  switch (c.source.kind) {
+    case SourceKind::Synthetic: return {c.source.scenario.empty() ? "<built-in>/default.toml" : c.source.scenario};
+    case SourceKind::Replay: return {c.source.replay_dir};
+    case SourceKind::Aravis: return {c.source.calibration};
+  }
+  return {};
 }
 
 std::string status_line(const Pipeline& p, double fps) {
@@ -114,12 +119,17 @@ int run(const Cli& cli) {
     LOG_ERROR("%s: %s", config.origin.c_str(), source.message().c_str());
     return EX_CONFIG;
   }
-  if (auto s = check_detection_files(config.detection, config.tracking.enabled); !s) {
+  if (auto s = check_people_files(config.detection, config.tracking.enabled); !s) {
     LOG_ERROR("%s: %s", config.origin.c_str(), s.message().c_str());
     return EX_CONFIG;
   }
   if (cli.check_config) {
     std::printf("%s: configuration OK (source %s)\n", config.origin.c_str(), to_string(config.source.kind));
+    // Every file start-up reads, so an operator sees which copy is used.
+    if (config.origin.front() != '<') std::printf("  reads %s\n", config.origin.c_str());
+    for (const std::string& f : source_files(config)) std::printf("  reads %s\n", f.c_str());
+    for (const std::string& f : people_files(config.detection, config.tracking.enabled))
+      std::printf("  reads %s\n", f.c_str());
     return 0;
   }
 
@@ -170,18 +180,18 @@ int run(const Cli& cli) {
   const auto wd_usec = notify::watchdog_usec();
   const std::int64_t wd_period_ns = wd_usec ? static_cast<std::int64_t>(*wd_usec) * 1000 / 2 : 0;
   if (wd_usec) LOG_INFO("watchdog: pinging every %.0f ms while the pipeline progresses", wd_period_ns / 1e6);
-  std::int64_t next_ping = mono_ns();
+  std::int64_t next_ping = hal::mono_ns();
   std::uint64_t last_heartbeat = pipeline.heartbeat();
   bool ready = false;
-  std::int64_t next_status = mono_ns() + 5'000'000'000;
+  std::int64_t next_status = hal::mono_ns() + 5'000'000'000;
   std::uint64_t status_frames = 0;
-  std::int64_t status_since = mono_ns();
+  std::int64_t status_since = hal::mono_ns();
   double fps = 0.0;
   int exit_code = 0;
 
   for (;;) {
     std::int64_t wait_ns = 100'000'000;
-    if (wd_period_ns) wait_ns = std::min(wait_ns, std::max<std::int64_t>(next_ping - mono_ns(), 1'000'000));
+    if (wd_period_ns) wait_ns = std::min(wait_ns, std::max<std::int64_t>(next_ping - hal::mono_ns(), 1'000'000));
     timespec timeout{0, static_cast<long>(wait_ns)};
     const int sig = sigtimedwait(&signals, nullptr, &timeout);
     if (sig == SIGTERM || sig == SIGINT) {
@@ -192,7 +202,7 @@ int run(const Cli& cli) {
       reload(cli, config);
       notify::ready(status_line(pipeline, fps));
     }
-    const std::int64_t now = mono_ns();
+    const std::int64_t now = hal::mono_ns();
     if (!ready && pipeline.processed() > 0) {
       ready = true;
       notify::ready(status_line(pipeline, fps));

@@ -2,7 +2,7 @@
 
 #include <systemd/sd-daemon.h>
 
-#include <ctime>
+#include "rapport/hal/clock.hpp"
 
 namespace rapport::daemon::notify {
 
@@ -16,10 +16,7 @@ void status(const std::string& s) { send("STATUS=" + s); }
 
 void reloading() {
   // RELOADING=1 wants MONOTONIC_USEC since systemd 253; older managers ignore it.
-  timespec ts{};
-  clock_gettime(CLOCK_MONOTONIC, &ts);
-  const auto usec = static_cast<unsigned long long>(ts.tv_sec) * 1000000ULL +
-                    static_cast<unsigned long long>(ts.tv_nsec) / 1000ULL;
+  const auto usec = static_cast<unsigned long long>(hal::mono_ns() / 1000);
   send("RELOADING=1\nMONOTONIC_USEC=" + std::to_string(usec));
 }
 

@@ -7,10 +7,13 @@
 
 #include <opencv2/imgproc.hpp>
 
-#include "detection_stage.hpp"
-#include "tracking_stage.hpp"
+#include "rapport/daemon/people_setup.hpp"
+#include "scheduler_budget.hpp"
 #include "rapport/daemon/log.hpp"
 #include "rapport/drivers/recording.hpp"
+#include "rapport/hal/clock.hpp"
+#include "rapport/perception/cues/cue_table.hpp"
+#include "rapport/perception/frame/people_frame.hpp"
 #include "rapport/realtime/alloc_counter.hpp"
 #include "rapport/realtime/budget_scheduler.hpp"
 #include "rapport/realtime/frame_ring.hpp"
@@ -43,12 +46,19 @@ StageStats to_stats(const rt::StageSummary& s) {
           static_cast<float>(s.max_ns / 1e6), s.overruns};
 }
 
-rt::BudgetConfig budget_from(const PipelineConfig& p) {
-  rt::BudgetConfig b;
-  b.fps = p.fps;
-  b.stage_budget_ms = {p.acquire_ms, p.detect_ms, p.tracker_ms, p.tracker_ms,
-                       p.tracker_ms, p.tracker_ms, p.cues_ms,   p.publish_ms};
-  return b;
+// The report's copy of a frame's detection: the faces as perception
+// reported them, and the measures the status shows beside them.
+void report_detection(const perception::FrameResult& r, const perception::PeopleDetector& det,
+                      DetectionReport& out) noexcept {
+  const perception::DetectionFrame& d = r.detection;
+  out.background_ready = d.background_ready;
+  out.accepted = d.accepted;
+  const std::size_t n = std::min<std::size_t>(d.faces.size(), out.faces.size());
+  std::copy_n(d.faces.begin(), n, out.faces.begin());
+  out.faces_count = static_cast<std::int32_t>(n);
+  out.timings = d.timings;
+  out.stereo_density = r.detected ? static_cast<float>(det.stereo().density()) : 0.f;
+  out.foreground_fraction = r.detected ? static_cast<float>(det.background().foreground_fraction()) : 0.f;
 }
 
 void apply_rt(const char* name, const ThreadRt& cfg) {
@@ -73,11 +83,11 @@ struct Pipeline::Impl {
   rt::BudgetScheduler sched;
   hal::RectificationMaps maps;
   hal::StereoFrame rectified;  // scratch for sources that need rectification
-  DetectionStage detection;
-  TrackingStage tracking;
+  perception::PeopleFrame people;
+  SchedulerBudget budget{sched};
+  std::span<const perception::cues::CueEntry> cue_table;
   DetectionReport last_detection{};
-  std::int32_t last_people_count = 0;
-  std::array<PersonReport, kMaxPeople> last_people{};
+  hal::People last_people{};
 
   rt::TripleBuffer<StatusSnapshot> snapshots;
   rt::SpscQueue<FrameReport, 64> reports;
@@ -112,13 +122,15 @@ struct Pipeline::Impl {
   std::int64_t start_ns = 0;
   std::uint64_t last_sequence = 0;
 
-  Impl(const Config& c, std::unique_ptr<hal::FrameSource> s)
-      : cfg(c), source(std::move(s)), sched(budget_from(c.pipeline)) {}
+  Impl(const Config& c, std::unique_ptr<hal::FrameSource> s, std::span<const perception::cues::CueEntry> cues)
+      : cfg(c), source(std::move(s)), sched(c.pipeline.budget), cue_table(cues) {}
 
   void camera_loop();
   void pipeline_loop();
   void record_loop();
   void process(hal::StereoFrame& frame, FrameReport& report);
+  void rectify(hal::StereoFrame& frame);
+  void publish(const perception::FrameResult& r, const hal::StereoFrame& frame, FrameReport& report);
   void write_snapshot(std::int64_t now);
   void post_source_error(const std::string& text);
 };
@@ -209,45 +221,33 @@ void Pipeline::Impl::camera_loop() {
   camera_done.store(true, std::memory_order_release);
 }
 
+// Read, update, write (ros2_control's loop): the rectified pair, one frame
+// of perception in the thesis' order, the results out.
 void Pipeline::Impl::process(hal::StereoFrame& frame, FrameReport& report) {
-  {
-    auto t = sched.stage(rt::Stage::Acquire);
-    if (!maps.identity) {
-      cv::remap(frame.left, rectified.left, maps.left_x, maps.left_y, cv::INTER_LINEAR);
-      cv::remap(frame.right, rectified.right, maps.right_x, maps.right_y, cv::INTER_LINEAR);
-      std::swap(frame.left, rectified.left);  // swaps headers: both stay preallocated
-      std::swap(frame.right, rectified.right);
-    }
-  }
-  // Thesis Fig. 3.8: depth, foreground and faces; then the tracked people,
-  // nearest first, each in its tracker slot, drawing into the occlusion map;
-  // then the tests of the new faces against them. The detect stage is the
-  // two detection halves together.
-  std::int64_t detect_ns = 0;
-  bool prepared = false;
-  {
-    const std::int64_t t0 = sched.now();
-    prepared = detection.prepare(frame);
-    detect_ns += sched.now() - t0;
-  }
-  if (prepared) tracking.step(*detection.detector(), frame.right, sched);
-  {
-    const std::int64_t t0 = sched.now();
-    detection.finish(tracking.positions(), report.detection);
-    tracking.end_frame(detection.detector() ? detection.detector()->last() : perception::DetectionFrame{},
-                       report.people, report.people_count);
-    detect_ns += sched.now() - t0;
-  }
-  if (detection.enabled()) sched.record_stage(rt::Stage::Detect, detect_ns);
+  rectify(frame);
+  const perception::FrameResult& r = people.run(frame, budget);
+  budget.finish_frame(people.enabled());
+  publish(r, frame, report);
+}
+
+void Pipeline::Impl::rectify(hal::StereoFrame& frame) {
+  auto t = sched.stage(rt::Stage::Acquire);
+  if (maps.identity) return;
+  cv::remap(frame.left, rectified.left, maps.left_x, maps.left_y, cv::INTER_LINEAR);
+  cv::remap(frame.right, rectified.right, maps.right_x, maps.right_y, cv::INTER_LINEAR);
+  std::swap(frame.left, rectified.left);  // swaps headers: both stay preallocated
+  std::swap(frame.right, rectified.right);
+}
+
+void Pipeline::Impl::publish(const perception::FrameResult& r, const hal::StereoFrame& frame, FrameReport& report) {
+  auto t = sched.stage(rt::Stage::Publish);
+  report.sequence = frame.sequence;
+  report.capture_wall_ns = frame.capture.wall_ns;
+  report.people = r.people;
+  if (people.enabled()) report_detection(r, people.detector(), report.detection);
+  else report.detection = DetectionReport{};
   last_detection = report.detection;
   last_people = report.people;
-  last_people_count = report.people_count;
-  { auto t = sched.stage(rt::Stage::Cues); }
-  {
-    auto t = sched.stage(rt::Stage::Publish);
-    report.sequence = frame.sequence;
-    report.capture_wall_ns = frame.capture.wall_ns;
-  }
 }
 
 void Pipeline::Impl::write_snapshot(std::int64_t now) {
@@ -284,10 +284,11 @@ void Pipeline::Impl::write_snapshot(std::int64_t now) {
   s.reports_dropped = report_drops.load(std::memory_order_relaxed);
   s.record_dropped = record_drops.load(std::memory_order_relaxed);
   s.record_errors = record_errors.load(std::memory_order_relaxed);
-  s.detection_totals = detection.totals();
+  s.detection_enabled = people.enabled();
+  s.tracking_enabled = people.tracker() != nullptr;
+  s.cues = static_cast<std::uint32_t>(people.cue_instances().size());
+  s.totals = people.totals();
   s.detection = last_detection;
-  s.tracking = tracking.totals();
-  s.people_count = last_people_count;
   s.people = last_people;
   snapshots.publish();
   last_snapshot_ns = now;
@@ -313,7 +314,7 @@ void Pipeline::Impl::pipeline_loop() {
     hal::StereoFrame* frame = nullptr;
     if (ring.wait_for_frame(kIdleWait)) frame = lossless ? ring.acquire_next() : ring.acquire_latest();
     if (!frame) {
-      const std::int64_t now = rt::now_ns();
+      const std::int64_t now = hal::mono_ns();
       if (ended) {  // end of stream ends the run
         write_snapshot(now);
         finished.store(true, std::memory_order_release);
@@ -331,7 +332,7 @@ void Pipeline::Impl::pipeline_loop() {
     last_sequence = frame->sequence;
     ring.release(frame);
 
-    const std::int64_t now = rt::now_ns();
+    const std::int64_t now = hal::mono_ns();
     report.frame_ms = static_cast<float>(frame_ns / 1e6);
     report.latency_ms = static_cast<float>((now - capture_mono) / 1e6);
     if (!reports.try_push(report)) report_drops.fetch_add(1, std::memory_order_relaxed);
@@ -381,7 +382,11 @@ void Pipeline::Impl::record_loop() {
 }
 
 Pipeline::Pipeline(const Config& config, std::unique_ptr<hal::FrameSource> source)
-    : impl_(std::make_unique<Impl>(config, std::move(source))) {}
+    : Pipeline(config, std::move(source), perception::cues::cue_table()) {}
+
+Pipeline::Pipeline(const Config& config, std::unique_ptr<hal::FrameSource> source,
+                   std::span<const perception::cues::CueEntry> cues)
+    : impl_(std::make_unique<Impl>(config, std::move(source), cues)) {}
 
 Pipeline::~Pipeline() {
   request_stop();
@@ -390,7 +395,7 @@ Pipeline::~Pipeline() {
 
 Status Pipeline::start() {
   Impl& m = *impl_;
-  m.start_ns = rt::now_ns();
+  m.start_ns = hal::mono_ns();
   if (!m.sched.config_was_valid())
     return Status::error("[pipeline] stage budgets do not fit the frame budget");
   if (Status s = m.source->open(); !s) return Status::error("source: " + s.message());
@@ -401,9 +406,7 @@ Status Pipeline::start() {
   const cv::Size size = m.source->frame_size();
   const bool truth = m.source->provides_truth();
   if (!m.maps.identity) m.rectified.allocate(size, false);
-  if (Status s = m.detection.init(m.cfg.detection, calib); !s) return s;
-  if (m.cfg.detection.enabled)
-    if (Status s = m.tracking.init(m.cfg.tracking, m.cfg.detection.fuzzy_dir, calib); !s) return s;
+  if (Status s = init_people(m.people, m.cfg, calib, m.cue_table); !s) return s;
   if (!m.ring.init(static_cast<std::uint32_t>(m.cfg.pipeline.ring_buffers), size, truth))
     return Status::error("cannot allocate the frame ring");
   if (!m.cfg.record.dir.empty()) {
@@ -414,7 +417,7 @@ Status Pipeline::start() {
       return Status::error("cannot allocate the recorder ring");
   }
   if (Status s = m.source->start(); !s) return Status::error("source: " + s.message());
-  m.write_snapshot(rt::now_ns());  // STATUS answers before the first frame
+  m.write_snapshot(hal::mono_ns());  // STATUS answers before the first frame
 
   m.pipeline_thread = std::thread([&m] { m.pipeline_loop(); });
   if (m.recorder) m.record_thread = std::thread([&m] { m.record_loop(); });

@@ -36,7 +36,7 @@ Result<std::unique_ptr<hal::FrameSource>> make_source(const Config& c) {
       drivers::AravisOptions o;
       o.camera = c.source.camera;
       o.calibration_path = c.source.calibration;
-      o.fps = c.pipeline.fps;
+      o.fps = c.pipeline.budget.fps;
       return std::unique_ptr<hal::FrameSource>(std::make_unique<drivers::AravisSource>(o));
     }
 #else

@@ -11,6 +11,8 @@ namespace rapport::daemon {
 namespace {
 
 using ojson = nlohmann::ordered_json;
+namespace key = protocol::key;
+namespace cls = protocol::cls;
 
 // Floats go out rounded to a sensible resolution: a float widened to double
 // would print as 12.300000190734863. Non-finite values stay as they are and
@@ -57,7 +59,7 @@ std::string iso8601_utc(std::int64_t wall_ns) {
   return buf;
 }
 
-ojson person_json(const PersonReport& p) {
+ojson person_json(const hal::Person& p) {
   ojson j = ojson::object();
   j["id"] = p.id;
   j["head_px"] = {rounded(p.head_px[0], 10.0), rounded(p.head_px[1], 10.0)};
@@ -74,30 +76,29 @@ ojson person_json(const PersonReport& p) {
   return j;
 }
 
-ojson people_array_json(const std::array<PersonReport, kMaxPeople>& people, std::int32_t count) {
+ojson people_array_json(const hal::People& people) {
   ojson arr = ojson::array();
-  const int n = count < 0 ? 0 : (count > kMaxPeople ? kMaxPeople : count);
-  for (int i = 0; i < n; ++i) arr.push_back(person_json(people[static_cast<std::size_t>(i)]));
+  for (const hal::Person& p : people.view()) arr.push_back(person_json(p));
   return arr;
 }
 
 ojson version_json(std::string_view release) {
   ojson j = ojson::object();
-  j["class"] = "VERSION";
-  j["release"] = release;
-  j["proto_major"] = kProtoMajor;
-  j["proto_minor"] = kProtoMinor;
+  j[key::kClass] = cls::kVersion;
+  j[key::kRelease] = release;
+  j[key::kProtoMajorKey] = protocol::kProtoMajor;
+  j[key::kProtoMinorKey] = protocol::kProtoMinor;
   return j;
 }
 
 ojson status_json(const StatusSnapshot& s, std::int64_t now_mono_ns, const ClientCounters& clients) {
   ojson j = ojson::object();
-  j["class"] = "STATUS";
+  j[key::kClass] = cls::kStatus;
   const double uptime = (s.start_mono_ns > 0 && now_mono_ns > s.start_mono_ns)
                             ? static_cast<double>(now_mono_ns - s.start_mono_ns) / 1e9
                             : 0.0;
   j["uptime_s"] = std::round(uptime * 1000.0) / 1000.0;
-  j["sequence"] = s.sequence;
+  j[key::kSequence] = s.sequence;
 
   ojson src = ojson::object();
   src["kind"] = bounded(s.source_kind);
@@ -115,56 +116,51 @@ ojson status_json(const StatusSnapshot& s, std::int64_t now_mono_ns, const Clien
   j["deadline_misses"] = s.deadline_misses;
 
   ojson stages = ojson::object();
-  for (std::size_t i = 0; i < kStageNames.size(); ++i)
-    stages[kStageNames[i]] = stage_json(s.stages[i], true);
+  for (std::size_t i = 0; i < realtime::kStageNames.size(); ++i)
+    stages[realtime::kStageNames[i]] = stage_json(s.stages[i], true);
   j["stages"] = std::move(stages);
 
   const auto per_frame = [](double v) { return std::isfinite(v) ? std::round(v * 1000.0) / 1000.0 : v; };
   j["allocations_per_frame"] = per_frame(s.allocations_per_frame);
   j["camera_allocations_per_frame"] = per_frame(s.camera_allocations_per_frame);
   j["tracker_budget_cuts"] = s.tracker_budget_cuts;
-  const int n = s.people_count < 0 ? 0 : (s.people_count > kMaxPeople ? kMaxPeople : s.people_count);
-  j["people"] = n;
+  j[key::kPeople] = s.people.view().size();
   j["clients"] = {{"connected", clients.connected},
                   {"dropped_updates", clients.dropped_updates},
                   {"reports_dropped", s.reports_dropped}};
   j["record"] = {{"dropped", s.record_dropped}, {"errors", s.record_errors}};
   j["detection"] = detection_summary_json(s);
-  const TrackingTotalsReport& t = s.tracking;
-  j["tracking"] = {{"enabled", t.enabled},     {"started", t.started},     {"ended", t.ended},
-                   {"merged", t.merged},       {"displaced", t.displaced}, {"left_view", t.left_view},
-                   {"steps", t.steps},         {"shortcuts", t.shortcuts}, {"unsupported", t.unsupported},
-                   {"budget_cuts", t.budget_cuts}};
+  j["cues"] = {{"count", s.cues}, {"runs", s.totals.cue_runs}, {"skips", s.totals.cue_skips}};
+  const perception::TrackingTotals& t = s.totals.tracking;
+  j["tracking"] = {{"enabled", s.tracking_enabled}, {"started", t.started},     {"ended", t.ended},
+                   {"merged", t.merged},            {"displaced", t.displaced}, {"left_view", t.left_view},
+                   {"steps", t.steps},              {"shortcuts", t.shortcuts}, {"unsupported", t.lost_steps},
+                   {"budget_cuts", s.totals.particle_cuts}};
   return j;
 }
 
 namespace {
 
-std::string_view outcome_name(std::uint8_t o) {
-  return o < kFaceOutcomeNames.size() ? kFaceOutcomeNames[o] : "?";
-}
-
-ojson face_json(const FaceVerdictReport& f) {
+ojson face_json(const perception::FaceReport& f) {
+  using perception::FaceOutcome;
   const auto r3 = [](float v) { return rounded(v, 1000.0); };
   ojson j = ojson::object();
-  j["rect"] = {f.rect[0], f.rect[1], f.rect[2], f.rect[3]};
+  j["rect"] = {f.rect.x, f.rect.y, f.rect.width, f.rect.height};
   j["depth_m"] = r3(f.depth_m);
-  j["position_m"] = {r3(f.position_m[0]), r3(f.position_m[1]), r3(f.position_m[2])};
-  j["outcome"] = outcome_name(f.outcome);
+  j["position_m"] = {r3(f.position_m.x), r3(f.position_m.y), r3(f.position_m.z)};
+  j["outcome"] = perception::to_string(f.outcome);
   // The tests' inputs are only measured for faces that reached them.
-  constexpr std::uint8_t kAccepted = 0, kFst1 = 3, kFst2 = 4;  // kFaceOutcomeNames' order
-  static_assert(kFaceOutcomeNames[kAccepted][0] == 'a' && kFaceOutcomeNames[kFst1][3] == '1' &&
-                kFaceOutcomeNames[kFst2][3] == '2');
-  const std::uint8_t o = f.outcome;
-  if (o == kAccepted || o == kFst1 || o == kFst2) {
-    j["fst1"] = {{"foreground", r3(f.foreground)},
-                 {"stereo", r3(f.stereo)},
-                 {"non_occluded", r3(f.non_occluded)},
-                 {"visible_person", r3(f.visible_person)}};
-    if (o != kFst1)
-      j["fst2"] = {{"average_difference_m", r3(f.average_difference_m)},
-                   {"standard_deviation_m", r3(f.depth_sd_m)},
-                   {"similar_depth", r3(f.similar_depth)}};
+  const FaceOutcome o = f.outcome;
+  if (o == FaceOutcome::Accepted || o == FaceOutcome::FailedFst1 || o == FaceOutcome::FailedFst2) {
+    const perception::ProjectionMeasures& m = f.measures;
+    j["fst1"] = {{"foreground", r3(m.foreground_ratio)},
+                 {"stereo", r3(m.stereo_ratio)},
+                 {"non_occluded", r3(m.non_occluded_ratio)},
+                 {"visible_person", r3(f.verdict.visible_person)}};
+    if (o != FaceOutcome::FailedFst1)
+      j["fst2"] = {{"average_difference_m", r3(m.average_difference_m)},
+                   {"standard_deviation_m", r3(m.depth_sd_m)},
+                   {"similar_depth", r3(f.verdict.similar_depth)}};
   }
   return j;
 }
@@ -173,11 +169,11 @@ int face_count(const DetectionReport& d) {
   return d.faces_count < 0 ? 0 : (d.faces_count > kMaxFaces ? kMaxFaces : d.faces_count);
 }
 
-ojson totals_json(const DetectionTotals& t) {
+ojson totals_json(const perception::FrameTotals& t) {
   ojson j = ojson::object();
   j["frames"] = t.frames;
   j["faces"] = t.faces;
-  for (std::size_t i = 0; i < kFaceOutcomeNames.size(); ++i) j[kFaceOutcomeNames[i]] = t.outcomes[i];
+  for (std::size_t i = 0; i < perception::kFaceOutcomeNames.size(); ++i) j[perception::kFaceOutcomeNames[i]] = t.outcomes[i];
   j["errors"] = t.errors;
   return j;
 }
@@ -187,33 +183,34 @@ ojson totals_json(const DetectionTotals& t) {
 ojson detection_summary_json(const StatusSnapshot& s) {
   const DetectionReport& d = s.detection;
   ojson j = ojson::object();
-  j["enabled"] = s.detection_totals.enabled;
+  j["enabled"] = s.detection_enabled;
   j["background_ready"] = d.background_ready;
   j["faces"] = face_count(d);
   j["accepted"] = d.accepted;
-  j["totals"] = totals_json(s.detection_totals);
+  j["totals"] = totals_json(s.totals);
   return j;
 }
 
 ojson detections_json(const StatusSnapshot& s) {
   const DetectionReport& d = s.detection;
   ojson j = ojson::object();
-  j["class"] = "DETECTIONS";
-  j["sequence"] = s.sequence;
-  j["enabled"] = s.detection_totals.enabled;
+  j[key::kClass] = cls::kDetections;
+  j[key::kSequence] = s.sequence;
+  j["enabled"] = s.detection_enabled;
   j["background_ready"] = d.background_ready;
-  j["timings_ms"] = {{"convert", ms(d.convert_ms)},
-                     {"stereo", ms(d.stereo_ms)},
-                     {"background", ms(d.background_ms)},
-                     {"faces", ms(d.faces_ms)},
-                     {"tests", ms(d.tests_ms)}};
+  const perception::DetectionTimings& t = d.timings;
+  j["timings_ms"] = {{"convert", ms(t.convert_ms)},
+                     {"stereo", ms(t.stereo_ms)},
+                     {"background", ms(t.background_ms)},
+                     {"faces", ms(t.faces_ms)},
+                     {"tests", ms(t.tests_ms)}};
   j["stereo_density"] = rounded(d.stereo_density, 1000.0);
   j["foreground_fraction"] = rounded(d.foreground_fraction, 1000.0);
   j["accepted"] = d.accepted;
   ojson faces = ojson::array();
   for (int i = 0; i < face_count(d); ++i) faces.push_back(face_json(d.faces[static_cast<std::size_t>(i)]));
   j["faces"] = std::move(faces);
-  j["totals"] = totals_json(s.detection_totals);
+  j["totals"] = totals_json(s.totals);
   return j;
 }
 
@@ -223,11 +220,11 @@ std::string detection_log_line(std::uint64_t sequence, const DetectionReport& d)
                 face_count(d), d.accepted);
   std::string out = buf;
   for (int i = 0; i < face_count(d); ++i) {
-    const FaceVerdictReport& f = d.faces[static_cast<std::size_t>(i)];
-    std::snprintf(buf, sizeof buf, "; [%d,%d,%d,%d] %.2f m %.*s (VisiblePerson %.2f, SimilarDepth %.2f)",
-                  f.rect[0], f.rect[1], f.rect[2], f.rect[3], static_cast<double>(f.depth_m),
-                  static_cast<int>(outcome_name(f.outcome).size()), outcome_name(f.outcome).data(),
-                  static_cast<double>(f.visible_person), static_cast<double>(f.similar_depth));
+    const perception::FaceReport& f = d.faces[static_cast<std::size_t>(i)];
+    std::snprintf(buf, sizeof buf, "; [%d,%d,%d,%d] %.2f m %s (VisiblePerson %.2f, SimilarDepth %.2f)", f.rect.x,
+                  f.rect.y, f.rect.width, f.rect.height, static_cast<double>(f.depth_m),
+                  perception::to_string(f.outcome), static_cast<double>(f.verdict.visible_person),
+                  static_cast<double>(f.verdict.similar_depth));
     out += buf;
   }
   return out;
@@ -235,35 +232,35 @@ std::string detection_log_line(std::uint64_t sequence, const DetectionReport& d)
 
 ojson people_json(const StatusSnapshot& s) {
   ojson j = ojson::object();
-  j["class"] = "PEOPLE";
-  j["sequence"] = s.sequence;
-  j["people"] = people_array_json(s.people, s.people_count);
+  j[key::kClass] = cls::kPeople;
+  j[key::kSequence] = s.sequence;
+  j[key::kPeople] = people_array_json(s.people);
   return j;
 }
 
 ojson frame_json(const FrameReport& r) {
   ojson j = ojson::object();
-  j["class"] = "FRAME";
-  j["sequence"] = r.sequence;
+  j[key::kClass] = cls::kFrame;
+  j[key::kSequence] = r.sequence;
   j["time"] = iso8601_utc(r.capture_wall_ns);
   j["frame_ms"] = ms(r.frame_ms);
   j["latency_ms"] = ms(r.latency_ms);
-  j["people"] = people_array_json(r.people, r.people_count);
+  j[key::kPeople] = people_array_json(r.people);
   return j;
 }
 
 ojson watch_json(bool enable, double max_hz) {
   ojson j = ojson::object();
-  j["class"] = "WATCH";
-  j["enable"] = enable;
-  j["max_hz"] = max_hz;
+  j[key::kClass] = cls::kWatch;
+  j[key::kEnable] = enable;
+  j[key::kMaxHz] = max_hz;
   return j;
 }
 
 ojson error_json(std::string_view message) {
   ojson j = ojson::object();
-  j["class"] = "ERROR";
-  j["message"] = message;
+  j[key::kClass] = cls::kError;
+  j[key::kMessage] = message;
   return j;
 }
 

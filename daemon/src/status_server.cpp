@@ -153,14 +153,14 @@ struct StatusServer::Impl {
       }
       bool enable = true;  // gpsd: a WATCH object enables unless told otherwise
       double hz = c.max_hz;
-      if (const auto it = j.find("enable"); it != j.end()) {
+      if (const auto it = j.find(protocol::key::kEnable); it != j.end()) {
         if (!it->is_boolean()) {
           queue_reply(c, error_json("?WATCH: \"enable\" must be true or false"));
           return;
         }
         enable = it->get<bool>();
       }
-      if (const auto it = j.find("max_hz"); it != j.end()) {
+      if (const auto it = j.find(protocol::key::kMaxHz); it != j.end()) {
         if (!it->is_number() || !std::isfinite(it->get<double>()) || it->get<double>() < 0.0) {
           queue_reply(c, error_json("?WATCH: \"max_hz\" must be a number >= 0 (0: every frame)"));
           return;
@@ -191,8 +191,9 @@ struct StatusServer::Impl {
       }
       args = trim(req.substr(i + 1));
     }
-    if (name == "WATCH") return handle_watch(c, args);
-    if (name != "VERSION" && name != "STATUS" && name != "PEOPLE" && name != "DETECTIONS") {
+    namespace cls = protocol::cls;
+    if (name == cls::kWatch) return handle_watch(c, args);
+    if (name != cls::kVersion && name != cls::kStatus && name != cls::kPeople && name != cls::kDetections) {
       queue_reply(c, error_json("unknown request: " + quote(req)));
       return;
     }
@@ -200,13 +201,13 @@ struct StatusServer::Impl {
       queue_reply(c, error_json("malformed JSON in request: " + quote(req)));
       return;
     }
-    if (name == "VERSION") {
+    if (name == cls::kVersion) {
       queue_reply(c, version_json(opts.release));
-    } else if (name == "STATUS") {
+    } else if (name == cls::kStatus) {
       const ClientCounters counters{static_cast<int>(conns.size()),
                                     dropped_total.load(std::memory_order_relaxed)};
       queue_reply(c, status_json(latest(), hal::now().mono_ns, counters));
-    } else if (name == "DETECTIONS") {
+    } else if (name == cls::kDetections) {
       queue_reply(c, detections_json(latest()));
     } else {
       queue_reply(c, people_json(latest()));

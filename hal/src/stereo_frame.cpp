@@ -1,18 +1,10 @@
 #include "rapport/hal/stereo_frame.hpp"
 
-#include <ctime>
+#include "rapport/hal/clock.hpp"
 
 namespace rapport::hal {
 
-namespace {
-std::int64_t read_clock(clockid_t id) noexcept {
-  timespec ts{};
-  clock_gettime(id, &ts);
-  return static_cast<std::int64_t>(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec;
-}
-}  // namespace
-
-Timestamp now() noexcept { return {read_clock(CLOCK_MONOTONIC), read_clock(CLOCK_REALTIME)}; }
+Timestamp now() noexcept { return {mono_ns(), wall_ns()}; }
 
 const char* to_string(ArmState s) noexcept {
   switch (s) {

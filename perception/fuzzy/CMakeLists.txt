@@ -14,6 +14,7 @@ add_library(rapport_fuzzy
 target_include_directories(rapport_fuzzy PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
   # status.hpp only; rapport_hal itself (and OpenCV) is not needed.
   ${PROJECT_SOURCE_DIR}/hal/include)
+target_link_libraries(rapport_fuzzy PRIVATE rapport_builtin_rules)
 rapport_target_warnings(rapport_fuzzy)
 # The per-evaluation loops (fuzzify, rules, sampled folds) vectorise at -O3.
 set_source_files_properties(src/evaluate.cpp src/defuzzify.cpp PROPERTIES

@@ -6,15 +6,12 @@
 namespace rapport::realtime {
 
 namespace {
-constexpr std::array<const char*, kStageCount> kNames = {
-    "acquire", "detect", "track0", "track1", "track2", "track3", "cues", "publish"};
-
 std::int64_t ms_to_ns(double ms) noexcept { return static_cast<std::int64_t>(std::llround(ms * 1e6)); }
 }  // namespace
 
 const char* stage_name(Stage s) noexcept {
   const auto i = static_cast<std::size_t>(s);
-  return i < kStageCount ? kNames[i] : "?";
+  return i < kStageCount ? kStageNames[i] : "?";
 }
 
 bool BudgetConfig::valid() const noexcept {

@@ -8,6 +8,8 @@
 #include <cstdlib>
 #include <ctime>
 
+#include "rapport/hal/clock.hpp"
+
 namespace rapport::realtime {
 
 namespace {
@@ -54,12 +56,6 @@ bool membarrier_ready() noexcept {
 // the thread calling it pairs with threads that use only a compiler barrier.
 bool membarrier_all() noexcept {
   return syscall(SYS_membarrier, MEMBARRIER_CMD_PRIVATE_EXPEDITED, 0, 0) == 0;
-}
-
-std::int64_t mono_ns() noexcept {
-  timespec ts{};
-  clock_gettime(CLOCK_MONOTONIC, &ts);
-  return static_cast<std::int64_t>(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec;
 }
 
 }  // namespace
@@ -113,10 +109,10 @@ bool FrameRing::wait_for_frame(std::chrono::nanoseconds timeout) noexcept {
     if (ready_.size_approx() != 0) return true;
     cpu_relax();
   }
-  const std::int64_t deadline = mono_ns() + timeout.count();
+  const std::int64_t deadline = hal::mono_ns() + timeout.count();
   for (;;) {
     if (ready_.size_approx() != 0) return true;
-    std::int64_t left = deadline - mono_ns();
+    std::int64_t left = deadline - hal::mono_ns();
     if (left <= 0) return false;
     // relaxed: the value only needs to be one the kernel can compare; see wake_slow().
     const std::uint32_t seq = wake_seq_.load(std::memory_order_relaxed);

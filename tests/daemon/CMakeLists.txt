@@ -19,3 +19,10 @@ rapport_target_warnings(test_rapportd)
 # RUN_SERIAL: they check real-time behaviour (frame rate, watchdog timing), which
 # other tests loading both cores would disturb.
 gtest_discover_tests(test_rapportd PROPERTIES LABELS "concurrency;daemon" TIMEOUT 120 RUN_SERIAL TRUE)
+
+# The Cues stage with test tables (in-process pipeline, real threads).
+add_executable(test_cues_stage test_cues_stage.cpp)
+target_link_libraries(test_cues_stage PRIVATE rapport_daemon_core rapport_alloc_hook GTest::gtest_main)
+target_compile_definitions(test_cues_stage PRIVATE RAPPORT_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+rapport_target_warnings(test_cues_stage)
+gtest_discover_tests(test_cues_stage PROPERTIES LABELS "daemon" TIMEOUT 300 RUN_SERIAL TRUE)

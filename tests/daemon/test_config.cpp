@@ -29,10 +29,10 @@ TEST(Config, ShippedDefaultFileMatchesBuiltInDefaults) {
   EXPECT_EQ(c.source.seed, d.source.seed);
   EXPECT_EQ(c.source.realtime_pace, d.source.realtime_pace);
   EXPECT_EQ(c.source.retry_s, d.source.retry_s);
-  EXPECT_EQ(c.pipeline.fps, d.pipeline.fps);
+  // The shipped file's budgets are the one definition's (realtime::BudgetConfig).
+  EXPECT_EQ(c.pipeline.budget.fps, d.pipeline.budget.fps);
   EXPECT_EQ(c.pipeline.ring_buffers, d.pipeline.ring_buffers);
-  EXPECT_EQ(c.pipeline.detect_ms, d.pipeline.detect_ms);
-  EXPECT_EQ(c.pipeline.tracker_ms, d.pipeline.tracker_ms);
+  EXPECT_EQ(c.pipeline.budget.stage_budget_ms, d.pipeline.budget.stage_budget_ms);
   EXPECT_EQ(c.pipeline.warmup_frames, d.pipeline.warmup_frames);
   EXPECT_EQ(c.realtime.lock_memory, d.realtime.lock_memory);
   EXPECT_EQ(c.realtime.camera.priority, d.realtime.camera.priority);
@@ -132,7 +132,7 @@ level = "debug"
   EXPECT_EQ(c.source.replay_dir, "/tmp/rec");
   EXPECT_FALSE(c.source.replay_recorded_speed);
   EXPECT_TRUE(c.source.replay_loop);
-  EXPECT_DOUBLE_EQ(c.pipeline.fps, 10.0);  // an integer is accepted for a float key
+  EXPECT_DOUBLE_EQ(c.pipeline.budget.fps, 10.0);  // an integer is accepted for a float key
   EXPECT_EQ(c.realtime.camera.priority, 40);
   EXPECT_EQ(c.realtime.camera.cpu, 0);
   EXPECT_EQ(c.status.socket, "/tmp/s.sock");

@@ -23,8 +23,8 @@ const char* const RAPPORTD = std::getenv("RAPPORTD_BIN") ? std::getenv("RAPPORTD
 const char* const CONFIG = std::getenv("RAPPORTD_CONFIG") ? std::getenv("RAPPORTD_CONFIG")
                                                           : RAPPORT_SOURCE_DIR "/config/rapportd.toml";
 
-// Written configs name the rule bases: a file without fuzzy_dir means the
-// installed ones, which a build tree does not have.
+// Written configs name the source tree's rule bases (a file without
+// fuzzy_dir would use the compiled-in copies, which are the same files).
 const std::string kRules = "[detection]\nfuzzy_dir = \"" RAPPORT_SOURCE_DIR "/config/fuzzy\"\n";
 
 std::vector<std::string> rapportd(std::vector<std::string> extra) {
@@ -208,6 +208,25 @@ TEST(Rapportd, CheckConfigValidatesAndExits) {
   auto [rc, out] = run_command(rapportd({"--check-config"}));
   EXPECT_EQ(rc, 0) << out;
   EXPECT_NE(out.find("configuration OK"), std::string::npos) << out;
+  // It names every file start-up would read.
+  EXPECT_NE(out.find("reads " + std::string(CONFIG)), std::string::npos) << out;
+  EXPECT_NE(out.find("/fuzzy/FSTI.fcl"), std::string::npos) << out;
+  EXPECT_NE(out.find("haarcascade_frontalface_default.xml"), std::string::npos) << out;
+}
+
+// A new user's first run: no configuration anywhere, from a build tree. The
+// built-in defaults carry their own rule bases and scenario.
+TEST(Rapportd, BuiltInDefaultsRunWithoutAnyFile) {
+  if (fs::exists("/etc/rapportd/rapportd.toml")) GTEST_SKIP() << "an installed configuration would be read";
+  auto [rc, out] = run_command({RAPPORTD, "--check-config"});
+  EXPECT_EQ(rc, 0) << out;
+  EXPECT_NE(out.find("reads <built-in>/FST1.fcl"), std::string::npos) << out;
+  EXPECT_NE(out.find("reads <built-in>/default.toml"), std::string::npos) << out;
+  const std::string dir = temp_dir("builtin");
+  auto [rc2, out2] = run_command({RAPPORTD, "--frames", "40", "--fast", "--status-socket", dir + "/s.sock"});
+  EXPECT_EQ(rc2, 0) << out2;
+  EXPECT_NE(out2.find("stopped after 40 frames"), std::string::npos) << out2;
+  fs::remove_all(dir);
 }
 
 // systemd's side of the protocol, played through a real NOTIFY_SOCKET.

@@ -10,9 +10,8 @@ add_executable(test_realtime
   test_latency_histogram.cpp
   test_budget_scheduler.cpp
   test_rt_setup.cpp)
-# daemon/include for the stage names the scheduler must match (header only).
-target_include_directories(test_realtime PRIVATE ${CMAKE_SOURCE_DIR}/daemon/include)
-target_link_libraries(test_realtime PRIVATE rapport_realtime GTest::gtest_main Threads::Threads)
+# rapport_status for the daemon's FrameReport, a realistic queue payload.
+target_link_libraries(test_realtime PRIVATE rapport_realtime rapport_status GTest::gtest_main Threads::Threads)
 rapport_target_warnings(test_realtime)
 gtest_discover_tests(test_realtime DISCOVERY_MODE PRE_TEST)
 

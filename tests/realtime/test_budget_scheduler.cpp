@@ -5,7 +5,6 @@
 #include <cstring>
 #include <limits>
 
-#include "rapport/daemon/snapshot.hpp"
 
 namespace rt = rapport::realtime;
 using rt::Stage;
@@ -16,16 +15,27 @@ std::int64_t g_fake_ns = 0;
 std::int64_t fake_clock() noexcept { return g_fake_ns; }
 void advance_ms(double ms) { g_fake_ns += static_cast<std::int64_t>(ms * 1e6); }
 
+// The budgets the arithmetic below is written against (not the defaults,
+// which the configuration owns): acquire 2, detect 20, trackers 6 each,
+// cues 10, publish 2 ms at 15 fps.
+rt::BudgetConfig test_budgets() {
+  rt::BudgetConfig c;
+  c.fps = 15.0;
+  c.stage_budget_ms = {2.0, 20.0, 6.0, 6.0, 6.0, 6.0, 10.0, 2.0};
+  return c;
+}
+
 class BudgetSchedulerTest : public ::testing::Test {
  protected:
   void SetUp() override { g_fake_ns = 1'000'000'000; }
 };
 }  // namespace
 
-TEST(BudgetStages, MatchTheDaemonsStageNames) {
-  static_assert(rt::kStageCount == static_cast<std::size_t>(rapport::daemon::kStageCount));
+TEST(BudgetStages, NamedFromTheOneTable) {
   for (std::size_t i = 0; i < rt::kStageCount; ++i)
-    EXPECT_STREQ(rt::stage_name(static_cast<Stage>(i)), rapport::daemon::kStageNames[i]) << i;
+    EXPECT_STREQ(rt::stage_name(static_cast<Stage>(i)), rt::kStageNames[i]) << i;
+  EXPECT_STREQ(rt::stage_name(Stage::Count), "?");
+  EXPECT_STREQ(rt::stage_name(rt::tracker_stage(rt::kTrackerSlots - 1)), "track3");
   EXPECT_EQ(rt::tracker_stage(0), Stage::Track0);
   EXPECT_EQ(rt::tracker_stage(3), Stage::Track3);
 }
@@ -52,7 +62,7 @@ TEST_F(BudgetSchedulerTest, InvalidConfigFallsBackToDefaults) {
 }
 
 TEST_F(BudgetSchedulerTest, FrameBudgetAndDeadlineMisses) {
-  rt::BudgetScheduler s({}, &fake_clock);
+  rt::BudgetScheduler s(test_budgets(), &fake_clock);
   EXPECT_EQ(s.frame_budget_ns(), 66'666'667);
   EXPECT_EQ(s.stage_budget_ns(Stage::Detect), 20'000'000);
   const double frame_ms[] = {30, 66, 67, 100, 10, 66.7};
@@ -69,7 +79,7 @@ TEST_F(BudgetSchedulerTest, FrameBudgetAndDeadlineMisses) {
 }
 
 TEST_F(BudgetSchedulerTest, StageTimerRecordsDurationsAndOverruns) {
-  rt::BudgetScheduler s({}, &fake_clock);
+  rt::BudgetScheduler s(test_budgets(), &fake_clock);
   // Detect takes 1..100 ms over 100 frames; its budget is 20 ms.
   for (int i = 1; i <= 100; ++i) {
     s.begin_frame();
@@ -121,7 +131,7 @@ TEST_F(BudgetSchedulerTest, StageTimerStopIsIdempotentAndMoveSafe) {
 }
 
 TEST_F(BudgetSchedulerTest, TrackerAllowanceArithmetic) {
-  rt::BudgetScheduler s({}, &fake_clock);
+  rt::BudgetScheduler s(test_budgets(), &fake_clock);
   s.begin_frame();
   advance_ms(10);
   auto a = s.tracker_slot(0);  // 6 ms budget from now

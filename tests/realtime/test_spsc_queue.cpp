@@ -76,14 +76,14 @@ TEST(SpscQueue, CarriesFrameReportsByValue) {
   for (std::uint64_t s = 0; s < 40; ++s) {
     FrameReport r;
     r.sequence = s;
-    r.people_count = static_cast<std::int32_t>(s % 5);
-    r.people[3].interest = static_cast<float>(s);
+    r.people.count = static_cast<std::int32_t>(s % 5);
+    r.people.person[3].interest = static_cast<float>(s);
     ASSERT_TRUE(q->try_push(r));
     FrameReport out;
     ASSERT_TRUE(q->try_pop(out));
     EXPECT_EQ(out.sequence, s);
-    EXPECT_EQ(out.people_count, r.people_count);
-    EXPECT_EQ(out.people[3].interest, static_cast<float>(s));
+    EXPECT_EQ(out.people.count, r.people.count);
+    EXPECT_EQ(out.people.person[3].interest, static_cast<float>(s));
   }
 }
 

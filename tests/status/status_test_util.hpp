@@ -92,9 +92,9 @@ inline rapport::daemon::FrameReport make_report(std::uint64_t seq, std::int64_t 
   r.capture_wall_ns = wall_ns;
   r.frame_ms = 8.25f;
   r.latency_ms = 20.5f;
-  r.people_count = people;
+  r.people.count = people;
   for (int i = 0; i < people && i < rapport::daemon::kMaxPeople; ++i) {
-    auto& p = r.people[static_cast<std::size_t>(i)];
+    auto& p = r.people.person[static_cast<std::size_t>(i)];
     p.id = i + 1;
     p.distance_m = 1.5f + static_cast<float>(i);
     p.interest = 0.75f;

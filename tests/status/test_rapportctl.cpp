@@ -113,23 +113,23 @@ class RapportctlTest : public ::testing::Test {
     std::strcpy(s.source_kind, "synthetic");
     s.source_state = rapport::hal::SourceState::Running;
     s.stages[1].p99_ms = 4.5f;
-    s.people_count = 2;
-    s.people[0].id = 1;
-    s.people[0].distance_m = 1.25f;
-    s.people[1].id = 2;
-    s.people[1].interest = 0.875f;
-    s.detection_totals.enabled = true;
-    s.detection_totals.faces = 9;
+    s.people.count = 2;
+    s.people.person[0].id = 1;
+    s.people.person[0].distance_m = 1.25f;
+    s.people.person[1].id = 2;
+    s.people.person[1].interest = 0.875f;
+    s.detection_enabled = true;
+    s.totals.faces = 9;
     s.detection.background_ready = true;
     s.detection.faces_count = 2;
     s.detection.accepted = 1;
-    s.detection.faces[0].rect[2] = 30;
+    s.detection.faces[0].rect.width = 30;
     s.detection.faces[0].depth_m = 2.25f;
-    s.detection.faces[0].outcome = 0;  // accepted
-    s.detection.faces[0].visible_person = 0.91f;
+    s.detection.faces[0].outcome = rapport::perception::FaceOutcome::Accepted;  // accepted
+    s.detection.faces[0].verdict.visible_person = 0.91f;
     s.detection.faces[1].depth_m = 4.5f;
-    s.detection.faces[1].outcome = 3;  // fst1
-    s.detection.faces[1].visible_person = 0.25f;
+    s.detection.faces[1].outcome = rapport::perception::FaceOutcome::FailedFst1;  // fst1
+    s.detection.faces[1].verdict.visible_person = 0.25f;
     pipe.set(s);
     srv = std::make_unique<ServerThread>(pipe, options(path));
     const rapport::Status st = srv->start();
@@ -224,7 +224,7 @@ TEST_F(RapportctlTest, DetectionsHumanAndJson) {
 TEST_F(RapportctlTest, Version) {
   CtlRun r = rapportctl({"--socket", path, "version"});
   ASSERT_EQ(r.exit_code, 0) << r.err;
-  EXPECT_NE(r.out.find("rapportd 9.9.9-test (protocol 1.2)"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("rapportd 9.9.9-test (protocol 1.3)"), std::string::npos) << r.out;
   EXPECT_EQ(r.out.rfind("rapportctl ", 0), 0u) << r.out;
 }
 

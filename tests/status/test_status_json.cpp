@@ -35,8 +35,8 @@ StatusSnapshot sample_snapshot() {
   s.deadline_misses = 3;
   s.allocations_per_frame = 0.0;
   s.tracker_budget_cuts = 2;
-  s.people_count = 1;
-  s.people[0].id = 7;
+  s.people.count = 1;
+  s.people.person[0].id = 7;
   return s;
 }
 
@@ -55,7 +55,8 @@ TEST(StatusJson, VersionShape) {
   EXPECT_EQ(v["class"], "VERSION");
   EXPECT_EQ(v["release"], "1.2.3");
   EXPECT_EQ(v["proto_major"], 1);
-  EXPECT_EQ(v["proto_minor"], 2);
+  EXPECT_EQ(v["proto_minor"], rapport::protocol::kProtoMinor);
+  EXPECT_EQ(v["proto_minor"], 3);
 }
 
 TEST(StatusJson, StatusHasEveryKeyInOrder) {
@@ -65,7 +66,7 @@ TEST(StatusJson, StatusHasEveryKeyInOrder) {
                                                "budget_ms", "frame_ms", "deadline_misses", "stages",
                                                "allocations_per_frame", "camera_allocations_per_frame",
                                                "tracker_budget_cuts", "people", "clients", "record",
-                                               "detection", "tracking"}));
+                                               "detection", "cues", "tracking"}));
   EXPECT_EQ(keys(j["tracking"]), (std::vector<std::string>{"enabled", "started", "ended", "merged", "displaced",
                                                            "left_view", "steps", "shortcuts", "unsupported",
                                                            "budget_cuts"}));
@@ -82,7 +83,7 @@ TEST(StatusJson, StatusHasEveryKeyInOrder) {
   EXPECT_EQ(keys(j["frame_ms"]), (std::vector<std::string>{"p50", "p99", "max"}));
   EXPECT_DOUBLE_EQ(j["frame_ms"]["p99"].get<double>(), 12.3);
   EXPECT_EQ(j["deadline_misses"], 3);
-  std::vector<std::string> names(kStageNames.begin(), kStageNames.end());
+  std::vector<std::string> names(rapport::realtime::kStageNames.begin(), rapport::realtime::kStageNames.end());
   EXPECT_EQ(keys(j["stages"]), names);
   EXPECT_EQ(keys(j["stages"]["acquire"]), (std::vector<std::string>{"p50", "p99", "max", "overruns"}));
   EXPECT_DOUBLE_EQ(j["stages"]["detect"]["p50"].get<double>(), 1.0);
@@ -97,11 +98,11 @@ TEST(StatusJson, StatusHasEveryKeyInOrder) {
 
 TEST(StatusJson, StatusShowsTrackingTotals) {
   StatusSnapshot s = sample_snapshot();
-  s.tracking.enabled = true;
-  s.tracking.started = 7;
-  s.tracking.ended = 5;
-  s.tracking.shortcuts = 1234;
-  s.tracking.budget_cuts = 2;
+  s.tracking_enabled = true;
+  s.totals.tracking.started = 7;
+  s.totals.tracking.ended = 5;
+  s.totals.tracking.shortcuts = 1234;
+  s.totals.particle_cuts = 2;
   const ojson t = status_json(s, 0, {})["tracking"];
   EXPECT_EQ(t["enabled"], true);
   EXPECT_EQ(t["started"], 7);
@@ -116,31 +117,31 @@ namespace {
 // Two faces: one accepted, one failing FST1 (a poster), one with no depth.
 StatusSnapshot detection_snapshot() {
   StatusSnapshot s = sample_snapshot();
-  s.detection_totals.enabled = true;
-  s.detection_totals.frames = 100;
-  s.detection_totals.faces = 150;
-  s.detection_totals.outcomes = {90, 10, 5, 40, 5};
+  s.detection_enabled = true;
+  s.totals.frames = 100;
+  s.totals.faces = 150;
+  s.totals.outcomes = {90, 10, 5, 40, 5};
   DetectionReport& d = s.detection;
   d.background_ready = true;
   d.faces_count = 3;
   d.accepted = 1;
-  d.stereo_ms = 1.23456f;
+  d.timings.stereo_ms = 1.23456f;
   d.stereo_density = 0.8123f;
-  FaceVerdictReport& a = d.faces[0];
-  a.rect[0] = 148; a.rect[1] = 52; a.rect[2] = 30; a.rect[3] = 31;
+  rapport::perception::FaceReport& a = d.faces[0];
+  a.rect = cv::Rect(148, 52, 30, 31);
   a.depth_m = 1.98f;
-  a.outcome = 0;
-  a.visible_person = 0.91f;
-  a.similar_depth = 0.96f;
-  a.average_difference_m = 0.03f;
-  FaceVerdictReport& p = d.faces[1];
+  a.outcome = rapport::perception::FaceOutcome::Accepted;
+  a.verdict.visible_person = 0.91f;
+  a.verdict.similar_depth = 0.96f;
+  a.measures.average_difference_m = 0.03f;
+  rapport::perception::FaceReport& p = d.faces[1];
   p.depth_m = 4.5f;
-  p.outcome = 3;
-  p.foreground = 0.f;
-  p.visible_person = 0.25f;
+  p.outcome = rapport::perception::FaceOutcome::FailedFst1;
+  p.measures.foreground_ratio = 0.f;
+  p.verdict.visible_person = 0.25f;
   d.faces[2].depth_m = std::numeric_limits<float>::quiet_NaN();
-  d.faces[2].outcome = 2;
-  d.faces[3].outcome = 0;  // beyond faces_count: never shown
+  d.faces[2].outcome = rapport::perception::FaceOutcome::NoDepth;
+  d.faces[3].outcome = rapport::perception::FaceOutcome::Accepted;  // beyond faces_count: never shown
   return s;
 }
 
@@ -181,7 +182,7 @@ TEST(StatusJson, DetectionsShape) {
 
   StatusSnapshot bad = s;
   bad.detection.faces_count = 1000;  // clamped to the array
-  bad.detection.faces[0].outcome = 200;  // an unknown outcome is "?", never out of bounds
+  bad.detection.faces[0].outcome = static_cast<rapport::perception::FaceOutcome>(200);  // an unknown outcome is "?", never out of bounds
   const ojson jb = detections_json(bad);
   EXPECT_EQ(jb["faces"].size(), static_cast<std::size_t>(kMaxFaces));
   EXPECT_EQ(jb["faces"][0]["outcome"], "?");
@@ -218,7 +219,7 @@ TEST(StatusJson, UnterminatedAndInvalidUtf8StringsAreSafe) {
 }
 
 TEST(StatusJson, PersonShape) {
-  PersonReport p;
+  rapport::hal::Person p;
   p.id = 3;
   p.head_px[0] = 160.25f;
   p.head_px[1] = 80.f;
@@ -244,10 +245,10 @@ TEST(StatusJson, PersonShape) {
 
 TEST(StatusJson, PeopleCountIsClamped) {
   StatusSnapshot s;
-  s.people_count = 9;
+  s.people.count = 9;
   EXPECT_EQ(people_json(s)["people"].size(), static_cast<std::size_t>(kMaxPeople));
   EXPECT_EQ(status_json(s, 0, {})["people"], kMaxPeople);
-  s.people_count = -2;
+  s.people.count = -2;
   EXPECT_TRUE(people_json(s)["people"].empty());
   EXPECT_TRUE(people_json(s)["people"].is_array());
 }
@@ -258,7 +259,7 @@ TEST(StatusJson, FrameShape) {
   r.capture_wall_ns = 1'797'106'669'500'000'000LL;
   r.frame_ms = 7.5f;
   r.latency_ms = std::numeric_limits<float>::quiet_NaN();
-  r.people_count = 2;
+  r.people.count = 2;
   const ojson j = frame_json(r);
   EXPECT_EQ(keys(j), (std::vector<std::string>{"class", "sequence", "time", "frame_ms", "latency_ms", "people"}));
   EXPECT_EQ(j["class"], "FRAME");

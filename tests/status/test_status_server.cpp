@@ -45,7 +45,7 @@ TEST_F(StatusServerTest, VersionOnConnectAndOnRequest) {
   ASSERT_TRUE(c.connected());
   auto v = c.json();
   ASSERT_TRUE(v);
-  EXPECT_EQ(v->dump(), R"({"class":"VERSION","release":"9.9.9-test","proto_major":1,"proto_minor":2})");
+  EXPECT_EQ(v->dump(), R"({"class":"VERSION","release":"9.9.9-test","proto_major":1,"proto_minor":3})");
   c.send("?VERSION;");
   auto v2 = c.json();
   ASSERT_TRUE(v2);
@@ -56,7 +56,7 @@ TEST_F(StatusServerTest, StatusReflectsLatestSnapshotAndClients) {
   StatusSnapshot s;
   s.processed = 77;
   s.dropped = 5;
-  s.people_count = 2;
+  s.people.count = 2;
   s.start_mono_ns = rapport::hal::now().mono_ns - 3'000'000'000LL;
   pipe.set(s);
   start();
@@ -95,10 +95,10 @@ TEST_F(StatusServerTest, PeopleListsTrackedPeople) {
 
   StatusSnapshot s;
   s.sequence = 12;
-  s.people_count = 2;
-  s.people[0].id = 4;
-  s.people[1].id = 9;
-  s.people[1].distance_m = 2.5f;
+  s.people.count = 2;
+  s.people.person[0].id = 4;
+  s.people.person[1].id = 9;
+  s.people.person[1].distance_m = 2.5f;
   pipe.set(s);
   c->send("?PEOPLE;");
   j = c->json();
@@ -115,10 +115,10 @@ TEST_F(StatusServerTest, DetectionsShowTheLastFramesVerdicts) {
   auto c = client();
   StatusSnapshot s;
   s.sequence = 40;
-  s.detection_totals.enabled = true;
+  s.detection_enabled = true;
   s.detection.faces_count = 1;
-  s.detection.faces[0].outcome = 4;  // fst2
-  s.detection.faces[0].similar_depth = 0.3f;
+  s.detection.faces[0].outcome = rapport::perception::FaceOutcome::FailedFst2;  // fst2
+  s.detection.faces[0].verdict.similar_depth = 0.3f;
   pipe.set(s);
   c->send("?DETECTIONS;");
   auto j = c->json();

@@ -5,8 +5,7 @@
 #include <cstdio>
 
 #include "rapport/drivers/synthetic/synthetic_source.hpp"
-#include "rapport/fuzzy/fcl.hpp"
-#include "rapport/perception/people_detector.hpp"
+#include "rapport/daemon/people_setup.hpp"
 
 namespace rapport::eval {
 
@@ -67,19 +66,18 @@ void DetectCounts::add(const DetectCounts& o) {
   tests_ms.insert(tests_ms.end(), o.tests_ms.begin(), o.tests_ms.end());
 }
 
-Result<std::unique_ptr<perc::PeopleDetector>> make_detector(const syn::Scenario& sc, const hal::StereoCalibration& calib,
-                                                            const daemon::DetectionSettings& settings) {
-  using R = Result<std::unique_ptr<perc::PeopleDetector>>;
+Result<std::unique_ptr<perc::PeopleFrame>> make_people(const syn::Scenario& sc, const hal::StereoCalibration& calib,
+                                                       const daemon::DetectionSettings& detection,
+                                                       const daemon::TrackingSettings& tracking,
+                                                       perc::PeopleDetector* shared) {
+  using R = Result<std::unique_ptr<perc::PeopleFrame>>;
   // The scenario knows the camera's mount height; a robot's config would.
-  perc::DetectionConfig dc = settings.perception;
-  if (dc.faces.camera_height_m > 0.f) dc.faces.camera_height_m = static_cast<float>(sc.camera.height_m);
-  auto fst1 = fuzzy::load_fcl(settings.fuzzy_dir + "/FST1.fcl");
-  if (!fst1) return R::error(fst1.message());
-  auto fst2 = fuzzy::load_fcl(settings.fuzzy_dir + "/FST2.fcl");
-  if (!fst2) return R::error(fst2.message());
-  auto det = std::make_unique<perc::PeopleDetector>();
-  if (Status s = det->init(dc, calib, std::move(fst1.value()), std::move(fst2.value())); !s) return R::error(s.message());
-  return R(std::move(det));
+  daemon::DetectionSettings d = detection;
+  perc::FaceDetectorConfig& faces = d.perception.faces;
+  if (faces.camera_height_m > 0.f) faces.camera_height_m = static_cast<float>(sc.camera.height_m);
+  auto people = std::make_unique<perc::PeopleFrame>();
+  if (Status s = daemon::init_people(*people, d, tracking, calib, {}, sc.fps, shared); !s) return R::error(s.message());
+  return R(std::move(people));
 }
 
 namespace {
@@ -199,10 +197,14 @@ Result<DetectCounts> evaluate_detect(const std::string& path, const DetectOption
   if (Status s = src.open(); !s) return Result<DetectCounts>::error(path + ": " + s.message());
   const hal::StereoCalibration& calib = src.calibration();
 
-  auto made = make_detector(sc.value(), calib, opt.settings);
+  daemon::TrackingSettings no_tracking;
+  no_tracking.enabled = false;  // the stage alone: every face is new
+  auto made = make_people(sc.value(), calib, opt.settings, no_tracking);
   if (!made) return Result<DetectCounts>::error(path + ": " + made.message());
-  perc::PeopleDetector& det = *made.value();
+  perc::PeopleFrame& people = *made.value();
+  const perc::PeopleDetector& det = people.detector();
   const perc::DetectionConfig& dc = det.config();
+  perc::UnboundedBudget budget;
 
   // "Raw": the face detector alone, as the thesis' OpenCV detector ran --
   // the same cascade and depth/height gates, but no foreground gate and no
@@ -223,8 +225,9 @@ Result<DetectCounts> evaluate_detect(const std::string& path, const DetectOption
   for (int i = 0; i < n; ++i) {
     if (src.render(static_cast<std::uint64_t>(i), frame) != hal::GrabStatus::Ok)
       return Result<DetectCounts>::error(path + ": rendering failed at frame " + std::to_string(i));
-    if (Status s = det.prepare(frame.left, frame.right); !s) return Result<DetectCounts>::error(s.message());
-    const perc::DetectionFrame& d = det.detect();
+    const perc::FrameResult& r = people.run(frame, budget);
+    if (!r.detected) return Result<DetectCounts>::error(path + ": detection failed at frame " + std::to_string(i));
+    const perc::DetectionFrame& d = r.detection;
     if (d.background_ready) {
       ++c.frames;
       const perc::DetectionTimings& t = d.timings;

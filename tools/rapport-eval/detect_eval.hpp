@@ -13,7 +13,7 @@
 
 #include "rapport/daemon/config.hpp"
 #include "rapport/hal/status.hpp"
-#include "rapport/perception/people_detector.hpp"
+#include "rapport/perception/frame/people_frame.hpp"
 #include "truth.hpp"
 
 namespace rapport::eval {
@@ -43,11 +43,14 @@ struct DetectCounts {
 // The q-quantile (0..1) of a sample, nearest rank; NaN when empty.
 float percentile(std::vector<float> v, double q);
 
-// The detection stage as the daemon builds it from `settings`, with the
-// scenario's camera height for the height gate.
-Result<std::unique_ptr<perception::PeopleDetector>> make_detector(const drivers::synthetic::Scenario& sc,
-                                                                  const hal::StereoCalibration& calib,
-                                                                  const daemon::DetectionSettings& settings);
+// The frame's perception as the daemon builds it from the settings, with
+// the scenario's camera height for the height gate; no cues. `shared`: see
+// PeopleFrame::init.
+Result<std::unique_ptr<perception::PeopleFrame>> make_people(const drivers::synthetic::Scenario& sc,
+                                                             const hal::StereoCalibration& calib,
+                                                             const daemon::DetectionSettings& detection,
+                                                             const daemon::TrackingSettings& tracking,
+                                                             perception::PeopleDetector* shared = nullptr);
 
 Result<DetectCounts> evaluate_detect(const std::string& scenario, const DetectOptions& options);
 

@@ -20,17 +20,12 @@ namespace {
 using namespace rapport;
 
 // The perception settings: a rapportd.toml's [detection], [body] and
-// [tracking], or the defaults. The rule bases default to the installed
-// ones, else the source tree's (an uninstalled build).
+// [tracking], or the daemon's built-in defaults (with its compiled-in rule
+// bases); --fuzzy-dir overrides the rule bases.
 Result<daemon::Config> config_from(const std::string& config, const std::string& fuzzy_dir) {
   auto c = config.empty() ? daemon::parse_config("", "<built-in>") : daemon::load_config(config);
   if (!c) return c;
-  daemon::DetectionSettings& s = c.value().detection;
-  if (!fuzzy_dir.empty()) {
-    s.fuzzy_dir = fuzzy_dir;
-  } else if (config.empty() && !std::filesystem::exists(s.fuzzy_dir)) {
-    s.fuzzy_dir = RAPPORT_SOURCE_DIR "/config/fuzzy";
-  }
+  if (!fuzzy_dir.empty()) c.value().detection.fuzzy_dir = fuzzy_dir;
   return c;
 }
 

@@ -35,11 +35,26 @@ ojson num(double v, double scale = 1000.0) {
 
 std::uint64_t seed_of(int s) { return 0x9e3779b97f4a7c15ull * static_cast<std::uint64_t>(s + 1) ^ 0x5851f42d4c957f2dull; }
 
-// What every instance shares on a frame: the detection stage's products.
+// What every instance shares on a frame: the detection stage's first half.
 struct Shared {
+  const hal::StereoFrame* frame;
   const cv::Mat* bgr;
-  const perc::PeopleDetector* det;
   std::span<const cv::Rect> faces;
+};
+
+// Unbounded, as the instances run: every tracker gets its particles. Keeps
+// each tracker step's time.
+class StepTimes final : public perc::UnboundedBudget {
+ public:
+  explicit StepTimes(std::vector<float>& out) : out_(out) {}
+  std::int64_t end(Part part, int index) noexcept override {
+    const std::int64_t ns = UnboundedBudget::end(part, index);
+    if (part == Part::Track) out_.push_back(static_cast<float>(static_cast<double>(ns) / 1e6));
+    return ns;
+  }
+
+ private:
+  std::vector<float>& out_;
 };
 
 // One seed's tracker with its own occlusion map and scorer.
@@ -56,39 +71,28 @@ class Instance {
 
 class FlpfInstance final : public Instance {
  public:
-  Status init(const TrackOptions& opt, const hal::StereoCalibration& calib, int seed) {
+  Status init(const TrackOptions& opt, const syn::Scenario& sc, const hal::StereoCalibration& calib,
+              perc::PeopleDetector& det, int seed) {
     trace_ = opt.trace_seed == seed;
-    perc::TrackingConfig cfg = opt.tracking.perception;
-    cfg.flpf.seed = seed_of(seed);
-    cfg.probabilistic.seed = seed_of(seed);
-    if (opt.tracker == "pf") cfg.method = perc::TrackingConfig::Method::Probabilistic;
-    auto rules = perc::load_flpf_rule_bases(opt.detection.fuzzy_dir);
-    if (!rules) return rules.status();
-    if (Status s = tracker_.init(cfg, calib, std::move(rules.value())); !s) return s;
-    return occlusion.init(calib.image_size, opt.detection.perception.silhouette, calib);
+    daemon::TrackingSettings tracking = opt.tracking;
+    tracking.perception.flpf.seed = seed_of(seed);
+    tracking.perception.probabilistic.seed = seed_of(seed);
+    if (opt.tracker == "pf") tracking.perception.method = perc::TrackingConfig::Method::Probabilistic;
+    auto made = make_people(sc, calib, opt.detection, tracking, &det);
+    if (!made) return Status::error(made.message());
+    people_ = std::move(made.value());
+    return Status::ok();
   }
-  void frame(const Shared& f, perc::PeopleDetector& det, std::vector<float>& step_ms,
+  void frame(const Shared& f, perc::PeopleDetector&, std::vector<float>& step_ms,
              std::vector<TrackedHead>& out) override {
-    occlusion.clear();
     out.clear();
-    if (tracker_.begin_frame(*f.bgr, det.gray(), det.depth(), det.foreground(), occlusion, f.faces)) {
-      while (tracker_.pending() > 0) {
-        const Clock::time_point t0 = Clock::now();
-        (void)tracker_.step_next(tracker_.particles());
-        step_ms.push_back(ms_between(t0, Clock::now()));
-      }
-      const perc::DetectionFrame& d =
-          det.verify(f.faces, det.depth(), det.foreground(), det.background().ready(), occlusion, tracker_.positions());
-      tracker_.end_frame(d);
-    }
+    StepTimes budget(step_ms);
     // What the daemon reports: the tracks this frame supported.
-    std::array<int, perc::PeopleTracker::kMaxTracks> slots{};
-    for (int k = 0, n = tracker_.reported(slots); k < n; ++k) {
-      const perc::Track& t = tracker_.tracks()[static_cast<std::size_t>(slots[static_cast<std::size_t>(k)])];
-      out.push_back({t.id, t.head_px, static_cast<float>(t.face_rect.width)});
-    }
+    const perc::FrameResult& r = people_->run_after_detection(*f.frame, f.faces, budget);
+    for (const hal::Person& p : r.people.view())
+      out.push_back({p.id, cv::Point2f(p.head_px[0], p.head_px[1]), static_cast<float>(p.face_rect[2])});
     if (trace_)
-      for (const perc::Track& t : tracker_.tracks())
+      for (const perc::Track& t : people_->tracker()->tracks())
         if (t.active)
           std::fprintf(stderr, "track %d head %.1f %.1f depth %.2f w %d conf %.2f lost %d faces %zu\n", t.id,
                        static_cast<double>(t.head_px.x), static_cast<double>(t.head_px.y),
@@ -97,7 +101,7 @@ class FlpfInstance final : public Instance {
   }
 
  private:
-  perc::PeopleTracker tracker_;
+  std::unique_ptr<perc::PeopleFrame> people_;
   bool trace_ = false;
 };
 
@@ -204,9 +208,11 @@ Result<TrackRun> evaluate_track(const std::string& path, const TrackOptions& opt
   syn::SyntheticSource src(sc.value(), so);
   if (Status s = src.open(); !s) return R::error(path + ": " + s.message());
   const hal::StereoCalibration& calib = src.calibration();
-  auto made = make_detector(sc.value(), calib, opt.detection);
+  daemon::TrackingSettings no_tracking;
+  no_tracking.enabled = false;  // the front: the detection stage's first half, shared
+  auto made = make_people(sc.value(), calib, opt.detection, no_tracking);
   if (!made) return R::error(path + ": " + made.message());
-  perc::PeopleDetector& det = *made.value();
+  perc::PeopleDetector& det = made.value()->detector();
   cv::setNumThreads(1);  // as the pipeline runs: one core, and timings per tracker mean that
 
   const int seeds = is_stochastic(opt.tracker) ? std::max(opt.seeds, 1) : 1;
@@ -214,7 +220,7 @@ Result<TrackRun> evaluate_track(const std::string& path, const TrackOptions& opt
   for (int s = 0; s < seeds; ++s) {
     if (opt.tracker == "flpf" || opt.tracker == "pf") {
       auto i = std::make_unique<FlpfInstance>();
-      if (Status st = i->init(opt, calib, s); !st) return R::error(path + ": " + st.message());
+      if (Status st = i->init(opt, sc.value(), calib, det, s); !st) return R::error(path + ": " + st.message());
       inst.push_back(std::move(i));
     } else {
       auto i = std::make_unique<BaselineInstance>();
@@ -254,7 +260,7 @@ Result<TrackRun> evaluate_track(const std::string& path, const TrackOptions& opt
         std::fprintf(stderr, "frame %d truth %d head %.1f %.1f w %.0f vis %d\n", i, t.person,
                      static_cast<double>(t.head_px.x), static_cast<double>(t.head_px.y),
                      static_cast<double>(t.face_width_px), t.visible);
-    const Shared shared{&frame.right, &det, faces};
+    const Shared shared{&frame, &frame.right, faces};
     for (auto& k : inst) {
       const std::size_t before = run.step_ms.size();
       k->frame(shared, det, run.step_ms, tracks);

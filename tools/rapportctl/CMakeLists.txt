@@ -1,7 +1,7 @@
 # rapportctl: the status socket client (daemon/PROTOCOL.md).
 add_library(rapportctl_core STATIC src/client.cpp src/render.cpp)
 target_include_directories(rapportctl_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
-target_link_libraries(rapportctl_core PUBLIC nlohmann_json::nlohmann_json)
+target_link_libraries(rapportctl_core PUBLIC rapport_protocol nlohmann_json::nlohmann_json)
 rapport_target_warnings(rapportctl_core)
 
 add_executable(rapportctl src/main.cpp)

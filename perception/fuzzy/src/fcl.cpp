@@ -6,9 +6,12 @@
 #include "rapport/fuzzy/fcl.hpp"
 
 #include <fstream>
+#include <optional>
 #include <sstream>
 
 #include "fcl_parser.hpp"
+
+#include "rapport/config/builtin_rules.hpp"
 
 namespace rapport::fuzzy {
 
@@ -258,6 +261,17 @@ void Parser::parse_defuzzify() {
 Result<Engine> parse_fcl(std::string_view text, std::string_view source_name, const FclOptions& options) {
   detail::Parser p(text, options);
   return p.run(source_name);
+}
+
+std::string rule_base_origin(const std::string& dir, std::string_view name) {
+  return (dir.empty() ? std::string("<built-in>") : dir) + "/" + std::string(name) + ".fcl";
+}
+
+Result<Engine> load_rule_base(const std::string& dir, std::string_view name, const FclOptions& options) {
+  if (!dir.empty()) return load_fcl(rule_base_origin(dir, name), options);
+  const std::optional<std::string_view> text = config::builtin_rule_base(name);
+  if (!text) return Result<Engine>::error(rule_base_origin(dir, name) + ": no such built-in rule base");
+  return parse_fcl(*text, rule_base_origin(dir, name), options);
 }
 
 Result<Engine> load_fcl(const std::string& path, const FclOptions& options) {

@@ -26,17 +26,6 @@ float distance(const cv::Point3f& a, const cv::Point3f& b) noexcept {
 
 }  // namespace
 
-const char* to_string(FaceOutcome o) noexcept {
-  switch (o) {
-    case FaceOutcome::Accepted: return "accepted";
-    case FaceOutcome::Known: return "known";
-    case FaceOutcome::NoDepth: return "no_depth";
-    case FaceOutcome::FailedFst1: return "fst1";
-    case FaceOutcome::FailedFst2: return "fst2";
-  }
-  return "?";
-}
-
 Status DetectionConfig::validate() const {
   if (Status s = stereo.validate(); !s) return Status::error("stereo: " + s.message());
   if (Status s = background.validate(); !s) return Status::error("background: " + s.message());

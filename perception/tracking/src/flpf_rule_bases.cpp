@@ -8,7 +8,7 @@ namespace rapport::perception {
 
 Result<FlpfRuleBases> load_flpf_rule_bases(const std::string& dir) {
   // Engines have no empty state: each is read before the set is made.
-  auto load = [&dir](const char* name) { return fuzzy::load_fcl(dir + "/" + name + ".fcl"); };
+  auto load = [&dir](const char* name) { return fuzzy::load_rule_base(dir, name); };
   auto fsri = load("FSRI");
   if (!fsri) return fsri.status();
   auto fsfi = load("FSFI");

@@ -43,11 +43,11 @@ Status PeopleTracker::init(const TrackingConfig& config, const hal::StereoCalibr
   if (Status s = quantiser_.init(calib.image_size, config.flpf.bins); !s) return s;
   for (std::size_t i = 0; i < tracks_.size(); ++i) {
     tracks_[i] = Track{};
-    tracks_[i].label = static_cast<std::uint8_t>(i + 1);  // below PeopleDetector::kFirstNewLabel
+    tracks_[i].label = static_cast<std::uint8_t>(i + 1);  // below kFirstNewLabel
     tracks_[i].head_model.reset(config.flpf.bins.size());
     tracks_[i].torso_model.reset(config.flpf.bins.size());
   }
-  static_assert(kMaxTracks < PeopleDetector::kFirstNewLabel);
+  static_assert(kMaxTracks < kFirstNewLabel);
   occluded_.fill(0.f);
   unsupported_.fill(0);
   totals_ = {};

@@ -11,6 +11,8 @@
 #include <cstring>
 #include <system_error>
 
+#include "rapport/daemon/protocol.hpp"
+
 namespace rapportctl {
 namespace {
 std::string errno_text(int e) { return std::error_code(e, std::system_category()).message(); }
@@ -113,7 +115,7 @@ Connection::Read Connection::next(nlohmann::ordered_json& out, std::string& raw,
 
 std::string default_socket_path() {
   const char* env = std::getenv("RAPPORT_STATUS_SOCKET");
-  return (env != nullptr && *env != '\0') ? env : "/run/rapportd/status.sock";
+  return (env != nullptr && *env != '\0') ? std::string(env) : std::string(rapport::protocol::kDefaultSocket);
 }
 
 }  // namespace rapportctl

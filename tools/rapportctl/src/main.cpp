@@ -10,10 +10,12 @@
 #include <CLI/CLI.hpp>
 
 #include "client.hpp"
+#include "rapport/daemon/protocol.hpp"
 #include "render.hpp"
 
 namespace {
 
+namespace proto = rapport::protocol;
 using ojson = nlohmann::ordered_json;
 using rapportctl::Connection;
 
@@ -44,21 +46,23 @@ bool open_session(Connection& c, const std::string& path, ojson& version, std::s
     case Connection::Read::Closed: error = "rapportd closed the connection"; return false;
     case Connection::Read::Error: return false;
   }
-  if (version.value("class", "") == "ERROR") {
-    error = "rapportd: " + version.value("message", std::string("error"));
+  const std::string cls = version.value(proto::key::kClass, "");
+  if (cls == proto::cls::kError) {
+    error = "rapportd: " + version.value(proto::key::kMessage, std::string("error"));
     return false;
   }
-  if (version.value("class", "") != "VERSION") {
+  if (cls != proto::cls::kVersion) {
     error = "unexpected greeting: " + raw;
     return false;
   }
-  if (version.value("proto_major", 0) != 1)
-    std::fprintf(stderr, "rapportctl: warning: protocol %d.x, this client speaks 1.x\n", version.value("proto_major", 0));
+  const int major = version.value(proto::key::kProtoMajorKey, 0);
+  if (major != proto::kProtoMajor)
+    std::fprintf(stderr, "rapportctl: warning: protocol %d.x, this client speaks %d.x\n", major, proto::kProtoMajor);
   return true;
 }
 
 // Sends one request and waits for the object of class `want` (or ERROR).
-int request(const std::string& path, const std::string& req, const std::string& want, bool json,
+int request(const std::string& path, const std::string& req, std::string_view want, bool json,
             std::string (*render)(const ojson&)) {
   Connection c;
   ojson j;
@@ -72,8 +76,8 @@ int request(const std::string& path, const std::string& req, const std::string& 
       case Connection::Read::Closed: return fail("rapportd closed the connection");
       case Connection::Read::Error: return fail(error);
     }
-    const std::string cls = j.value("class", "");
-    if (cls == "ERROR") return fail("rapportd: " + j.value("message", std::string("error")));
+    const std::string cls = j.value(proto::key::kClass, "");
+    if (cls == proto::cls::kError) return fail("rapportd: " + j.value(proto::key::kMessage, std::string("error")));
     if (cls != want) continue;  // e.g. a FRAME if something else enabled watching
     print(json ? raw + "\n" : render(j));
     return 0;
@@ -110,8 +114,9 @@ int watch(const std::string& path, const WatchOptions& o) {
   if (!open_session(c, path, j, error)) return fail(error);
   if (o.json) print(j.dump() + "\n");
   const bool tty = !o.json && ::isatty(STDOUT_FILENO) == 1;
-  ojson req = {{"enable", true}, {"max_hz", o.max_hz}};
-  if (!c.send("?WATCH=" + req.dump() + ";?STATUS;", error)) return fail(error);
+  const ojson req = {{proto::key::kEnable, true}, {proto::key::kMaxHz, o.max_hz}};
+  const std::string status_req = proto::make_request(proto::cls::kStatus);
+  if (!c.send(proto::make_request(proto::cls::kWatch, req.dump()) + status_req, error)) return fail(error);
 
   using clock = std::chrono::steady_clock;
   const auto period = std::chrono::milliseconds(static_cast<long long>(o.interval_s * 1000.0));
@@ -121,7 +126,7 @@ int watch(const std::string& path, const WatchOptions& o) {
   while (g_interrupted == 0) {
     // Checked before reading, so a flood of FRAMEs cannot starve the refresh.
     if (clock::now() >= next_status) {
-      if (!c.send("?STATUS;", error)) return fail(error);
+      if (!c.send(status_req, error)) return fail(error);
       next_status = clock::now() + period;
     }
     const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(next_status - clock::now()).count();
@@ -129,21 +134,21 @@ int watch(const std::string& path, const WatchOptions& o) {
     if (r == Connection::Read::Closed) return fail("rapportd closed the connection");
     if (r == Connection::Read::Error) return fail(error);
     if (r == Connection::Read::Timeout) continue;  // time for STATUS, or Ctrl-C
-    const std::string cls = j.value("class", "");
-    if (cls == "ERROR") return fail("rapportd: " + j.value("message", std::string("error")));
+    const std::string cls = j.value(proto::key::kClass, "");
+    if (cls == proto::cls::kError) return fail("rapportd: " + j.value(proto::key::kMessage, std::string("error")));
     if (o.json) {
       print(raw + "\n");
-    } else if (cls == "FRAME" || cls == "STATUS") {
-      (cls == "FRAME" ? frame : status) = j;
-      if (cls == "FRAME") ++frames;
+    } else if (cls == proto::cls::kFrame || cls == proto::cls::kStatus) {
+      (cls == proto::cls::kFrame ? frame : status) = j;
+      if (cls == proto::cls::kFrame) ++frames;
       if (tty) {
         print((first_draw ? "\x1b[2J" : "") + redraw(rapportctl::render_watch(path, status, frame, frames)));
         first_draw = false;
       } else {
-        print(cls == "FRAME" ? rapportctl::frame_line(j) : rapportctl::status_line(j));
+        print(cls == proto::cls::kFrame ? rapportctl::frame_line(j) : rapportctl::status_line(j));
       }
     }
-    if (o.json && cls == "FRAME") ++frames;
+    if (o.json && cls == proto::cls::kFrame) ++frames;
     if (o.count > 0 && frames >= static_cast<unsigned long long>(o.count)) break;
   }
   return 0;
@@ -181,10 +186,15 @@ int main(int argc, char** argv) {
   sigaction(SIGINT, &sa, nullptr);
   sigaction(SIGTERM, &sa, nullptr);
 
-  if (*status) return request(socket, "?STATUS;", "STATUS", status_json, rapportctl::render_status);
-  if (*people) return request(socket, "?PEOPLE;", "PEOPLE", people_json, render_people_reply);
+  if (*status)
+    return request(socket, proto::make_request(proto::cls::kStatus), proto::cls::kStatus, status_json,
+                   rapportctl::render_status);
+  if (*people)
+    return request(socket, proto::make_request(proto::cls::kPeople), proto::cls::kPeople, people_json,
+                   render_people_reply);
   if (*detections)
-    return request(socket, "?DETECTIONS;", "DETECTIONS", detections_json, rapportctl::render_detections);
+    return request(socket, proto::make_request(proto::cls::kDetections), proto::cls::kDetections, detections_json,
+                   rapportctl::render_detections);
   if (*watch_cmd) return watch(socket, wo);
   // version
   Connection c;
@@ -194,8 +204,9 @@ int main(int argc, char** argv) {
   if (version_json) {
     print(v.dump() + "\n");
   } else {
-    print(std::string("rapportctl ") + RAPPORTCTL_VERSION + "\nrapportd " + v.value("release", std::string("?")) +
-          " (protocol " + std::to_string(v.value("proto_major", 0)) + "." + std::to_string(v.value("proto_minor", 0)) +
+    print(std::string("rapportctl ") + RAPPORTCTL_VERSION + "\nrapportd " + v.value(proto::key::kRelease, std::string("?")) +
+          " (protocol " + std::to_string(v.value(proto::key::kProtoMajorKey, 0)) + "." +
+              std::to_string(v.value(proto::key::kProtoMinorKey, 0)) +
           ")\n");
   }
   return 0;

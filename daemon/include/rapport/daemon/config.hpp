@@ -8,6 +8,7 @@
 #include "rapport/hal/status.hpp"
 #include "rapport/perception/people_detector.hpp"
 #include "rapport/perception/people_tracker.hpp"
+#include "rapport/realtime/budget_scheduler.hpp"
 
 namespace rapport::daemon {
 
@@ -31,10 +32,8 @@ struct SourceConfig {
 };
 
 struct PipelineConfig {
-  double fps = 15.0;
+  realtime::BudgetConfig budget;  // fps and the stage budgets
   int ring_buffers = 4;
-  // Stage budgets in ms: acquire, detect, one tracker slot, cues, publish.
-  double acquire_ms = 15.0, detect_ms = 15.0, tracker_ms = 5.0, cues_ms = 8.0, publish_ms = 2.0;
   int warmup_frames = 30;      // excluded from the steady-state allocation count
 };
 
@@ -60,14 +59,17 @@ struct RecordConfig {
   int buffers = 8;             // recorder ring depth; a full ring drops (counted)
 };
 
-// Where the Debian package installs the rule bases (conffiles).
-inline constexpr const char* kDefaultFuzzyDir = "/etc/rapportd/fuzzy";
+// An empty fuzzy_dir: the rule bases of config/fuzzy compiled into the
+// binary, so the built-in defaults run from a build tree and from the
+// package alike. The package's rapportd.toml points at its conffiles in
+// /etc/rapportd/fuzzy instead, which an operator may edit.
+inline constexpr const char* kDefaultFuzzyDir = "";
 
 // [detection] and [body]: the people-detection stage (thesis Sec. 3.2.1).
 struct DetectionSettings {
   bool enabled = true;
-  // FST1.fcl and FST2.fcl. Relative paths in a file resolve against the
-  // file's folder; the built-in default is the installed rule bases.
+  // FST1.fcl and FST2.fcl (and the tracker's). Relative paths in a file
+  // resolve against the file's folder; "" is the built-in rule bases.
   std::string fuzzy_dir = kDefaultFuzzyDir;
   perception::DetectionConfig perception;
 

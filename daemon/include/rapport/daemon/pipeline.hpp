@@ -5,17 +5,23 @@
 #include <atomic>
 #include <cstdint>
 #include <memory>
+#include <span>
 #include <thread>
 
 #include "rapport/daemon/config.hpp"
 #include "rapport/daemon/snapshot.hpp"
 #include "rapport/hal/frame_source.hpp"
+#include "rapport/perception/cues/cue.hpp"
 
 namespace rapport::daemon {
 
 class Pipeline {
  public:
+  // Runs the cues of perception's table (cue_table.hpp) ...
   Pipeline(const Config& config, std::unique_ptr<hal::FrameSource> source);
+  // ... or those of `cues` (a test's table).
+  Pipeline(const Config& config, std::unique_ptr<hal::FrameSource> source,
+           std::span<const perception::cues::CueEntry> cues);
   ~Pipeline();
   Pipeline(const Pipeline&) = delete;
   Pipeline& operator=(const Pipeline&) = delete;

@@ -1,7 +1,7 @@
 // The JSON shapes of the status protocol (daemon/PROTOCOL.md), as pure
 // functions of the data the pipeline publishes. Shared by the status server,
 // rapportctl's tests and log lines. Objects are ordered_json so "class" comes
-// first and stages keep kStageNames order on the wire.
+// first and stages keep realtime::kStageNames order on the wire.
 #pragma once
 
 #include <cstdint>
@@ -10,12 +10,11 @@
 
 #include <nlohmann/json.hpp>
 
+#include "rapport/daemon/protocol.hpp"
 #include "rapport/daemon/snapshot.hpp"
 
 namespace rapport::daemon {
 
-inline constexpr int kProtoMajor = 1;
-inline constexpr int kProtoMinor = 2;  // 1: ?DETECTIONS; and STATUS.detection; 2: tracked people, STATUS.tracking
 
 // Counters only the status server knows; they go into STATUS.clients.
 struct ClientCounters {
@@ -26,10 +25,9 @@ struct ClientCounters {
 // "2026-12-12T20:24:29.123Z" (millisecond precision, like gpsd's "time").
 std::string iso8601_utc(std::int64_t wall_ns);
 
-nlohmann::ordered_json person_json(const PersonReport& p);
-// The first `count` entries (clamped to [0, kMaxPeople]) as a JSON array.
-nlohmann::ordered_json people_array_json(const std::array<PersonReport, kMaxPeople>& people,
-                                         std::int32_t count);
+nlohmann::ordered_json person_json(const hal::Person& p);
+// people.view() as a JSON array.
+nlohmann::ordered_json people_array_json(const hal::People& people);
 
 nlohmann::ordered_json version_json(std::string_view release);
 // uptime_s is measured from s.start_mono_ns to now_mono_ns (0 before the

@@ -17,37 +17,42 @@
 
 #include <array>
 #include <cstdint>
-#include <ctime>
 
+#include "rapport/hal/clock.hpp"
+#include "rapport/hal/person.hpp"
 #include "rapport/realtime/latency_histogram.hpp"
 
 namespace rapport::realtime {
 
-inline std::int64_t now_ns() noexcept {
-  timespec ts{};
-  clock_gettime(CLOCK_MONOTONIC, &ts);
-  return static_cast<std::int64_t>(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec;
-}
+inline std::int64_t now_ns() noexcept { return hal::mono_ns(); }
 
-// Order and count match rapport::daemon::kStageNames.
+// The pipeline's stages, in the order a frame runs them: one tracker stage
+// per person tracked.
 enum class Stage : std::uint8_t { Acquire, Detect, Track0, Track1, Track2, Track3, Cues, Publish, Count };
 inline constexpr std::size_t kStageCount = static_cast<std::size_t>(Stage::Count);
-inline constexpr int kTrackerSlots = 4;
+inline constexpr int kTrackerSlots = hal::kMaxPeople;
+static_assert(static_cast<int>(Stage::Cues) - static_cast<int>(Stage::Track0) == kTrackerSlots);
+
+// The stages' names, as STATUS shows them; indexed by Stage.
+inline constexpr std::array<const char*, kStageCount> kStageNames = {
+    "acquire", "detect", "track0", "track1", "track2", "track3", "cues", "publish"};
 
 const char* stage_name(Stage s) noexcept;
 constexpr Stage tracker_stage(int slot) noexcept {
   return static_cast<Stage>(static_cast<int>(Stage::Track0) + slot);
 }
 
+// The frame rate and the stage budgets: the one definition of their
+// defaults ([pipeline] in rapportd.toml reads into it).
 struct BudgetConfig {
   double fps = 15.0;
-  // Per stage, in stage order. Defaults (15 fps: 66.7 ms frame): 58 ms
-  // allotted, leaving ~8.7 ms of slack for the stages' jitter.
+  // Per stage, in stage order. At 15 fps (a 66.7 ms frame) 60 ms are
+  // allotted, the rest is slack for the stages' jitter.
   std::array<double, kStageCount> stage_budget_ms = {
-      2.0,   // acquire: pick up the frame, rectify
-      20.0,  // detect: stereo, background, faces, FST1/FST2
-      6.0, 6.0, 6.0, 6.0,  // track0..3: one FLPF each (thesis: 22.6 ms, we aim ~10x less)
-      10.0,  // cues: pose, arms, nod/shake, smile, scores
+      15.0,  // acquire: pick up the frame, rectify
+      15.0,  // detect: stereo, background, faces, FST1/FST2
+      5.0, 5.0, 5.0, 5.0,  // track0..3: one tracker each (the thesis' FLPF took 22.6 ms)
+      8.0,   // cues: pose, arms, nod/shake, smile, scores
       2.0,   // publish: link, snapshot, report
   };
   // False if fps <= 0, a budget is negative, or the stages exceed the frame.

@@ -23,4 +23,10 @@ Result<Engine> parse_fcl(std::string_view text, std::string_view source_name = "
                          const FclOptions& options = {});
 Result<Engine> load_fcl(const std::string& path, const FclOptions& options = {});
 
+// Rule base `name` ("FST1"): dir/NAME.fcl, or with an empty `dir` the
+// built-in copy of config/fuzzy/NAME.fcl. Start-up only.
+Result<Engine> load_rule_base(const std::string& dir, std::string_view name, const FclOptions& options = {});
+// Where load_rule_base reads it from, for messages and --check-config.
+std::string rule_base_origin(const std::string& dir, std::string_view name);
+
 }  // namespace rapport::fuzzy

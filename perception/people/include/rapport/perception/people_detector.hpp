@@ -18,6 +18,7 @@
 #include "rapport/hal/calibration.hpp"
 #include "rapport/hal/status.hpp"
 #include "rapport/perception/background.hpp"
+#include "rapport/perception/detection_frame.hpp"
 #include "rapport/perception/face_detector.hpp"
 #include "rapport/perception/occlusion_map.hpp"
 #include "rapport/perception/person_tests.hpp"
@@ -42,42 +43,9 @@ struct DetectionConfig {
   Status validate() const;
 };
 
-enum class FaceOutcome : std::uint8_t {
-  Accepted,    // a new person
-  Known,       // within dist_new_face_m of a tracked or just-accepted person
-  NoDepth,     // no stereo at or near the face: cannot be projected
-  FailedFst1,  // VisiblePerson <= alpha1
-  FailedFst2,  // SimilarDepth <= alpha2
-};
-const char* to_string(FaceOutcome o) noexcept;
-
-struct FaceReport {
-  cv::Rect rect{};
-  int neighbours = 0;
-  float depth_m = 0.f;          // Z(DF), NaN for NoDepth
-  cv::Point2f head_px{};        // head-ellipse centre
-  cv::Point3f position_m{};     // head centre, camera frame
-  PersonProjection projection{};
-  ProjectionMeasures measures{};
-  TestVerdict verdict{};
-  FaceOutcome outcome = FaceOutcome::NoDepth;
-  std::uint8_t label = 0;       // occlusion-map label when Accepted
-};
-
-struct DetectionTimings {
-  float convert_ms = 0.f, stereo_ms = 0.f, background_ms = 0.f, faces_ms = 0.f, tests_ms = 0.f;
-};
-
-struct DetectionFrame {
-  std::span<const FaceReport> faces;  // every candidate, nearest first
-  int accepted = 0;
-  bool background_ready = false;
-  DetectionTimings timings{};
-};
-
 class PeopleDetector {
  public:
-  static constexpr int kMaxFaces = 16;
+  static constexpr int kMaxFaces = perception::kMaxFaces;
 
   // fst1/fst2: the engines from config/fuzzy/FST1.fcl and FST2.fcl.
   Status init(const DetectionConfig& config, const hal::StereoCalibration& calib, fuzzy::Engine fst1,
@@ -87,9 +55,7 @@ class PeopleDetector {
   // occlusion map. left/right: rectified CV_8UC3 of the calibrated size.
   Status prepare(const cv::Mat& left, const cv::Mat& right);
 
-  // Labels 1..kFirstNewLabel-1 are the trackers' to draw into occlusion()
-  // between prepare() and detect(); accepted faces take the labels after.
-  static constexpr std::uint8_t kFirstNewLabel = 9;
+  static constexpr std::uint8_t kFirstNewLabel = perception::kFirstNewLabel;
 
   // Runs the face detector on the prepared frame (once: later calls return
   // the same faces). The rectangles come largest first.

@@ -13,8 +13,9 @@ struct FlpfRuleBases {
   fuzzy::Engine fsri, fsfi, fsc, fsppdi, fsti;
 };
 
-// Reads dir/FSRI.fcl, FSFI.fcl, FSC.fcl, FSPPDI.fcl and FSTI.fcl. Start-up
-// only (file I/O); an error names the file and what is wrong with it.
+// Reads dir/FSRI.fcl, FSFI.fcl, FSC.fcl, FSPPDI.fcl and FSTI.fcl (the
+// built-in ones for an empty dir, see fuzzy::load_rule_base). Start-up only;
+// an error names the file and what is wrong with it.
 Result<FlpfRuleBases> load_flpf_rule_bases(const std::string& dir);
 
 }  // namespace rapport::perception

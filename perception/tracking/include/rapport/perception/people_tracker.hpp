@@ -27,18 +27,19 @@
 
 #include "rapport/fuzzy/engine.hpp"
 #include "rapport/hal/calibration.hpp"
+#include "rapport/hal/person.hpp"
 #include "rapport/hal/status.hpp"
 #include "rapport/perception/colour_model.hpp"
 #include "rapport/perception/condensation.hpp"
 #include "rapport/perception/flpf.hpp"
 #include "rapport/perception/occlusion_map.hpp"
-#include "rapport/perception/people_detector.hpp"
+#include "rapport/perception/detection_frame.hpp"
 #include "rapport/perception/track.hpp"
 
 namespace rapport::perception {
 
 struct TrackingConfig {
-  static constexpr int kMaxTracks = 4;
+  static constexpr int kMaxTracks = hal::kMaxPeople;
   enum class Method : std::uint8_t { Flpf, Probabilistic };
   Method method = Method::Flpf;
   FlpfConfig flpf;  // its bins and body serve both methods
@@ -133,7 +134,7 @@ class PeopleTracker {
   std::array<int, kMaxTracks> unsupported_{};  // consecutive steps without support
   std::array<int, kMaxTracks> order_{};
   std::array<cv::Point3f, kMaxTracks> positions_{};
-  std::array<cv::Rect, PeopleDetector::kMaxFaces> faces_{};
+  std::array<cv::Rect, kMaxFaces> faces_{};
   std::size_t face_count_ = 0;
   int pending_ = 0, next_ = 0;
   int next_id_ = 1;

@@ -23,7 +23,7 @@ struct Track {
   float confidence = 0.f;      // the estimate's weight (best particle or pi_0), [0, 1]
   int age_frames = 0;          // steps since start
   int lost_frames = 0;         // consecutive frames without support (PeopleTracker's life cycle writes it)
-  std::uint8_t label = 0;      // occlusion-map label, 1..PeopleDetector::kFirstNewLabel-1
+  std::uint8_t label = 0;      // occlusion-map label, 1..kFirstNewLabel-1
 };
 
 }  // namespace rapport::perception

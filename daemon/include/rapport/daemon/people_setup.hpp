@@ -1,0 +1,36 @@
+// Building the per-frame perception from rapportd's configuration: the one
+// place that turns [detection], [body] and [tracking] into a PeopleFrame,
+// for the daemon and rapport-eval alike.
+#pragma once
+
+#include <span>
+#include <string>
+#include <vector>
+
+#include "rapport/daemon/config.hpp"
+#include "rapport/hal/calibration.hpp"
+#include "rapport/perception/cues/cue.hpp"
+#include "rapport/perception/frame/people_frame.hpp"
+
+namespace rapport::daemon {
+
+perception::PeopleFrameConfig people_frame_config(const DetectionSettings& detection,
+                                                  const TrackingSettings& tracking);
+
+// Loads the rule bases and initialises `people` (see PeopleFrame::init).
+Status init_people(perception::PeopleFrame& people, const DetectionSettings& detection,
+                   const TrackingSettings& tracking, const hal::StereoCalibration& calib,
+                   std::span<const perception::cues::CueEntry> cues, double fps,
+                   perception::PeopleDetector* shared = nullptr);
+inline Status init_people(perception::PeopleFrame& people, const Config& c, const hal::StereoCalibration& calib,
+                          std::span<const perception::cues::CueEntry> cues) {
+  return init_people(people, c.detection, c.tracking, calib, cues, c.pipeline.budget.fps);
+}
+
+// Whether the rule bases parse and the cascade is readable: configuration
+// errors, found before anything starts (and by --check-config).
+Status check_people_files(const DetectionSettings& detection, bool tracking);
+// The files those checks read, as --check-config lists them ("<built-in>/X.fcl" for compiled-in ones).
+std::vector<std::string> people_files(const DetectionSettings& detection, bool tracking);
+
+}  // namespace rapport::daemon

@@ -1,0 +1,72 @@
+#include "rapport/daemon/people_setup.hpp"
+
+#include <cstdio>
+
+#include "rapport/fuzzy/fcl.hpp"
+#include "rapport/perception/flpf_rule_bases.hpp"
+
+namespace rapport::daemon {
+
+namespace perc = rapport::perception;
+
+perc::PeopleFrameConfig people_frame_config(const DetectionSettings& detection, const TrackingSettings& tracking) {
+  perc::PeopleFrameConfig pc;
+  pc.detection = detection.enabled;
+  pc.detector = detection.perception;
+  pc.tracking = detection.enabled && tracking.enabled;
+  pc.tracker = tracking.perception;
+  return pc;
+}
+
+Status init_people(perc::PeopleFrame& people, const DetectionSettings& detection, const TrackingSettings& tracking,
+                   const hal::StereoCalibration& calib, std::span<const perc::cues::CueEntry> cues, double fps,
+                   perc::PeopleDetector* shared) {
+  const perc::PeopleFrameConfig pc = people_frame_config(detection, tracking);
+  std::optional<perc::PeopleRuleBases> rules;
+  if (pc.detection) {
+    auto loaded = perc::load_people_rule_bases(detection.fuzzy_dir);
+    if (!loaded) return Status::error("[detection] fuzzy_dir: " + loaded.message());
+    rules.emplace(std::move(loaded.value()));
+  }
+  perc::cues::CueSetup setup;
+  setup.calib = calib;
+  setup.body = detection.perception.body;
+  setup.fps = fps;
+  setup.fuzzy_dir = detection.fuzzy_dir;
+  // Its messages name the part ("detection: ...", "tracking: ...", "cue X: ...").
+  return people.init(pc, calib, std::move(rules), cues, setup, shared);
+}
+
+namespace {
+constexpr const char* kDetectionRules[] = {"FST1", "FST2"};
+constexpr const char* kTrackingRules[] = {"FSRI", "FSFI", "FSC", "FSPPDI", "FSTI"};
+}  // namespace
+
+std::vector<std::string> people_files(const DetectionSettings& settings, bool tracking) {
+  std::vector<std::string> out;
+  if (!settings.enabled) return out;
+  for (const char* n : kDetectionRules) out.push_back(fuzzy::rule_base_origin(settings.fuzzy_dir, n));
+  if (tracking)
+    for (const char* n : kTrackingRules) out.push_back(fuzzy::rule_base_origin(settings.fuzzy_dir, n));
+  out.push_back(settings.perception.faces.cascade_path);
+  return out;
+}
+
+Status check_people_files(const DetectionSettings& settings, bool tracking) {
+  if (!settings.enabled) return Status::ok();
+  for (const char* name : kDetectionRules)
+    if (auto e = fuzzy::load_rule_base(settings.fuzzy_dir, name); !e)
+      return Status::error("[detection] fuzzy_dir: " + e.message());
+  if (tracking)
+    if (auto r = perc::load_flpf_rule_bases(settings.fuzzy_dir); !r)
+      return Status::error("[detection] fuzzy_dir (the tracker's rule bases): " + r.message());
+  if (std::FILE* f = std::fopen(settings.perception.faces.cascade_path.c_str(), "rb")) {
+    std::fclose(f);
+  } else {
+    return Status::error("[detection] cascade: cannot read '" + settings.perception.faces.cascade_path +
+                         "' (Debian package opencv-data)");
+  }
+  return Status::ok();
+}
+
+}  // namespace rapport::daemon

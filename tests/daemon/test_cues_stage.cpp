@@ -1,0 +1,139 @@
+// The Cues stage: cues added through a table alone run in the pipeline,
+// person by person, nearest first, within the stage's budget; a cue that
+// cannot finish in it is skipped and counted, and never holds up the frame.
+#include <algorithm>
+#include <array>
+#include <atomic>
+#include <chrono>
+#include <thread>
+
+#include <gtest/gtest.h>
+
+#include "rapport/daemon/config.hpp"
+#include "rapport/daemon/pipeline.hpp"
+#include "rapport/hal/clock.hpp"
+#include "rapport/perception/cues/cue.hpp"
+
+namespace {
+
+using namespace rapport;
+namespace cues = rapport::perception::cues;
+
+// What the test cues saw, across the pipeline thread and the test.
+struct Seen {
+  std::atomic<int> inits{0}, starts{0}, processed{0}, reports{0}, out_of_order{0};
+};
+Seen g_seen;
+
+// Marks each person it processed (interest = 0.25 + its process count's
+// parity bit), and checks that a frame's people come nearest first.
+class CountingCue final : public cues::Cue {
+ public:
+  Status init(const cues::CueSetup& setup) override {
+    ++g_seen.inits;
+    return setup.calib.image_size.width > 0 ? Status::ok() : Status::error("no calibration");
+  }
+  void start(int slot) noexcept override {
+    ++g_seen.starts;
+    runs_[static_cast<std::size_t>(slot)] = 0;
+  }
+  void process(const cues::CueFrame& frame, const cues::CuePerson& person) noexcept override {
+    ++g_seen.processed;
+    if (frame.sequence == last_sequence_ && person.out->distance_m < last_distance_) ++g_seen.out_of_order;
+    last_sequence_ = frame.sequence;
+    last_distance_ = person.out->distance_m;
+    ++runs_[static_cast<std::size_t>(person.slot)];
+  }
+  void report(int slot, hal::Person& out) const noexcept override {
+    ++g_seen.reports;
+    out.interest = runs_[static_cast<std::size_t>(slot)] > 0 ? 0.25f : 0.f;
+  }
+
+ private:
+  std::array<int, hal::kMaxPeople> runs_{};
+  std::uint64_t last_sequence_ = ~0ull;
+  float last_distance_ = 0.f;
+};
+
+// Spins for longer than the whole Cues budget.
+class SlowCue final : public cues::Cue {
+ public:
+  Status init(const cues::CueSetup&) override { return Status::ok(); }
+  void start(int) noexcept override {}
+  void process(const cues::CueFrame&, const cues::CuePerson&) noexcept override {
+    ++g_seen.processed;
+    const std::int64_t until = hal::mono_ns() + 30'000'000;
+    while (hal::mono_ns() < until) {
+    }
+  }
+  void report(int, hal::Person& out) const noexcept override { out.human_response = 0.5f; }
+};
+
+constexpr cues::CueEntry kCounting[] = {{"counting", &cues::make_cue<CountingCue>}};
+constexpr cues::CueEntry kSlow[] = {{"slow", &cues::make_cue<SlowCue>}};
+
+daemon::Config two_people_config(int frames) {
+  daemon::Config c;
+  c.source.scenario = RAPPORT_SOURCE_DIR "/tests/scenarios/daemon_people.toml";
+  c.source.realtime_pace = false;  // every frame, in order: the run is deterministic
+  c.detection.fuzzy_dir = RAPPORT_SOURCE_DIR "/config/fuzzy";
+  c.realtime.lock_memory = false;
+  c.max_frames = frames;
+  return c;
+}
+
+daemon::StatusSnapshot run(const daemon::Config& c, std::span<const cues::CueEntry> table) {
+  auto source = daemon::make_source(c);
+  EXPECT_TRUE(source) << source.message();
+  daemon::Pipeline p(c, std::move(source.value()), table);
+  const Status s = p.start();
+  EXPECT_TRUE(s) << s.message();
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::minutes(3);
+  while (!p.finished() && std::chrono::steady_clock::now() < deadline)
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  EXPECT_TRUE(p.finished()) << "the run did not reach its frame count";
+  p.request_stop();
+  p.join();
+  daemon::StatusSnapshot snap;
+  p.read_snapshot(snap);
+  return snap;
+}
+
+TEST(CuesStage, ACueInTheTableRunsPerPersonNearestFirst) {
+  g_seen.inits = g_seen.starts = g_seen.processed = g_seen.reports = g_seen.out_of_order = 0;
+  const daemon::StatusSnapshot s = run(two_people_config(220), kCounting);
+  EXPECT_EQ(g_seen.inits.load(), 1);
+  // Both people are followed by the end; each track started the cue's slot.
+  ASSERT_EQ(s.people.count, 2);
+  EXPECT_GE(g_seen.starts.load(), 2);
+  EXPECT_GT(g_seen.processed.load(), 100);
+  EXPECT_EQ(g_seen.processed.load(), static_cast<int>(s.totals.cue_runs));
+  EXPECT_EQ(g_seen.reports.load(), g_seen.processed.load());  // nothing skipped within budget
+  EXPECT_EQ(s.totals.cue_skips, 0u);
+  EXPECT_EQ(g_seen.out_of_order.load(), 0);
+  // Its report reached the published people.
+  for (const hal::Person& p : s.people.view()) EXPECT_FLOAT_EQ(p.interest, 0.25f) << p.id;
+  const auto cues = static_cast<std::size_t>(realtime::Stage::Cues);
+  EXPECT_LT(s.stages[cues].p99_ms, 8.f);
+  EXPECT_EQ(s.stages[cues].overruns, 0u);
+  EXPECT_EQ(s.allocations_per_frame, 0.0);
+}
+
+TEST(CuesStage, ACueThatCannotFinishIsSkippedAndCountedNotWaitedFor) {
+  g_seen.processed = 0;
+  const daemon::StatusSnapshot s = run(two_people_config(220), kSlow);
+  ASSERT_EQ(s.people.count, 2);
+  // It ran until its cost was known, then only when it could fit: never,
+  // since it costs more than the whole stage.
+  EXPECT_GE(g_seen.processed.load(), 1);
+  EXPECT_LE(g_seen.processed.load(), 2);
+  EXPECT_EQ(static_cast<int>(s.totals.cue_runs), g_seen.processed.load());
+  EXPECT_GT(s.totals.cue_skips, 100u);
+  // Skipped, it still reports what it has.
+  for (const hal::Person& p : s.people.view()) EXPECT_FLOAT_EQ(p.human_response, 0.5f);
+  const auto cues = static_cast<std::size_t>(realtime::Stage::Cues);
+  EXPECT_LE(s.stages[cues].overruns, 2u);
+  EXPECT_EQ(s.processed, 220u);
+}
+
+}  // namespace
