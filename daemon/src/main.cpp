@@ -38,6 +38,7 @@ struct Cli {
   std::vector<std::string> faults;
   std::int64_t frames = -1;
   bool fast = false;
+  bool wait_for_client = false;
 };
 
 std::int64_t mono_ns() {
@@ -137,13 +138,21 @@ int run(const Cli& cli) {
       LOG_WARN("memory not locked, page faults may stall frames: %s", s.message().c_str());
 
   Pipeline pipeline(config, std::move(source.value()));
+  // --wait-for-client: set on the status thread when a client's request first
+  // reads the snapshot (?STATUS, ?PEOPLE, ?DETECTIONS). Requests are served in
+  // order, so a client that sent ?WATCH first is watching by then.
+  std::atomic<bool> client_asked{false};
   StatusServerOptions so;
   so.socket_path = resolve_socket_path(config);
   so.mode = config.status.mode;
   so.max_clients = config.status.max_clients;
   so.release = RAPPORT_VERSION;
   StatusServer server(
-      so, [&pipeline](StatusSnapshot& s) { pipeline.read_snapshot(s); },
+      so,
+      [&pipeline, &client_asked](StatusSnapshot& s) {
+        pipeline.read_snapshot(s);
+        client_asked.store(true, std::memory_order_release);
+      },
       [&pipeline](FrameReport& r) {
         if (!pipeline.pop_report(r)) return false;
         // Logged here, on the status thread: the pipeline thread does no I/O.
@@ -155,15 +164,39 @@ int run(const Cli& cli) {
     LOG_ERROR("status socket: %s", s.message().c_str());
     return EX_UNAVAILABLE;
   }
+  std::atomic<bool> status_stop{false};
+  std::thread status_thread;
+  const auto start_status = [&] {
+    status_thread = std::thread([&] {
+      (void)realtime::set_thread_name("rapport-status");
+      server.run(status_stop);
+    });
+  };
+  const auto stop_status = [&] {
+    status_stop.store(true, std::memory_order_relaxed);
+    if (status_thread.joinable()) status_thread.join();
+  };
+  if (cli.wait_for_client) {
+    // A test client sees every frame and the final state: the first frame is
+    // processed only after its first snapshot request, and the run ends only
+    // once it has disconnected (below). SIGHUP is ignored while waiting.
+    start_status();
+    LOG_INFO("--wait-for-client: waiting for a status client's ?STATUS, ?PEOPLE or ?DETECTIONS");
+    while (!client_asked.load(std::memory_order_acquire)) {
+      timespec timeout{0, 10'000'000};
+      const int sig = sigtimedwait(&signals, nullptr, &timeout);
+      if (sig == SIGTERM || sig == SIGINT) {
+        stop_status();
+        return 0;
+      }
+    }
+  }
   if (auto s = pipeline.start(); !s) {
     LOG_ERROR("%s", s.message().c_str());
+    stop_status();
     return EX_UNAVAILABLE;
   }
-  std::atomic<bool> status_stop{false};
-  std::thread status_thread([&] {
-    (void)realtime::set_thread_name("rapport-status");
-    server.run(status_stop);
-  });
+  if (!status_thread.joinable()) start_status();
   LOG_INFO("rapportd %s: source %s, status socket %s", RAPPORT_VERSION, to_string(config.source.kind),
            server.socket_path().c_str());
 
@@ -178,6 +211,7 @@ int run(const Cli& cli) {
   std::int64_t status_since = mono_ns();
   double fps = 0.0;
   int exit_code = 0;
+  bool lingering = false;
 
   for (;;) {
     std::int64_t wait_ns = 100'000'000;
@@ -214,8 +248,12 @@ int run(const Cli& cli) {
       next_status = now + 5'000'000'000;
     }
     if (pipeline.finished()) {
-      LOG_INFO("processed %" PRIu64 " frames (--frames or end of stream): stopping", pipeline.processed());
-      break;
+      if (!cli.wait_for_client || server.clients() == 0) {
+        LOG_INFO("processed %" PRIu64 " frames (--frames or end of stream): stopping", pipeline.processed());
+        break;
+      }
+      if (!lingering) LOG_INFO("--wait-for-client: last frame processed; serving until the clients disconnect");
+      lingering = true;
     }
   }
 
@@ -223,7 +261,7 @@ int run(const Cli& cli) {
   pipeline.request_stop();
   status_stop.store(true, std::memory_order_relaxed);
   pipeline.join();
-  status_thread.join();
+  stop_status();
   server.close();
   LOG_INFO("stopped after %" PRIu64 " frames, %" PRIu64 " deadline misses", pipeline.processed(),
            pipeline.deadline_misses());
@@ -245,6 +283,8 @@ int main(int argc, char** argv) {
   app.add_flag("--fast", cli.fast, "synthetic and replay sources run as fast as possible");
   app.add_option("--record", cli.record, "record every captured frame into DIR");
   app.add_option("--log-level", cli.log_level, "error | warning | notice | info | debug");
+  app.add_flag("--wait-for-client", cli.wait_for_client,
+               "test aid: start at a status client's first snapshot request, end when it disconnects");
   app.add_option("--fault", cli.faults, "test-only fault injection, e.g. stall-pipeline-after=N");
   app.set_version_flag("-V,--version", std::string("rapportd ") + RAPPORT_VERSION);
   try {

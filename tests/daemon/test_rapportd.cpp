@@ -358,3 +358,48 @@ TEST(Rapportd, RecordsReplaysAndSurvivesASourceFailure) {
   EXPECT_EQ(*rc, 0);
   fs::remove_all(dir);
 }
+
+// --wait-for-client (the golden test's mode): no frame before the client's
+// first snapshot request, every frame to a client that sent ?WATCH first,
+// and the final state served until the client leaves.
+TEST(Rapportd, WaitForClientHoldsTheFirstFrameAndServesAfterTheLast) {
+  const std::string dir = temp_dir("waitclient");
+  const std::string sock = dir + "/s.sock";
+  Daemon d(rapportd({"--fast", "--frames", "20", "--status-socket", sock, "--wait-for-client"}));
+  {
+    StatusClient c;
+    ASSERT_TRUE(c.connect(sock, 10s)) << d.log();
+    ASSERT_TRUE(c.next(5s)) << d.log();  // VERSION
+    std::this_thread::sleep_for(500ms);
+    EXPECT_EQ(d.log().find("first frame processed"), std::string::npos) << d.log();
+    ASSERT_TRUE(c.send("?WATCH={\"enable\":true};?STATUS;"));
+    std::vector<std::uint64_t> seqs;
+    const auto end = std::chrono::steady_clock::now() + 120s;
+    while (seqs.size() < 20 && std::chrono::steady_clock::now() < end) {
+      auto j = c.next(1s);
+      if (j && (*j)["class"] == "FRAME") seqs.push_back((*j)["sequence"].get<std::uint64_t>());
+    }
+    ASSERT_EQ(seqs.size(), 20u) << d.log();
+    for (std::size_t i = 1; i < seqs.size(); ++i) EXPECT_EQ(seqs[i], seqs[0] + i);
+    std::this_thread::sleep_for(500ms);  // past the last frame: still serving
+    auto s = c.query("?STATUS;", "STATUS");
+    ASSERT_TRUE(s) << d.log();
+    EXPECT_EQ((*s)["frames"]["processed"], 20);
+    EXPECT_EQ((*s)["sequence"], seqs.back());
+  }
+  auto rc = d.wait(10s);  // the client has gone
+  ASSERT_TRUE(rc) << d.log();
+  EXPECT_EQ(*rc, 0) << d.log();
+
+  Daemon waiting(rapportd({"--fast", "--status-socket", dir + "/t.sock", "--wait-for-client"}));
+  {
+    StatusClient c;  // connected, but asks for nothing
+    ASSERT_TRUE(c.connect(dir + "/t.sock", 10s)) << waiting.log();
+    waiting.signal(SIGTERM);
+    rc = waiting.wait(5s);
+  }
+  ASSERT_TRUE(rc) << waiting.log();
+  EXPECT_EQ(*rc, 0);
+  EXPECT_EQ(waiting.log().find("first frame processed"), std::string::npos) << waiting.log();
+  fs::remove_all(dir);
+}
