@@ -57,8 +57,8 @@ if(IS_DIRECTORY ${_cfg}/models)
 endif()
 
 # Synthetic-world scenarios (the built-in default, as an editable example).
-if(EXISTS ${PROJECT_SOURCE_DIR}/drivers/synthetic/default.toml)
-  install(FILES ${PROJECT_SOURCE_DIR}/drivers/synthetic/default.toml
+if(EXISTS ${PROJECT_SOURCE_DIR}/drivers/camera/synthetic/default.toml)
+  install(FILES ${PROJECT_SOURCE_DIR}/drivers/camera/synthetic/default.toml
           DESTINATION ${RAPPORT_PKGDATADIR}/scenarios)
 endif()
 

@@ -1,9 +1,9 @@
 // Builds the configured FrameSource. The only place that knows every driver.
 #include "rapport/daemon/pipeline.hpp"
-#include "rapport/drivers/replay.hpp"
-#include "rapport/drivers/synthetic/synthetic_source.hpp"
+#include "rapport/drivers/camera/replay/replay_source.hpp"
+#include "rapport/drivers/camera/synthetic/synthetic_source.hpp"
 #ifdef RAPPORT_HAVE_ARAVIS
-#include "rapport/drivers/aravis.hpp"
+#include "rapport/drivers/camera/aravis/aravis_source.hpp"
 #endif
 
 namespace rapport::daemon {

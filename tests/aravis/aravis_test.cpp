@@ -10,7 +10,7 @@
 #include <gtest/gtest.h>
 
 #include "fake_camera.hpp"
-#include "rapport/drivers/aravis.hpp"
+#include "rapport/drivers/camera/aravis/aravis_source.hpp"
 
 namespace rapport::drivers {
 namespace {

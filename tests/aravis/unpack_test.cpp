@@ -3,8 +3,8 @@
 
 #include <gtest/gtest.h>
 
-#include "rapport/drivers/aravis.hpp"
-#include "rapport/drivers/stereo_unpack.hpp"
+#include "rapport/drivers/camera/aravis/aravis_source.hpp"
+#include "rapport/drivers/camera/aravis/stereo_unpack.hpp"
 
 namespace rapport::drivers {
 namespace {

@@ -6,7 +6,7 @@
 #include <cstdio>
 #include <limits>
 
-#include "rapport/drivers/synthetic/synthetic_source.hpp"
+#include "rapport/drivers/camera/synthetic/synthetic_source.hpp"
 #include "world.hpp"
 
 using namespace rapport;

@@ -9,7 +9,7 @@
 
 #include <opencv2/core.hpp>
 
-#include "rapport/drivers/synthetic/scenario.hpp"
+#include "rapport/drivers/camera/synthetic/scenario.hpp"
 #include "rapport/perception/background.hpp"
 
 namespace rapport::test {

@@ -11,7 +11,7 @@
 
 #include <opencv2/core.hpp>
 
-#include "rapport/drivers/synthetic/synthetic_source.hpp"
+#include "rapport/drivers/camera/synthetic/synthetic_source.hpp"
 #include "rapport/hal/stereo_frame.hpp"
 #include "rapport/perception/baseline_tracker.hpp"
 #include "rapport/perception/colour_model.hpp"

@@ -6,7 +6,7 @@
 
 #include <gtest/gtest.h>
 
-#include "rapport/drivers/replay.hpp"
+#include "rapport/drivers/camera/replay/replay_source.hpp"
 #include "test_util.hpp"
 
 namespace rapport {

@@ -6,7 +6,7 @@
 #include <string>
 #include <utility>
 
-#include "rapport/drivers/synthetic/synthetic_source.hpp"
+#include "rapport/drivers/camera/synthetic/synthetic_source.hpp"
 
 namespace rapport::test {
 

@@ -1,4 +1,4 @@
-# Tests of the synthetic stereo world (drivers/synthetic).
+# Tests of the synthetic stereo world (drivers/camera/synthetic).
 include(GoogleTest)
 find_path(RAPPORT_HAAR_DIR haarcascade_frontalface_default.xml
   PATHS /usr/share/opencv4/haarcascades /usr/share/opencv/haarcascades NO_DEFAULT_PATH)

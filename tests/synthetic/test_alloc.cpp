@@ -1,7 +1,7 @@
 // grab() allocates nothing once the frame buffers exist.
 #include <gtest/gtest.h>
 
-#include "rapport/drivers/synthetic/synthetic_source.hpp"
+#include "rapport/drivers/camera/synthetic/synthetic_source.hpp"
 #include "rapport/realtime/alloc_counter.hpp"
 
 namespace rapport::drivers::synthetic {

@@ -9,7 +9,7 @@
 #include <gtest/gtest.h>
 
 #include "rapport/drivers/recording.hpp"
-#include "rapport/drivers/synthetic/synthetic_source.hpp"
+#include "rapport/drivers/camera/synthetic/synthetic_source.hpp"
 
 namespace rapport::drivers::synthetic {
 namespace {

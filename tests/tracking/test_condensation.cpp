@@ -10,7 +10,7 @@
 
 #include <opencv2/imgproc.hpp>
 
-#include "rapport/drivers/synthetic/synthetic_source.hpp"
+#include "rapport/drivers/camera/synthetic/synthetic_source.hpp"
 #include "rapport/perception/condensation.hpp"
 #include "rapport/perception/occlusion_map.hpp"
 #include "rapport/perception/person_tests.hpp"

@@ -13,7 +13,7 @@
 #include <string>
 #include <vector>
 
-#include "rapport/drivers/synthetic/synthetic_source.hpp"
+#include "rapport/drivers/camera/synthetic/synthetic_source.hpp"
 #include "rapport/fuzzy/fcl.hpp"
 #include "rapport/perception/flpf.hpp"
 #include "rapport/perception/occlusion_map.hpp"

@@ -12,7 +12,7 @@
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
 
-#include "rapport/drivers/synthetic/synthetic_source.hpp"
+#include "rapport/drivers/camera/synthetic/synthetic_source.hpp"
 #include "rapport/hal/stereo_frame.hpp"
 #include "rapport/perception/colour_model.hpp"
 #include "rapport/perception/face_detector.hpp"

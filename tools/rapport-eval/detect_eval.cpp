@@ -4,7 +4,7 @@
 #include <cmath>
 #include <cstdio>
 
-#include "rapport/drivers/synthetic/synthetic_source.hpp"
+#include "rapport/drivers/camera/synthetic/synthetic_source.hpp"
 #include "rapport/fuzzy/fcl.hpp"
 #include "rapport/perception/people_detector.hpp"
 

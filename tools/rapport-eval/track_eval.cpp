@@ -10,7 +10,7 @@
 #include <opencv2/core/utility.hpp>
 
 #include "detect_eval.hpp"
-#include "rapport/drivers/synthetic/synthetic_source.hpp"
+#include "rapport/drivers/camera/synthetic/synthetic_source.hpp"
 #include "rapport/fuzzy/fcl.hpp"
 #include "rapport/perception/baseline_tracker.hpp"
 #include "rapport/perception/people_tracker.hpp"

@@ -9,7 +9,7 @@
 
 #include <opencv2/core.hpp>
 
-#include "rapport/drivers/synthetic/scenario.hpp"
+#include "rapport/drivers/camera/synthetic/scenario.hpp"
 #include "rapport/hal/stereo_frame.hpp"
 
 namespace rapport::eval {

@@ -10,7 +10,7 @@
 #include <CLI/CLI.hpp>
 
 #include "rapport/drivers/recording.hpp"
-#include "rapport/drivers/synthetic/synthetic_source.hpp"
+#include "rapport/drivers/camera/synthetic/synthetic_source.hpp"
 
 using namespace rapport;
 using namespace rapport::drivers;

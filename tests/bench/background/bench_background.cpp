@@ -10,7 +10,7 @@
 #include <opencv2/core.hpp>
 #include <opencv2/video/background_segm.hpp>
 
-#include "rapport/drivers/synthetic/synthetic_source.hpp"
+#include "rapport/drivers/camera/synthetic/synthetic_source.hpp"
 #include "rapport/perception/background.hpp"
 #include "rapport/perception/stereo.hpp"
 #include "rapport/realtime/alloc_counter.hpp"

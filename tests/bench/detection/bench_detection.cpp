@@ -22,7 +22,7 @@
 #include <opencv2/video/background_segm.hpp>
 
 #include "rapport/daemon/config.hpp"
-#include "rapport/drivers/synthetic/synthetic_source.hpp"
+#include "rapport/drivers/camera/synthetic/synthetic_source.hpp"
 #include "rapport/fuzzy/fcl.hpp"
 #include "rapport/perception/people_detector.hpp"
 #include "rapport/realtime/alloc_counter.hpp"

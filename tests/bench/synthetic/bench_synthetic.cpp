@@ -3,7 +3,7 @@
 
 #include <benchmark/benchmark.h>
 
-#include "rapport/drivers/synthetic/synthetic_source.hpp"
+#include "rapport/drivers/camera/synthetic/synthetic_source.hpp"
 
 namespace {
 
