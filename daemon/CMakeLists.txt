@@ -5,6 +5,7 @@ add_library(rapport_daemon_core
   src/config.cpp
   src/config_detection.cpp
   src/detection_stage.cpp
+  src/links.cpp
   src/log.cpp
   src/notify.cpp
   src/pipeline.cpp
@@ -13,12 +14,9 @@ add_library(rapport_daemon_core
 target_include_directories(rapport_daemon_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(rapport_daemon_core
   PUBLIC rapport_hal rapport_realtime rapport_status rapport_detection rapport_tracking
-  PRIVATE rapport_synthetic rapport_replay rapport_recording tomlplusplus::tomlplusplus
-          PkgConfig::SYSTEMD Threads::Threads)
-if(TARGET rapport_aravis)
-  target_link_libraries(rapport_daemon_core PRIVATE rapport_aravis)
-  target_compile_definitions(rapport_daemon_core PRIVATE RAPPORT_HAVE_ARAVIS=1)
-endif()
+  PRIVATE rapport_recording tomlplusplus::tomlplusplus PkgConfig::SYSTEMD Threads::Threads)
+# Every camera and link driver that is built (cmake/RapportDrivers.cmake).
+rapport_link_drivers(rapport_daemon_core)
 rapport_target_warnings(rapport_daemon_core)
 
 add_executable(rapportd src/main.cpp)

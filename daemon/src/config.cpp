@@ -7,22 +7,15 @@
 #include <filesystem>
 #include <fstream>
 #include <set>
+#include <vector>
 #include <sstream>
 
 #include <toml++/toml.h>
 
 #include "config_section.hpp"
+#include "rapport/daemon/drivers.hpp"
 
 namespace rapport::daemon {
-
-const char* to_string(SourceKind k) noexcept {
-  switch (k) {
-    case SourceKind::Synthetic: return "synthetic";
-    case SourceKind::Replay: return "replay";
-    case SourceKind::Aravis: return "aravis";
-  }
-  return "?";
-}
 
 const char* to_string(LogLevel l) noexcept {
   switch (l) {
@@ -49,6 +42,34 @@ std::string read_thread_rt(Section& parent, const char* key, ThreadRt& rt,
   return sub.finish();
 }
 
+// [source] or [link]: `kind`, the common `retry_s`, and each driver's own
+// [SECTION.NAME] table, parsed by that driver.
+template <typename Device>
+std::string read_drivers(const toml::table& root, const std::string& origin, const DriverTable<Device>& table,
+                         DriverChoice& choice, double& retry_s) {
+  const std::string section(table.section());
+  Section s(root, section, origin);
+  std::vector<std::string_view> names;
+  for (const auto& e : table.entries()) names.push_back(e.name);
+  const int kind = s.get_choice("kind", names);
+  if (kind >= 0) choice.kind = names[static_cast<std::size_t>(kind)];
+  s.get_in("retry_s", retry_s, 0.0, 3600.0);
+  for (const auto& e : table.entries()) {
+    const toml::table* t = s.subtable(e.name);
+    if (!t || s.failed()) continue;
+    const std::string name(e.name);
+    Section sub(t, section + "." + name, origin);
+    e.parse(sub, choice.options[name]);
+    if (std::string err = sub.finish(); !err.empty()) return err;
+  }
+  // A table for a driver this build lacks says so, not just "unknown key".
+  if (const toml::table* t = s.table(); t && !s.failed())
+    for (const auto& [k, v] : *t)
+      if (v.is_table() && !s.known(k.str()))
+        s.fail(v, std::string(k.str()), "no such " + section + " driver in this build (known: " + table.names() + ")");
+  return s.finish();
+}
+
 }  // namespace
 
 Result<Config> parse_config(std::string_view text, const std::string& origin) {
@@ -64,8 +85,8 @@ Result<Config> parse_config(std::string_view text, const std::string& origin) {
 
   Config c;
   c.origin = origin;
-  const std::set<std::string> sections = {"source", "pipeline", "realtime", "status",
-                                          "log",    "record",   "detection", "body", "tracking"};
+  const std::set<std::string> sections = {"source", "link", "pipeline", "realtime", "status",
+                                          "log",    "record", "detection", "body",     "tracking"};
   for (const auto& [k, v] : root) {
     if (!sections.count(std::string(k.str()))) {
       std::ostringstream m;
@@ -76,25 +97,8 @@ Result<Config> parse_config(std::string_view text, const std::string& origin) {
   }
 
   std::string err;
-  {
-    Section s(root, "source", origin);
-    int kind = s.get_choice("kind", {"synthetic", "replay", "aravis"});
-    if (kind >= 0) c.source.kind = static_cast<SourceKind>(kind);
-    s.get("scenario", c.source.scenario);
-    int64_t seed = -1;
-    s.get_in("seed", seed, 0, 9.0e18);
-    if (seed >= 0) c.source.seed = static_cast<uint64_t>(seed);
-    int pace = s.get_choice("pace", {"realtime", "fast"});
-    if (pace >= 0) c.source.realtime_pace = pace == 0;
-    s.get("replay_dir", c.source.replay_dir);
-    int rpace = s.get_choice("replay_pace", {"recorded", "fast"});
-    if (rpace >= 0) c.source.replay_recorded_speed = rpace == 0;
-    s.get("loop", c.source.replay_loop);
-    s.get("camera", c.source.camera);
-    s.get("calibration", c.source.calibration);
-    s.get_in("retry_s", c.source.retry_s, 0.0, 3600.0);
-    err = s.finish();
-  }
+  err = read_drivers(root, origin, source_table(), c.source, c.source.retry_s);
+  if (err.empty()) err = read_drivers(root, origin, link_table(), c.link, c.link.retry_s);
   if (err.empty()) {
     Section s(root, "pipeline", origin);
     s.get_in("fps", c.pipeline.fps, 1.0, 120.0);
@@ -173,8 +177,8 @@ Status validate(const Config& c) {
   if (c.tracking.enabled) {
     if (auto s = c.tracking.perception.validate(); !s) return Status::error("[tracking] " + s.message());
   }
-  if (c.source.kind == SourceKind::Replay && c.source.replay_dir.empty())
-    return Status::error("[source] replay_dir: required when kind = \"replay\"");
+  if (auto s = source_table().check(c.source); !s) return s;
+  if (auto s = link_table().check(c.link); !s) return s;
   if (c.realtime.camera.cpu >= 0 && c.realtime.camera.cpu >= static_cast<int>(sysconf(_SC_NPROCESSORS_CONF)))
     return Status::error("[realtime.camera] cpu: no such CPU on this machine");
   if (c.realtime.pipeline.cpu >= 0 && c.realtime.pipeline.cpu >= static_cast<int>(sysconf(_SC_NPROCESSORS_CONF)))
@@ -183,25 +187,10 @@ Status validate(const Config& c) {
 }
 
 Status apply_source_override(Config& c, const std::string& spec) {
-  const auto colon = spec.find(':');
-  const std::string kind = spec.substr(0, colon);
-  const std::string arg = colon == std::string::npos ? "" : spec.substr(colon + 1);
-  if (kind == "synthetic") {
-    c.source.kind = SourceKind::Synthetic;
-    if (!arg.empty()) c.source.scenario = arg;
-  } else if (kind == "replay") {
-    if (arg.empty()) return Status::error("--source replay:DIR needs a directory");
-    c.source.kind = SourceKind::Replay;
-    c.source.replay_dir = arg;
-  } else if (kind == "aravis") {
-    c.source.kind = SourceKind::Aravis;
-    c.source.camera = arg;
-  } else {
-    return Status::error("--source: unknown source '" + spec +
-                         "' (expected synthetic[:SCENARIO], replay:DIR or aravis[:CAMERA])");
-  }
-  return Status::ok();
+  return source_table().select(c.source, spec);
 }
+
+void apply_fast(Config& c) { source_table().run_fast(c.source); }
 
 Status apply_fault(Config& c, const std::string& spec) {
   const auto eq = spec.find('=');

@@ -1,22 +1,23 @@
-// Reading one TOML table of rapportd.toml against a fixed set of keys (shared
-// by the config readers; private to the daemon).
+// Reading one TOML table of rapportd.toml against a fixed set of keys: the
+// daemon's implementation of hal::OptionReader, used for its own sections and
+// handed to each driver for its [source.NAME] / [link.NAME] table.
 #pragma once
 
-#include <initializer_list>
 #include <set>
 #include <sstream>
 #include <string>
-#include <type_traits>
+#include <string_view>
 
 #include <toml++/toml.h>
 
 #include "rapport/daemon/config.hpp"
+#include "rapport/hal/option_reader.hpp"
 
 namespace rapport::daemon::detail {
 
-// Reads one TOML table against a fixed set of keys. Every read records the key
-// as known, and finish() rejects what was never read: typos become errors.
-class Section {
+// Every read records the key as known, and finish() rejects what was never
+// read: typos become errors. Messages read FILE:LINE:COL: [name] key: reason.
+class Section final : public hal::OptionReader {
  public:
   Section(const toml::table& root, std::string name, const std::string& origin)
       : name_(std::move(name)), origin_(origin) {
@@ -29,62 +30,31 @@ class Section {
   Section(const toml::table* table, std::string name, const std::string& origin)
       : name_(std::move(name)), origin_(origin), table_(table) {}
 
-  template <typename T>
-  void get(const char* key, T& out) {
-    known_.insert(key);
-    if (!table_ || !error_.empty()) return;
-    const toml::node* n = table_->get(key);
-    if (!n) return;
-    if constexpr (std::is_same_v<T, bool>) {
-      if (auto v = n->value_exact<bool>()) out = *v; else fail(*n, key, "must be true or false");
-    } else if constexpr (std::is_same_v<T, std::string>) {
-      if (auto v = n->value_exact<std::string>()) out = *v; else fail(*n, key, "must be a string");
-    } else if constexpr (std::is_floating_point_v<T>) {
-      if (auto v = n->value<double>()) out = static_cast<T>(*v); else fail(*n, key, "must be a number");
-    } else {
-      if (auto v = n->value_exact<int64_t>()) out = static_cast<T>(*v); else fail(*n, key, "must be an integer");
+  bool read(const char* key, bool& out) override { return read_as<bool>(key, out, "must be true or false"); }
+  bool read(const char* key, std::string& out) override {
+    return read_as<std::string>(key, out, "must be a string");
+  }
+  bool read(const char* key, std::int64_t& out) override {
+    return read_as<std::int64_t>(key, out, "must be an integer");
+  }
+  bool read(const char* key, double& out) override {
+    const toml::node* n = lookup(key);
+    if (!n) return false;
+    // value<double>, not value_exact: `fps = 10` is a fine number.
+    if (auto v = n->value<double>()) {
+      out = *v;
+      return true;
     }
+    fail(*n, key, "must be a number");
+    return false;
   }
 
-  // A number that must lie in [lo, hi].
-  template <typename T>
-  void get_in(const char* key, T& out, double lo, double hi) {
-    get(key, out);
-    if (!error_.empty() || !table_) return;
-    if (const toml::node* n = table_->get(key)) {
-      const double v = static_cast<double>(out);
-      if (!(v >= lo && v <= hi)) {
-        std::ostringstream m;
-        m << "must be between " << lo << " and " << hi;
-        fail(*n, key, m.str());
-      }
-    }
+  void fail(const char* key, const std::string& reason) override {
+    if (const toml::node* n = table_ ? table_->get(key) : nullptr) return fail(*n, key, reason);
+    if (table_) return fail(*table_, key, reason);
+    if (error_.empty()) error_ = origin_ + ": [" + name_ + "] " + key + ": " + reason;
   }
-
-  // A string that must be one of `choices`; returns its index, or -1 if absent.
-  int get_choice(const char* key, std::initializer_list<const char*> choices) {
-    std::string s;
-    get(key, s);
-    if (!error_.empty() || !table_ || !table_->get(key)) return -1;
-    int i = 0;
-    std::string list;
-    for (const char* c : choices) {
-      if (s == c) return i;
-      list += (i ? ", " : "") + std::string(c);
-      ++i;
-    }
-    fail(*table_->get(key), key, "must be one of " + list + " (got '" + s + "')");
-    return -1;
-  }
-
-  const toml::table* subtable(const char* key) {
-    known_.insert(key);
-    if (!table_) return nullptr;
-    const toml::node* n = table_->get(key);
-    if (!n) return nullptr;
-    if (!n->is_table()) fail(*n, key, "must be a table");
-    return n->as_table();
-  }
+  bool failed() const noexcept override { return !error_.empty(); }
 
   void fail(const toml::node& n, const std::string& key, const std::string& reason) {
     if (!error_.empty()) return;
@@ -95,10 +65,23 @@ class Section {
     error_ = m.str();
   }
 
+  const toml::table* subtable(std::string_view key) {
+    known_.emplace(key);
+    if (!table_) return nullptr;
+    const toml::node* n = table_->get(key);
+    if (!n) return nullptr;
+    if (!n->is_table()) fail(*n, std::string(key), "must be a table");
+    return n->as_table();
+  }
+
+  const toml::table* table() const noexcept { return table_; }
+  bool known(std::string_view key) const { return known_.count(std::string(key)) != 0; }
+  const std::string& name() const noexcept { return name_; }
+
   std::string finish() {
     if (error_.empty() && table_) {
       for (const auto& [k, v] : *table_) {
-        if (!known_.count(std::string(k.str()))) {
+        if (!known(k.str())) {
           fail(v, std::string(k.str()), "unknown key");
           break;
         }
@@ -108,13 +91,30 @@ class Section {
   }
 
  private:
+  // The key's node when it is there and no error came first.
+  const toml::node* lookup(const char* key) {
+    known_.insert(key);
+    if (!table_ || !error_.empty()) return nullptr;
+    return table_->get(key);
+  }
+  template <typename T>
+  bool read_as(const char* key, T& out, const char* reason) {
+    const toml::node* n = lookup(key);
+    if (!n) return false;
+    if (auto v = n->value_exact<T>()) {
+      out = *v;
+      return true;
+    }
+    fail(*n, key, reason);
+    return false;
+  }
+
   std::string name_;
   const std::string& origin_;
   const toml::table* table_ = nullptr;
   std::set<std::string> known_;
   std::string error_;
 };
-
 
 // [detection] and [body] into c.detection; "" or the first error.
 std::string read_detection(const toml::table& root, const std::string& origin, Config& c);

@@ -12,6 +12,7 @@
 #include <CLI/CLI.hpp>
 
 #include "rapport/daemon/config.hpp"
+#include "rapport/daemon/drivers.hpp"
 #include "rapport/daemon/log.hpp"
 #include "rapport/daemon/notify.hpp"
 #include "rapport/daemon/pipeline.hpp"
@@ -55,14 +56,9 @@ Result<Config> build_config(const Cli& cli) {
   Config c = std::move(loaded.value());
   if (!cli.source.empty())
     if (auto s = apply_source_override(c, cli.source); !s) return Result<Config>(s);
-  if (!cli.scenario.empty()) {
-    c.source.kind = SourceKind::Synthetic;
-    c.source.scenario = cli.scenario;
-  }
-  if (cli.fast) {
-    c.source.realtime_pace = false;
-    c.source.replay_recorded_speed = false;
-  }
+  if (!cli.scenario.empty())
+    if (auto s = apply_source_override(c, "synthetic:" + cli.scenario); !s) return Result<Config>(s);
+  if (cli.fast) apply_fast(c);
   if (!cli.status_socket.empty()) c.status.socket = cli.status_socket;
   if (!cli.record.empty()) c.record.dir = cli.record;
   if (cli.frames >= 0) c.max_frames = cli.frames;
@@ -114,12 +110,18 @@ int run(const Cli& cli) {
     LOG_ERROR("%s: %s", config.origin.c_str(), source.message().c_str());
     return EX_CONFIG;
   }
+  auto link = make_link(config);
+  if (!link) {
+    LOG_ERROR("%s: %s", config.origin.c_str(), link.message().c_str());
+    return EX_CONFIG;
+  }
   if (auto s = check_detection_files(config.detection, config.tracking.enabled); !s) {
     LOG_ERROR("%s: %s", config.origin.c_str(), s.message().c_str());
     return EX_CONFIG;
   }
   if (cli.check_config) {
-    std::printf("%s: configuration OK (source %s)\n", config.origin.c_str(), to_string(config.source.kind));
+    std::printf("%s: configuration OK (source %s, link %s)\n", config.origin.c_str(), config.source.kind.c_str(),
+                config.link.kind.c_str());
     return 0;
   }
 
@@ -164,8 +166,8 @@ int run(const Cli& cli) {
     (void)realtime::set_thread_name("rapport-status");
     server.run(status_stop);
   });
-  LOG_INFO("rapportd %s: source %s, status socket %s", RAPPORT_VERSION, to_string(config.source.kind),
-           server.socket_path().c_str());
+  LOG_INFO("rapportd %s: source %s, link %s, status socket %s", RAPPORT_VERSION, config.source.kind.c_str(),
+           config.link.kind.c_str(), server.socket_path().c_str());
 
   const auto wd_usec = notify::watchdog_usec();
   const std::int64_t wd_period_ns = wd_usec ? static_cast<std::int64_t>(*wd_usec) * 1000 / 2 : 0;
@@ -238,7 +240,8 @@ int main(int argc, char** argv) {
   app.add_option("-c,--config", cli.config_path, std::string("TOML configuration (default ") + kDefaultConfig +
                                                      " if present, else built-in defaults)");
   app.add_flag("--check-config", cli.check_config, "validate the configuration and exit");
-  app.add_option("--source", cli.source, "synthetic[:SCENARIO] | replay:DIR | aravis[:CAMERA]");
+  app.add_option("--source", cli.source, "NAME[:ARG], NAME one of " + source_table().names() +
+                                             "; e.g. synthetic:SCENARIO, replay:DIR");
   app.add_option("--scenario", cli.scenario, "synthetic world scenario (TOML)");
   app.add_option("--status-socket", cli.status_socket, "status socket path");
   app.add_option("--frames", cli.frames, "stop after N processed frames and exit 0")->check(CLI::NonNegativeNumber);

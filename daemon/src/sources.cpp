@@ -1,49 +1,38 @@
-// Builds the configured FrameSource. The only place that knows every driver.
+// The camera source table: one line per driver. A driver owns its options,
+// its [source.NAME] parser and its factory (its folder's driver.hpp); a
+// driver left out of the build (no Aravis) has no RAPPORT_HAVE_ and no line.
+#include "rapport/daemon/drivers.hpp"
 #include "rapport/daemon/pipeline.hpp"
-#include "rapport/drivers/camera/replay/replay_source.hpp"
-#include "rapport/drivers/camera/synthetic/synthetic_source.hpp"
+#include "rapport/drivers/camera/replay/driver.hpp"
+#include "rapport/drivers/camera/synthetic/driver.hpp"
 #ifdef RAPPORT_HAVE_ARAVIS
-#include "rapport/drivers/camera/aravis/aravis_source.hpp"
+#include "rapport/drivers/camera/aravis/driver.hpp"
 #endif
 
 namespace rapport::daemon {
 
-Result<std::unique_ptr<hal::FrameSource>> make_source(const Config& c) {
-  using R = Result<std::unique_ptr<hal::FrameSource>>;
-  switch (c.source.kind) {
-    case SourceKind::Synthetic: {
-      auto scenario = c.source.scenario.empty() ? drivers::synthetic::default_scenario()
-                                                : drivers::synthetic::load_scenario(c.source.scenario);
-      if (!scenario) return R::error("scenario: " + scenario.message());
-      drivers::synthetic::SyntheticOptions o;
-      o.pacing = c.source.realtime_pace ? drivers::synthetic::Pacing::Realtime
-                                        : drivers::synthetic::Pacing::AsFastAsPossible;
-      o.seed = c.source.seed;
-      return std::unique_ptr<hal::FrameSource>(
-          std::make_unique<drivers::synthetic::SyntheticSource>(std::move(scenario.value()), o));
-    }
-    case SourceKind::Replay: {
-      drivers::ReplayOptions o;
-      o.dir = c.source.replay_dir;
-      o.pace = c.source.replay_recorded_speed ? drivers::ReplayOptions::Pace::Recorded
-                                              : drivers::ReplayOptions::Pace::Fast;
-      o.loop = c.source.replay_loop;
-      return std::unique_ptr<hal::FrameSource>(std::make_unique<drivers::ReplaySource>(o));
-    }
-    case SourceKind::Aravis:
+namespace {
+
+constexpr hal::SourceEntry kSources[] = {
+    hal::driver_entry<drivers::synthetic::SyntheticDriver>(),
+    hal::driver_entry<drivers::ReplayDriver>(),
 #ifdef RAPPORT_HAVE_ARAVIS
-    {
-      drivers::AravisOptions o;
-      o.camera = c.source.camera;
-      o.calibration_path = c.source.calibration;
-      o.fps = c.pipeline.fps;
-      return std::unique_ptr<hal::FrameSource>(std::make_unique<drivers::AravisSource>(o));
-    }
-#else
-      return R::error("this build has no Aravis support");
+    hal::driver_entry<drivers::AravisDriver>(),
 #endif
-  }
-  return R::error("unknown source kind");
+};
+
+constexpr DriverTable<hal::FrameSource> kSourceTable{"source", kSources};
+
+}  // namespace
+
+const DriverTable<hal::FrameSource>& source_table() noexcept { return kSourceTable; }
+
+SourceConfig::SourceConfig() { kSourceTable.reset(*this, drivers::synthetic::SyntheticDriver::kName); }
+
+Result<std::unique_ptr<hal::FrameSource>> make_source(const Config& c) {
+  hal::DriverContext context;
+  context.fps = c.pipeline.fps;
+  return kSourceTable.create(c.source, context);
 }
 
 }  // namespace rapport::daemon

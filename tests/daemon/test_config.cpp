@@ -3,8 +3,15 @@
 #include <cstdlib>
 
 #include "rapport/daemon/config.hpp"
+#include "rapport/daemon/drivers.hpp"
+#include "rapport/drivers/camera/replay/driver.hpp"
+#include "rapport/drivers/camera/synthetic/driver.hpp"
 
 using namespace rapport::daemon;
+using rapport::Status;
+using rapport::drivers::ReplayOptions;
+using rapport::drivers::synthetic::Pacing;
+using SyntheticOptions = rapport::drivers::synthetic::SyntheticDriver::Options;
 
 namespace {
 Config parse_ok(const std::string& text) {
@@ -25,10 +32,19 @@ TEST(Config, ShippedDefaultFileMatchesBuiltInDefaults) {
   const Config d;
   const Config& c = r.value();
   EXPECT_EQ(c.source.kind, d.source.kind);
-  EXPECT_EQ(c.source.scenario, d.source.scenario);
-  EXPECT_EQ(c.source.seed, d.source.seed);
-  EXPECT_EQ(c.source.realtime_pace, d.source.realtime_pace);
   EXPECT_EQ(c.source.retry_s, d.source.retry_s);
+  const auto& cs = c.source.options_of<SyntheticOptions>("synthetic");
+  const auto& ds = d.source.options_of<SyntheticOptions>("synthetic");
+  EXPECT_EQ(cs.scenario, ds.scenario);
+  EXPECT_EQ(cs.source.seed, ds.source.seed);
+  EXPECT_EQ(cs.source.pacing, ds.source.pacing);
+  const auto& cr = c.source.options_of<ReplayOptions>("replay");
+  const auto& dr = d.source.options_of<ReplayOptions>("replay");
+  EXPECT_EQ(cr.dir, dr.dir);
+  EXPECT_EQ(cr.pace, dr.pace);
+  EXPECT_EQ(cr.loop, dr.loop);
+  EXPECT_EQ(c.link.kind, d.link.kind);
+  EXPECT_EQ(c.link.retry_s, d.link.retry_s);
   EXPECT_EQ(c.pipeline.fps, d.pipeline.fps);
   EXPECT_EQ(c.pipeline.ring_buffers, d.pipeline.ring_buffers);
   EXPECT_EQ(c.pipeline.detect_ms, d.pipeline.detect_ms);
@@ -114,8 +130,9 @@ TEST(Config, ReadsEveryKind) {
   Config c = parse_ok(R"(
 [source]
 kind = "replay"
-replay_dir = "/tmp/rec"
-replay_pace = "fast"
+[source.replay]
+dir = "/tmp/rec"
+pace = "fast"
 loop = true
 [pipeline]
 fps = 10
@@ -128,10 +145,11 @@ mode = "0600"
 [log]
 level = "debug"
 )");
-  EXPECT_EQ(c.source.kind, SourceKind::Replay);
-  EXPECT_EQ(c.source.replay_dir, "/tmp/rec");
-  EXPECT_FALSE(c.source.replay_recorded_speed);
-  EXPECT_TRUE(c.source.replay_loop);
+  EXPECT_EQ(c.source.kind, "replay");
+  const auto& replay = c.source.options_of<ReplayOptions>("replay");
+  EXPECT_EQ(replay.dir, "/tmp/rec");
+  EXPECT_EQ(replay.pace, ReplayOptions::Pace::Fast);
+  EXPECT_TRUE(replay.loop);
   EXPECT_DOUBLE_EQ(c.pipeline.fps, 10.0);  // an integer is accepted for a float key
   EXPECT_EQ(c.realtime.camera.priority, 40);
   EXPECT_EQ(c.realtime.camera.cpu, 0);
@@ -141,12 +159,7 @@ level = "debug"
 }
 
 TEST(Config, ErrorsNameFileLineKeyAndReason) {
-  std::string e = parse_err("[source]\nkind = \"webcam\"\n");
-  EXPECT_NE(e.find("test.toml:2:"), std::string::npos) << e;
-  EXPECT_NE(e.find("[source] kind"), std::string::npos) << e;
-  EXPECT_NE(e.find("synthetic, replay, aravis"), std::string::npos) << e;
-
-  e = parse_err("[pipeline]\nfps = \"fast\"\n");
+  std::string e = parse_err("[pipeline]\nfps = \"fast\"\n");
   EXPECT_NE(e.find("fps: must be a number"), std::string::npos) << e;
 
   e = parse_err("[pipeline]\nring_buffers = 2\n");
@@ -177,19 +190,117 @@ TEST(Config, RejectsBudgetsOverTheFrameBudget) {
 
 TEST(Config, ReplayNeedsADirectory) {
   std::string e = parse_err("[source]\nkind = \"replay\"\n");
-  EXPECT_NE(e.find("replay_dir: required"), std::string::npos) << e;
+  EXPECT_NE(e.find("[source.replay] dir: required"), std::string::npos) << e;
+  // Only the chosen driver's requirements count.
+  parse_ok("[source]\nkind = \"synthetic\"\n[source.replay]\nloop = true\n");
+}
+
+TEST(Config, EachDriverReadsItsOwnTable) {
+  Config c = parse_ok(R"(
+[source]
+retry_s = 0.5
+[source.synthetic]
+scenario = "/s.toml"
+seed = 7
+pace = "fast"
+[source.replay]
+dir = "/r"
+)");
+  EXPECT_EQ(c.source.kind, "synthetic");
+  EXPECT_DOUBLE_EQ(c.source.retry_s, 0.5);
+  const auto& synth = c.source.options_of<SyntheticOptions>("synthetic");
+  EXPECT_EQ(synth.scenario, "/s.toml");
+  EXPECT_EQ(synth.source.seed, 7u);
+  EXPECT_EQ(synth.source.pacing, Pacing::AsFastAsPossible);
+  EXPECT_EQ(c.source.options_of<ReplayOptions>("replay").dir, "/r");
+
+  // A driver's unknown key or bad value: file, line, column, its table, the key.
+  std::string e = parse_err("[source.replay]\ndir = \"/r\"\nloops = true\n");
+  EXPECT_NE(e.find("test.toml:3:9: [source.replay] loops: unknown key"), std::string::npos) << e;
+  e = parse_err("[source.synthetic]\nscenery = \"x\"\n");
+  EXPECT_NE(e.find("test.toml:2:11: [source.synthetic] scenery: unknown key"), std::string::npos) << e;
+  e = parse_err("[source.synthetic]\npace = \"slow\"\n");
+  EXPECT_NE(e.find("test.toml:2:8: [source.synthetic] pace: must be one of realtime, fast (got 'slow')"),
+            std::string::npos) << e;
+  e = parse_err("[source.synthetic]\nseed = -3\n");
+  EXPECT_NE(e.find("[source.synthetic] seed: must be between 0 and"), std::string::npos) << e;
+  e = parse_err("[source.replay]\nloop = 1\n");
+  EXPECT_NE(e.find("[source.replay] loop: must be true or false"), std::string::npos) << e;
+  if (source_table().find("aravis")) {
+    e = parse_err("[source.aravis]\ncamera = \"cam\"\nexposure = 3\n");
+    EXPECT_NE(e.find("test.toml:3:12: [source.aravis] exposure: unknown key"), std::string::npos) << e;
+  }
+  // The old flat keys are gone from [source].
+  e = parse_err("[source]\nreplay_dir = \"/r\"\n");
+  EXPECT_NE(e.find("test.toml:2:14: [source] replay_dir: unknown key"), std::string::npos) << e;
+}
+
+TEST(Config, UnknownKindsListTheRegisteredDrivers) {
+  std::string e = parse_err("[source]\nkind = \"webcam\"\n");
+  EXPECT_NE(e.find("test.toml:2:8: [source] kind: must be one of " + source_table().names() + " (got 'webcam')"),
+            std::string::npos) << e;
+  e = parse_err("[source.webcam]\nid = 0\n");
+  EXPECT_NE(e.find("test.toml:1:1: [source] webcam: no such source driver in this build (known: " +
+                   source_table().names() + ")"),
+            std::string::npos) << e;
+  e = parse_err("[source]\nsynthetic = 3\n");
+  EXPECT_NE(e.find("[source] synthetic: must be a table"), std::string::npos) << e;
+}
+
+TEST(Config, Link) {
+  Config c = parse_ok("");
+  EXPECT_EQ(c.link.kind, "none");
+  EXPECT_EQ(link_table().names(), "none");
+  c = parse_ok("[link]\nkind = \"none\"\nretry_s = 5\n");
+  EXPECT_EQ(c.link.kind, "none");
+  EXPECT_DOUBLE_EQ(c.link.retry_s, 5.0);
+  auto link = make_link(c);
+  ASSERT_TRUE(link) << link.message();
+  EXPECT_EQ(link.value(), nullptr);  // no link, so no link thread
+
+  // serial and can come with their drivers; until then they are unknown.
+  std::string e = parse_err("[link]\nkind = \"serial\"\n");
+  EXPECT_NE(e.find("test.toml:2:8: [link] kind: must be one of none (got 'serial')"), std::string::npos) << e;
+  e = parse_err("[link.none]\nport = 1\n");
+  EXPECT_NE(e.find("test.toml:2:8: [link.none] port: unknown key"), std::string::npos) << e;
+  e = parse_err("[link.can]\nbitrate = 500000\n");
+  EXPECT_NE(e.find("[link] can: no such link driver in this build (known: none)"), std::string::npos) << e;
+  e = parse_err("[link]\nretry_s = -1\n");
+  EXPECT_NE(e.find("[link] retry_s: must be between 0 and 3600"), std::string::npos) << e;
 }
 
 TEST(Config, SourceOverride) {
   Config c;
   ASSERT_TRUE(apply_source_override(c, "replay:/data/rec"));
-  EXPECT_EQ(c.source.kind, SourceKind::Replay);
-  EXPECT_EQ(c.source.replay_dir, "/data/rec");
+  EXPECT_EQ(c.source.kind, "replay");
+  EXPECT_EQ(c.source.options_of<ReplayOptions>("replay").dir, "/data/rec");
   ASSERT_TRUE(apply_source_override(c, "synthetic:/x.toml"));
-  EXPECT_EQ(c.source.kind, SourceKind::Synthetic);
-  EXPECT_EQ(c.source.scenario, "/x.toml");
-  EXPECT_FALSE(apply_source_override(c, "replay"));
-  EXPECT_FALSE(apply_source_override(c, "usb:0"));
+  EXPECT_EQ(c.source.kind, "synthetic");
+  EXPECT_EQ(c.source.options_of<SyntheticOptions>("synthetic").scenario, "/x.toml");
+  ASSERT_TRUE(apply_source_override(c, "synthetic"));  // no ARG keeps the scenario
+  EXPECT_EQ(c.source.options_of<SyntheticOptions>("synthetic").scenario, "/x.toml");
+  Status s = apply_source_override(c, "replay");
+  ASSERT_FALSE(s);
+  EXPECT_NE(s.message().find("--source 'replay': needs a directory"), std::string::npos) << s.message();
+  EXPECT_FALSE(apply_source_override(c, "replay:"));
+  s = apply_source_override(c, "usb:0");
+  ASSERT_FALSE(s);
+  EXPECT_NE(s.message().find("unknown source 'usb' (known: " + source_table().names() + ")"), std::string::npos)
+      << s.message();
+  EXPECT_EQ(c.source.kind, "synthetic");  // a failed override changes nothing
+
+  // The file's options for a driver survive choosing it on the command line.
+  auto r = parse_config("[source.replay]\nloop = true\n", "test.toml");
+  ASSERT_TRUE(r) << r.message();
+  c = r.value();
+  ASSERT_TRUE(apply_source_override(c, "replay:/rec"));
+  EXPECT_TRUE(c.source.options_of<ReplayOptions>("replay").loop);
+  EXPECT_TRUE(validate(c)) << validate(c).message();
+
+  // --fast: every self-paced source stops pacing.
+  apply_fast(c);
+  EXPECT_EQ(c.source.options_of<ReplayOptions>("replay").pace, ReplayOptions::Pace::Fast);
+  EXPECT_EQ(c.source.options_of<SyntheticOptions>("synthetic").source.pacing, Pacing::AsFastAsPossible);
 }
 
 TEST(Config, FaultSpec) {

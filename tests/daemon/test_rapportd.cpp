@@ -207,7 +207,17 @@ TEST(Rapportd, MissingRuleBasesAreAConfigError) {
 TEST(Rapportd, CheckConfigValidatesAndExits) {
   auto [rc, out] = run_command(rapportd({"--check-config"}));
   EXPECT_EQ(rc, 0) << out;
-  EXPECT_NE(out.find("configuration OK"), std::string::npos) << out;
+  EXPECT_NE(out.find("configuration OK (source synthetic, link none)"), std::string::npos) << out;
+  // --source NAME[:ARG] goes through the source table.
+  auto [rc2, out2] = run_command(rapportd({"--source", "webcam:0", "--check-config"}));
+  EXPECT_EQ(rc2, EX_CONFIG) << out2;
+  EXPECT_NE(out2.find("unknown source 'webcam' (known: synthetic, replay"), std::string::npos) << out2;
+  auto [rc3, out3] = run_command(rapportd({"--source", "replay", "--check-config"}));
+  EXPECT_EQ(rc3, EX_CONFIG) << out3;
+  EXPECT_NE(out3.find("needs a directory"), std::string::npos) << out3;
+  auto [rc4, out4] = run_command(rapportd({"--source", "replay:/nowhere", "--fast", "--check-config"}));
+  EXPECT_EQ(rc4, 0) << out4;
+  EXPECT_NE(out4.find("(source replay, link none)"), std::string::npos) << out4;
 }
 
 // systemd's side of the protocol, played through a real NOTIFY_SOCKET.
@@ -319,8 +329,8 @@ TEST(Rapportd, RecordsReplaysAndSurvivesASourceFailure) {
 
   const std::string sock = dir + "/b.sock";
   const std::string cfg = dir + "/replay.toml";
-  std::ofstream(cfg) << kRules << "[source]\nkind = \"replay\"\nreplay_dir = \"" << rec
-                     << "\"\nloop = true\nretry_s = 0.2\n";
+  std::ofstream(cfg) << kRules << "[source]\nkind = \"replay\"\nretry_s = 0.2\n[source.replay]\ndir = \"" << rec
+                     << "\"\nloop = true\n";
   Daemon d({RAPPORTD, "--config", cfg, "--status-socket", sock});
   StatusClient c;
   ASSERT_TRUE(c.connect(sock, 10s)) << d.log();

@@ -175,7 +175,7 @@ fi
 # the installed daemon and config
 check "daemon: rapportd --version is $v1" sh -c "/usr/sbin/rapportd --version | grep -qx 'rapportd ${v1%%+*}'"
 out=$(runuser -u rapportd -- /usr/sbin/rapportd --check-config 2>&1) \
-  && [ "$out" = "/etc/rapportd/rapportd.toml: configuration OK (source synthetic)" ] \
+  && [ "$out" = "/etc/rapportd/rapportd.toml: configuration OK (source synthetic, link none)" ] \
   && pass "daemon: installed rapportd --check-config on /etc/rapportd/rapportd.toml (as rapportd)" \
   || fail "daemon: installed rapportd --check-config on /etc/rapportd/rapportd.toml" "$out"
 # The shipped calibration through the daemon's own reader (hal/src/calibration.cpp).

@@ -12,10 +12,11 @@ if(NOT RAPPORT_ARAVIS_INCLUDE_DIR OR NOT RAPPORT_ARAVIS_LIBRARY OR NOT RAPPORT_A
   return()
 endif()
 
-add_library(rapport_aravis src/aravis_source.cpp src/stereo_unpack.cpp)
+add_library(rapport_aravis src/aravis_source.cpp src/stereo_unpack.cpp src/driver.cpp)
 target_include_directories(rapport_aravis PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_include_directories(rapport_aravis SYSTEM PRIVATE ${RAPPORT_ARAVIS_INCLUDE_DIR})
 target_link_libraries(rapport_aravis
   PUBLIC rapport_hal
   PRIVATE ${RAPPORT_ARAVIS_LIBRARY} PkgConfig::RAPPORT_ARAVIS_GLIB opencv_imgproc)
 rapport_target_warnings(rapport_aravis)
+rapport_register_driver(rapport_aravis)

@@ -15,9 +15,11 @@ add_library(rapport_synthetic
   src/textures.cpp
   src/faces.cpp
   src/synthetic_source.cpp
+  src/driver.cpp
   ${CMAKE_CURRENT_BINARY_DIR}/default_scenario.cpp)
 target_include_directories(rapport_synthetic PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
   PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(rapport_synthetic PUBLIC rapport_hal
   PRIVATE tomlplusplus::tomlplusplus opencv_imgproc opencv_imgcodecs)
 rapport_target_warnings(rapport_synthetic)
+rapport_register_driver(rapport_synthetic)

@@ -1,9 +1,13 @@
 // rapportd's configuration: the TOML file, command-line overrides, validation.
 #pragma once
 
+#include <any>
 #include <cstdint>
+#include <functional>
+#include <map>
 #include <optional>
 #include <string>
+#include <string_view>
 
 #include "rapport/hal/status.hpp"
 #include "rapport/perception/people_detector.hpp"
@@ -11,23 +15,43 @@
 
 namespace rapport::daemon {
 
-enum class SourceKind : std::uint8_t { Synthetic, Replay, Aravis };
-const char* to_string(SourceKind k) noexcept;
-
 enum class LogLevel : std::uint8_t { Error = 3, Warning = 4, Notice = 5, Info = 6, Debug = 7 };
 const char* to_string(LogLevel l) noexcept;
 
-struct SourceConfig {
-  SourceKind kind = SourceKind::Synthetic;
-  std::string scenario;        // synthetic: scenario TOML; empty = built-in default
-  std::optional<std::uint64_t> seed;  // synthetic: overrides the scenario's seed
-  bool realtime_pace = true;   // synthetic: pace at the scenario fps (false: as fast as possible)
-  std::string replay_dir;
-  bool replay_recorded_speed = true;
-  bool replay_loop = false;
-  std::string camera;          // aravis: camera id (empty = first found)
-  std::string calibration;     // aravis: calibration YAML
+// Which driver of a table runs (rapport/daemon/drivers.hpp), and the options
+// of every driver in it, read from [<section>.NAME]. All of them, not just
+// the chosen one's, so `--source replay:DIR` still plays the file's
+// [source.replay] loop setting.
+struct DriverChoice {
+  std::string kind;
+  std::map<std::string, std::any, std::less<>> options;  // by driver name
+
+  // Driver `name`'s options as its Options type; throws std::bad_any_cast
+  // for a wrong type or a name not in the table (tests and tools only).
+  template <typename Options>
+  const Options& options_of(std::string_view name) const {
+    const auto it = options.find(name);
+    return std::any_cast<const Options&>(it == options.end() ? kNoOptions : it->second);
+  }
+  template <typename Options>
+  Options& options_of(std::string_view name) {
+    return const_cast<Options&>(static_cast<const DriverChoice&>(*this).options_of<Options>(name));
+  }
+
+ private:
+  static inline const std::any kNoOptions;
+};
+
+// [source] and its [source.NAME] tables.
+struct SourceConfig : DriverChoice {
+  SourceConfig();              // kind "synthetic", every source at its defaults
   double retry_s = 2.0;        // reopen a failed source after this long (0 = never)
+};
+
+// [link] and its [link.NAME] tables: the robot controller's link.
+struct LinkConfig : DriverChoice {
+  LinkConfig();                // kind "none": no link, no link thread
+  double retry_s = 2.0;        // reopen a failed link after this long (0 = never)
 };
 
 struct PipelineConfig {
@@ -98,6 +122,7 @@ struct FaultConfig {
 struct Config {
   std::string origin = "<built-in>";  // the file it came from, for messages
   SourceConfig source;
+  LinkConfig link;
   PipelineConfig pipeline;
   RealtimeConfig realtime;
   StatusConfig status;
@@ -114,8 +139,10 @@ struct Config {
 Result<Config> load_config(const std::string& path);
 Result<Config> parse_config(std::string_view toml_text, const std::string& origin);
 
-// Applies `--source synthetic|replay:DIR|aravis[:ID]`.
+// Applies `--source NAME[:ARG]`: selects that source and hands it ARG.
 Status apply_source_override(Config& config, const std::string& spec);
+// Applies `--fast`: every source that paces itself runs as fast as possible.
+void apply_fast(Config& config);
 // Applies `--fault NAME=VALUE` (test-only fault injection).
 Status apply_fault(Config& config, const std::string& spec);
 
