@@ -5,6 +5,7 @@ add_library(rapport_daemon_core
   src/config.cpp
   src/config_detection.cpp
   src/detection_stage.cpp
+  src/link_thread.cpp
   src/links.cpp
   src/log.cpp
   src/notify.cpp

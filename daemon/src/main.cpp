@@ -7,10 +7,12 @@
 #include <cinttypes>
 #include <cstdio>
 #include <filesystem>
+#include <optional>
 #include <thread>
 
 #include <CLI/CLI.hpp>
 
+#include "link_thread.hpp"
 #include "rapport/daemon/config.hpp"
 #include "rapport/daemon/drivers.hpp"
 #include "rapport/daemon/log.hpp"
@@ -138,6 +140,10 @@ int run(const Cli& cli) {
     if (auto s = realtime::lock_memory(); !s)
       LOG_WARN("memory not locked, page faults may stall frames: %s", s.message().c_str());
 
+  // Beside the pipeline, which feeds it through offer(); kind "none" has no
+  // link and so no thread.
+  std::optional<LinkThread> link_thread;
+  if (link.value()) link_thread.emplace(std::move(link.value()), config.link.retry_s);
   Pipeline pipeline(config, std::move(source.value()));
   StatusServerOptions so;
   so.socket_path = resolve_socket_path(config);
@@ -161,6 +167,7 @@ int run(const Cli& cli) {
     LOG_ERROR("%s", s.message().c_str());
     return EX_UNAVAILABLE;
   }
+  if (link_thread) link_thread->start();
   std::atomic<bool> status_stop{false};
   std::thread status_thread([&] {
     (void)realtime::set_thread_name("rapport-status");
@@ -225,6 +232,14 @@ int run(const Cli& cli) {
   pipeline.request_stop();
   status_stop.store(true, std::memory_order_relaxed);
   pipeline.join();
+  // After the pipeline, its only producer: nothing is offered once it stops.
+  if (link_thread) {
+    link_thread->request_stop();
+    link_thread->join();
+    const LinkCounters lc = link_thread->counters();
+    LOG_INFO("link %s: %" PRIu64 " frames offered, %" PRIu64 " published, %" PRIu64 " dropped, %" PRIu64
+             " errors", config.link.kind.c_str(), lc.offered, lc.published, lc.dropped, lc.errors);
+  }
   status_thread.join();
   server.close();
   LOG_INFO("stopped after %" PRIu64 " frames, %" PRIu64 " deadline misses", pipeline.processed(),

@@ -19,3 +19,11 @@ rapport_target_warnings(test_rapportd)
 # RUN_SERIAL: they check real-time behaviour (frame rate, watchdog timing), which
 # other tests loading both cores would disturb.
 gtest_discover_tests(test_rapportd PROPERTIES LABELS "concurrency;daemon" TIMEOUT 120 RUN_SERIAL TRUE)
+
+# LinkThread: the pipeline's side never waits on the link. Two threads, so
+# part of the TSan run.
+add_executable(test_link_thread test_link_thread.cpp)
+target_include_directories(test_link_thread PRIVATE ${CMAKE_SOURCE_DIR}/daemon/src)
+target_link_libraries(test_link_thread PRIVATE rapport_daemon_core rapport_alloc_hook GTest::gtest_main Threads::Threads)
+rapport_target_warnings(test_link_thread)
+gtest_discover_tests(test_link_thread PROPERTIES LABELS concurrency TIMEOUT 120)

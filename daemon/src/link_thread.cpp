@@ -1,0 +1,160 @@
+#include "link_thread.hpp"
+
+#include <algorithm>
+#include <chrono>
+
+#include "rapport/daemon/log.hpp"
+#include "rapport/realtime/rt_setup.hpp"
+
+namespace rapport::daemon {
+
+namespace {
+
+// The longest the thread sleeps while the link is down without looking at
+// the stop flag: what "prompt" means for a stop during a retry wait.
+constexpr auto kDownSlice = std::chrono::milliseconds(10);
+
+// One writer per counter (see the header): a relaxed load and store.
+void bump(std::atomic<std::uint64_t>& c) noexcept {
+  c.store(c.load(std::memory_order_relaxed) + 1, std::memory_order_relaxed);
+}
+
+}  // namespace
+
+const char* to_string(LinkState s) noexcept {
+  switch (s) {
+    case LinkState::Idle: return "idle";
+    case LinkState::Opening: return "opening";
+    case LinkState::Up: return "up";
+    case LinkState::Down: return "down";
+    case LinkState::Stopped: return "stopped";
+  }
+  return "?";
+}
+
+LinkThread::LinkThread(std::unique_ptr<hal::RobotLink> link, double retry_s)
+    : link_(std::move(link)), retry_s_(retry_s) {}
+
+LinkThread::~LinkThread() {
+  request_stop();
+  join();
+}
+
+void LinkThread::start() {
+  if (!thread_.joinable()) thread_ = std::thread([this] { run(); });
+}
+
+void LinkThread::request_stop() noexcept {
+  // release: pairs with stopping()'s acquire.
+  stop_.store(true, std::memory_order_release);
+  // Rings the bell as offer() does (release, so a thread that sees the new
+  // bell sees the stop); an RMW, since offer() rings it from another thread.
+  bell_.fetch_add(1, std::memory_order_release);
+  bell_.notify_one();
+}
+
+void LinkThread::join() {
+  if (thread_.joinable()) thread_.join();
+}
+
+bool LinkThread::offer(const hal::LinkFrame& frame) noexcept {
+  bump(offered_);
+  if (!queue_.try_push(frame)) {
+    bump(full_);
+    return false;
+  }
+  // The bell changes after the push. The link thread reads the bell (acquire)
+  // before it looks at the queue: if it read the new value, this release
+  // makes the push visible to its look; if the old one, its wait() finds the
+  // bell moved and returns at once. Either way no wake-up is lost.
+  // notify_one() makes a syscall (FUTEX_WAKE, which never blocks) only when
+  // the thread is asleep: libstdc++ counts waiters.
+  bell_.fetch_add(1, std::memory_order_release);
+  bell_.notify_one();
+  return true;
+}
+
+LinkCounters LinkThread::counters() const noexcept {
+  // relaxed throughout: statistics only, see the header.
+  LinkCounters c;
+  c.offered = offered_.load(std::memory_order_relaxed);
+  c.published = published_.load(std::memory_order_relaxed);
+  c.dropped = full_.load(std::memory_order_relaxed) + lost_.load(std::memory_order_relaxed);
+  c.errors = errors_.load(std::memory_order_relaxed);
+  c.opens = opens_.load(std::memory_order_relaxed);
+  c.state = state_.load(std::memory_order_relaxed);
+  return c;
+}
+
+void LinkThread::run() noexcept {
+  (void)realtime::set_thread_name("rapport-link");
+  const std::string_view kind = link_->kind();
+  const int n = static_cast<int>(kind.size());
+  while (!stopping()) {
+    set_state(LinkState::Opening);
+    // Failures are logged on this thread, never the pipeline's; one line per
+    // attempt, so at most one per retry_s.
+    if (Status s = link_->open(); !s) {
+      bump(errors_);
+      LOG_WARN("link %.*s: open failed: %s", n, kind.data(), s.message().c_str());
+      set_state(LinkState::Down);
+      if (!wait_retry()) break;
+      continue;
+    }
+    bump(opens_);
+    LOG_INFO("link %.*s: up", n, kind.data());
+    set_state(LinkState::Up);
+    const bool stopped = pump();
+    link_->close();
+    if (stopped) break;
+    LOG_WARN("link %.*s: publish failed; closed", n, kind.data());
+    set_state(LinkState::Down);
+    if (!wait_retry()) break;
+  }
+  discard_queued();
+  set_state(LinkState::Stopped);
+}
+
+bool LinkThread::pump() noexcept {
+  for (;;) {
+    // acquire: pairs with offer()'s and request_stop()'s release ring.
+    const std::uint32_t seen = bell_.load(std::memory_order_acquire);
+    // Copied out before publishing, so the frame's slot is free while a slow
+    // link works: the pipeline keeps all kQueueFrames to run ahead in.
+    while (queue_.try_pop(frame_)) {
+      const Status s = link_->publish(frame_);
+      if (!s) {
+        bump(errors_);
+        bump(lost_);
+        return false;
+      }
+      bump(published_);
+      if (stopping()) return true;
+    }
+    if (stopping()) return true;
+    bell_.wait(seen, std::memory_order_acquire);
+  }
+}
+
+bool LinkThread::wait_retry() noexcept {
+  using clock = std::chrono::steady_clock;
+  const bool never = retry_s_ <= 0.0;
+  const auto until = clock::now() + std::chrono::duration_cast<clock::duration>(
+                                        std::chrono::duration<double>(never ? 0.0 : retry_s_));
+  while (!stopping()) {
+    discard_queued();
+    const auto now = clock::now();
+    if (!never && now >= until) return true;
+    std::this_thread::sleep_for(never ? clock::duration(kDownSlice) : std::min<clock::duration>(kDownSlice, until - now));
+  }
+  return false;
+}
+
+void LinkThread::discard_queued() noexcept {
+  while (queue_.front()) {
+    queue_.pop();
+    bump(lost_);
+  }
+}
+
+}  // namespace rapport::daemon
