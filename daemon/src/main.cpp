@@ -7,11 +7,14 @@
 #include <cinttypes>
 #include <cstdio>
 #include <filesystem>
+#include <optional>
 #include <thread>
 
 #include <CLI/CLI.hpp>
 
+#include "link_thread.hpp"
 #include "rapport/daemon/config.hpp"
+#include "rapport/daemon/drivers.hpp"
 #include "rapport/hal/clock.hpp"
 #include "rapport/daemon/log.hpp"
 #include "rapport/daemon/notify.hpp"
@@ -51,14 +54,9 @@ Result<Config> build_config(const Cli& cli) {
   Config c = std::move(loaded.value());
   if (!cli.source.empty())
     if (auto s = apply_source_override(c, cli.source); !s) return Result<Config>(s);
-  if (!cli.scenario.empty()) {
-    c.source.kind = SourceKind::Synthetic;
-    c.source.scenario = cli.scenario;
-  }
-  if (cli.fast) {
-    c.source.realtime_pace = false;
-    c.source.replay_recorded_speed = false;
-  }
+  if (!cli.scenario.empty())
+    if (auto s = apply_source_override(c, "synthetic:" + cli.scenario); !s) return Result<Config>(s);
+  if (cli.fast) apply_fast(c);
   if (!cli.status_socket.empty()) c.status.socket = cli.status_socket;
   if (!cli.record.empty()) c.record.dir = cli.record;
   if (cli.frames >= 0) c.max_frames = cli.frames;
@@ -73,16 +71,6 @@ Result<Config> build_config(const Cli& cli) {
   }
   if (auto s = validate(c); !s) return Result<Config>::error(c.origin + ": " + s.message());
   return c;
-}
-
-// The source's files (the source registry's entries will list their own).
-std::vector<std::string> source_files(const Config& c) {
-  switch (c.source.kind) {
-    case SourceKind::Synthetic: return {c.source.scenario.empty() ? "<built-in>/default.toml" : c.source.scenario};
-    case SourceKind::Replay: return {c.source.replay_dir};
-    case SourceKind::Aravis: return {c.source.calibration};
-  }
-  return {};
 }
 
 std::string status_line(const Pipeline& p, double fps) {
@@ -120,15 +108,21 @@ int run(const Cli& cli) {
     LOG_ERROR("%s: %s", config.origin.c_str(), source.message().c_str());
     return EX_CONFIG;
   }
+  auto link = make_link(config);
+  if (!link) {
+    LOG_ERROR("%s: %s", config.origin.c_str(), link.message().c_str());
+    return EX_CONFIG;
+  }
   if (auto s = check_people_files(config.detection, config.tracking.enabled); !s) {
     LOG_ERROR("%s: %s", config.origin.c_str(), s.message().c_str());
     return EX_CONFIG;
   }
   if (cli.check_config) {
-    std::printf("%s: configuration OK (source %s)\n", config.origin.c_str(), to_string(config.source.kind));
+    std::printf("%s: configuration OK (source %s, link %s)\n", config.origin.c_str(), config.source.kind.c_str(),
+                config.link.kind.c_str());
     // Every file start-up reads, so an operator sees which copy is used.
     if (config.origin.front() != '<') std::printf("  reads %s\n", config.origin.c_str());
-    for (const std::string& f : source_files(config)) std::printf("  reads %s\n", f.c_str());
+    for (const std::string& f : source_table().files(config.source)) std::printf("  reads %s\n", f.c_str());
     for (const std::string& f : people_files(config.detection, config.tracking.enabled))
       std::printf("  reads %s\n", f.c_str());
     return 0;
@@ -147,7 +141,12 @@ int run(const Cli& cli) {
     if (auto s = realtime::lock_memory(); !s)
       LOG_WARN("memory not locked, page faults may stall frames: %s", s.message().c_str());
 
+  // Beside the pipeline, which feeds it through offer(); kind "none" has no
+  // link and so no thread.
+  std::optional<LinkThread> link_thread;
+  if (link.value()) link_thread.emplace(std::move(link.value()), config.link.retry_s);
   Pipeline pipeline(config, std::move(source.value()));
+  pipeline.set_link(link_thread ? &*link_thread : nullptr);
   // --wait-for-client: set on the status thread when a client's request first
   // reads the snapshot (?STATUS, ?PEOPLE, ?DETECTIONS). Requests are served in
   // order, so a client that sent ?WATCH first is watching by then.
@@ -206,9 +205,10 @@ int run(const Cli& cli) {
     stop_status();
     return EX_UNAVAILABLE;
   }
+  if (link_thread) link_thread->start();
   if (!status_thread.joinable()) start_status();
-  LOG_INFO("rapportd %s: source %s, status socket %s", RAPPORT_VERSION, to_string(config.source.kind),
-           server.socket_path().c_str());
+  LOG_INFO("rapportd %s: source %s, link %s, status socket %s", RAPPORT_VERSION, config.source.kind.c_str(),
+           config.link.kind.c_str(), server.socket_path().c_str());
 
   const auto wd_usec = notify::watchdog_usec();
   const std::int64_t wd_period_ns = wd_usec ? static_cast<std::int64_t>(*wd_usec) * 1000 / 2 : 0;
@@ -271,6 +271,14 @@ int run(const Cli& cli) {
   pipeline.request_stop();
   status_stop.store(true, std::memory_order_relaxed);
   pipeline.join();
+  // After the pipeline, its only producer: nothing is offered once it stops.
+  if (link_thread) {
+    link_thread->request_stop();
+    link_thread->join();
+    const LinkCounters lc = link_thread->counters();
+    LOG_INFO("link %s: %" PRIu64 " frames offered, %" PRIu64 " published, %" PRIu64 " dropped, %" PRIu64
+             " errors", config.link.kind.c_str(), lc.offered, lc.published, lc.dropped, lc.errors);
+  }
   stop_status();
   server.close();
   LOG_INFO("stopped after %" PRIu64 " frames, %" PRIu64 " deadline misses", pipeline.processed(),
@@ -286,7 +294,8 @@ int main(int argc, char** argv) {
   app.add_option("-c,--config", cli.config_path, std::string("TOML configuration (default ") + kDefaultConfig +
                                                      " if present, else built-in defaults)");
   app.add_flag("--check-config", cli.check_config, "validate the configuration and exit");
-  app.add_option("--source", cli.source, "synthetic[:SCENARIO] | replay:DIR | aravis[:CAMERA]");
+  app.add_option("--source", cli.source, "NAME[:ARG], NAME one of " + source_table().names() +
+                                             "; e.g. synthetic:SCENARIO, replay:DIR");
   app.add_option("--scenario", cli.scenario, "synthetic world scenario (TOML)");
   app.add_option("--status-socket", cli.status_socket, "status socket path");
   app.add_option("--frames", cli.frames, "stop after N processed frames and exit 0")->check(CLI::NonNegativeNumber);

@@ -7,6 +7,7 @@
 
 #include <opencv2/imgproc.hpp>
 
+#include "link_thread.hpp"
 #include "rapport/daemon/people_setup.hpp"
 #include "scheduler_budget.hpp"
 #include "rapport/daemon/log.hpp"
@@ -86,6 +87,8 @@ struct Pipeline::Impl {
   perception::PeopleFrame people;
   SchedulerBudget budget{sched};
   std::span<const perception::cues::CueEntry> cue_table;
+  LinkThread* link = nullptr;
+  hal::LinkFrame link_frame{};
   DetectionReport last_detection{};
   hal::People last_people{};
 
@@ -248,6 +251,12 @@ void Pipeline::Impl::publish(const perception::FrameResult& r, const hal::Stereo
   else report.detection = DetectionReport{};
   last_detection = report.detection;
   last_people = report.people;
+  if (link) {
+    link_frame.sequence = frame.sequence;
+    link_frame.capture_wall_ns = frame.capture.wall_ns;
+    link_frame.people = r.people;
+    (void)link->offer(link_frame);  // never blocks: a full queue is counted by the link
+  }
 }
 
 void Pipeline::Impl::write_snapshot(std::int64_t now) {
@@ -424,6 +433,8 @@ Status Pipeline::start() {
   m.camera_thread = std::thread([&m] { m.camera_loop(); });
   return Status::ok();
 }
+
+void Pipeline::set_link(LinkThread* link) noexcept { impl_->link = link; }
 
 void Pipeline::request_stop() noexcept { impl_->stop.store(true, std::memory_order_relaxed); }
 

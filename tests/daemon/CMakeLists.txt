@@ -4,7 +4,7 @@ target_link_libraries(rapport_test_harness PUBLIC nlohmann_json::nlohmann_json)
 rapport_target_warnings(rapport_test_harness)
 
 add_executable(test_daemon_config test_config.cpp)
-target_link_libraries(test_daemon_config PRIVATE rapport_daemon_core GTest::gtest_main)
+target_link_libraries(test_daemon_config PRIVATE rapport_daemon_core rapport_synthetic rapport_replay GTest::gtest_main)
 target_compile_definitions(test_daemon_config PRIVATE RAPPORT_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 rapport_target_warnings(test_daemon_config)
 gtest_discover_tests(test_daemon_config)
@@ -22,7 +22,15 @@ gtest_discover_tests(test_rapportd PROPERTIES LABELS "concurrency;daemon" TIMEOU
 
 # The Cues stage with test tables (in-process pipeline, real threads).
 add_executable(test_cues_stage test_cues_stage.cpp)
-target_link_libraries(test_cues_stage PRIVATE rapport_daemon_core rapport_alloc_hook GTest::gtest_main)
+target_link_libraries(test_cues_stage PRIVATE rapport_daemon_core rapport_synthetic rapport_alloc_hook GTest::gtest_main)
 target_compile_definitions(test_cues_stage PRIVATE RAPPORT_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 rapport_target_warnings(test_cues_stage)
 gtest_discover_tests(test_cues_stage PROPERTIES LABELS "daemon" TIMEOUT 300 RUN_SERIAL TRUE)
+
+# LinkThread: the pipeline's side never waits on the link. Two threads, so
+# part of the TSan run.
+add_executable(test_link_thread test_link_thread.cpp)
+target_include_directories(test_link_thread PRIVATE ${CMAKE_SOURCE_DIR}/daemon/src)
+target_link_libraries(test_link_thread PRIVATE rapport_daemon_core rapport_alloc_hook GTest::gtest_main Threads::Threads)
+rapport_target_warnings(test_link_thread)
+gtest_discover_tests(test_link_thread PROPERTIES LABELS concurrency TIMEOUT 120)

@@ -11,6 +11,7 @@
 
 #include "rapport/daemon/config.hpp"
 #include "rapport/daemon/pipeline.hpp"
+#include "rapport/drivers/camera/synthetic/driver.hpp"
 #include "rapport/hal/clock.hpp"
 #include "rapport/perception/cues/cue.hpp"
 
@@ -74,8 +75,9 @@ constexpr cues::CueEntry kSlow[] = {{"slow", &cues::make_cue<SlowCue>}};
 
 daemon::Config two_people_config(int frames) {
   daemon::Config c;
-  c.source.scenario = RAPPORT_SOURCE_DIR "/tests/scenarios/daemon_people.toml";
-  c.source.realtime_pace = false;  // every frame, in order: the run is deterministic
+  auto& synthetic = c.source.options_of<drivers::synthetic::SyntheticDriver::Options>("synthetic");
+  synthetic.scenario = RAPPORT_SOURCE_DIR "/tests/scenarios/daemon_people.toml";
+  synthetic.source.pacing = drivers::synthetic::Pacing::AsFastAsPossible;  // every frame, in order
   c.detection.fuzzy_dir = RAPPORT_SOURCE_DIR "/config/fuzzy";
   c.realtime.lock_memory = false;
   c.max_frames = frames;

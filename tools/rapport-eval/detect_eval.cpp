@@ -4,8 +4,8 @@
 #include <cmath>
 #include <cstdio>
 
-#include "rapport/drivers/synthetic/synthetic_source.hpp"
 #include "rapport/daemon/people_setup.hpp"
+#include "rapport/drivers/camera/synthetic/synthetic_source.hpp"
 
 namespace rapport::eval {
 

@@ -15,6 +15,8 @@
 
 namespace rapport::daemon {
 
+class LinkThread;
+
 class Pipeline {
  public:
   // Runs the cues of perception's table (cue_table.hpp) ...
@@ -25,6 +27,10 @@ class Pipeline {
   ~Pipeline();
   Pipeline(const Pipeline&) = delete;
   Pipeline& operator=(const Pipeline&) = delete;
+
+  // The link thread each processed frame is offered to (before start();
+  // null: no link).
+  void set_link(LinkThread* link) noexcept;
 
   // Opens the source, preallocates every buffer and starts the threads.
   Status start();
