@@ -20,19 +20,24 @@ namespace rapport::perception {
 
 struct FaceDetectorConfig {
   std::string cascade_path = "/usr/share/opencv4/haarcascades/haarcascade_frontalface_default.xml";
-  // Pyramid step (>1). 1.15 rather than OpenCV's usual 1.1: in the detection
-  // scenarios it loses ~1% of the faces for ~40% less search.
+  // Pyramid step (>1): OpenCV's usual 1.1, the step the parity tests and
+  // bench_faces give detectMultiScale. A coarser step searches fewer windows
+  // but lets more faces fall between levels (rapport-eval detect on
+  // tests/scenarios/detect_*.toml scores the trade).
   float scale_factor = 1.1f;
   int min_neighbours = 3;         // grouping, as in detectMultiScale: a face needs MORE than this many raw hits
   float min_distance_m = 0.5f;    // working range; with face_width_m and f it bounds face sizes in px
   float max_distance_m = 5.0f;
-  // Metric width of a detection window on a face: frontalface_default's rects
-  // on synthetic GENKI faces at 0.8-2 m measure 0.196 +- 0.012 m (54 rects,
-  // tests/faces FaceWidth.MeasuredOnSyntheticFaces) -- wider than a face's
-  // ~0.16 m, since the cascade's box takes in the cheeks and forehead.
+  // Metric width of a detection window on a face: the mean width of
+  // frontalface_default's rects on synthetic GENKI faces at 0.8-2 m, which
+  // tests/faces FaceWidth.MeasuredOnSyntheticFaces measures and holds this
+  // default to -- wider than the 0.17 m brow-to-chin face (BodyModel::
+  // face_width_m), since the cascade's box takes in the cheeks and forehead.
   float face_width_m = 0.196f;
   // Depth gate: accept when |w*Z/f - face_width_m| <= tol*face_width_m. 0.25 keeps every
-  // face 0.4 found in the detection scenarios for ~a third fewer windows.
+  // face that 0.4 found in the detection scenarios, with fewer windows
+  // (rapport-eval detect); FaceWidth.MeasuredOnSyntheticFaces checks that it
+  // covers three standard deviations of the measured width.
   float width_tolerance = 0.25f;
   bool depth_gate = true;         // needs a depth image; windows whose centre depth is unknown: see below
   bool search_unknown_depth = false; // evaluate windows whose depth is unknown (slower)
@@ -99,9 +104,9 @@ class FaceDetector {
   std::span<const FaceCandidate> detect(const cv::Mat& gray, const cv::Mat& depth, const cv::Mat& foreground);
   const FaceDetectorStats& stats() const noexcept;
 
-  // Budget knob for the per-frame path: switches the upscaled far-face search
-  // off and on between frames (e.g. every other frame) without re-init. Only
-  // meaningful when init() had upscale_small_faces; no allocation.
+  // Switches the upscaled far-face search off and on between frames without
+  // re-init. Only meaningful when init() had upscale_small_faces; no
+  // allocation. The daemon leaves it on and bounds the search by max_windows.
   void set_far_search(bool enabled) noexcept;
 
   bool ready() const noexcept;
