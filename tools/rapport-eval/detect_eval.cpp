@@ -86,9 +86,9 @@ namespace {
 
 // The raw detector runs on a block of frames after the stage has run on all
 // of them. Interleaved, its unbounded search evicted the stage's cascade and
-// models from the cache before every frame, which put 2.5 ms on the stage's
-// p99 (15.0 against 12.5-12.7 ms on detect_*): a cost the daemon, which runs
-// no second detector, never pays. A block bounds the images held.
+// models from the cache before every frame, which inflated the stage's p99
+// on detect_*: a cost the daemon, which runs no second detector, never pays.
+// A block bounds the images held.
 constexpr int kBlock = 256;
 
 // What scoring the raw detector needs of a frame the stage has run on.

@@ -2,7 +2,7 @@
 // in OpenCV's universal intrinsics (SSE2 on x86-64, NEON on ARM; 128-bit, the
 // width every build target has). GCC does not vectorise the loop by itself:
 // it has too many selects, and a scalar version with branches mispredicts on
-// every edge and hole (it measured 3x slower).
+// every edge and hole (it was slower; bench_background times this one).
 #include <algorithm>
 #include <cstring>
 #include <limits>

@@ -100,8 +100,8 @@ class CompiledCascade {
   // those with live[k]: out[k] is what evaluate() returns for it (others:
   // unspecified). The four run through the stages together until all are
   // rejected: four lanes cost about what one window costs alone, so this
-  // pays even when only one lane is left (bench_faces: 2.9x on ungated
-  // frames, 1.7x gated, with all stages against only the first three).
+  // pays even when only one lane is left (bench_faces times the detector,
+  // gated and ungated).
   // Every window read must lie inside the integral images. Only for stump
   // cascades (batches()).
   void evaluate4(const std::int32_t* sum, const std::uint32_t* sqsum, int step, const bool live[4],

@@ -83,10 +83,11 @@ Status FaceDetector::Impl::setup(const FaceDetectorConfig& config, cv::Size size
     L.z_near = static_cast<float>(std::max<double>(cfg.min_distance_m, wmin * focal / w));
     L.z_far = static_cast<float>(std::min<double>(cfg.max_distance_m, wmax * focal / w));
     if (L.z_near > L.z_far) continue;
-    // OpenCV's rule: 2 px below scale 2, 1 px above. Measured on synthetic
-    // faces at 1-5 m (72 renders): 1 px everywhere finds 4 more far faces (all
-    // at 4.5 m, upscaled levels) for 3.8x the windows; 2 px everywhere loses 3
-    // near faces (too few raw hits for min_neighbours) for 5% fewer windows.
+    // OpenCV's rule: 2 px below scale 2, 1 px above. On the synthetic faces at
+    // 1-5 m of tests/faces FaceDepthGate.RecallAgainstDistance (run with
+    // step_px 1 or 2 to compare): 1 px everywhere finds a few more far faces
+    // (upscaled levels) for several times the windows; 2 px everywhere loses
+    // near faces (too few raw hits for min_neighbours) for few windows saved.
     L.step = cfg.step_px > 0 ? cfg.step_px : (s >= 2.f ? 1 : 2);
     L.ax.build(size.width, L.size.width);
     L.ay.build(size.height, L.size.height);

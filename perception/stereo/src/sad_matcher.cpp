@@ -20,8 +20,8 @@ constexpr Cost kMaxCost = std::numeric_limits<Cost>::max();
 constexpr int kLanes = 16;
 
 // Under ASan+UBSan a check on every byte keeps GCC from vectorising the
-// per-disparity kernels, and the sanitizer suite spent 70% of its time in
-// them (perf, rapport-eval detect). So those kernels run uninstrumented, and
+// per-disparity kernels, and the sanitizer suite spent most of its time in
+// them (perf over rapport-eval detect). So those kernels run uninstrumented, and
 // their callers check, once per row, that every region the kernels index is
 // addressable: an overrun is still reported, against the whole region.
 #if defined(__SANITIZE_ADDRESS__)
@@ -203,7 +203,8 @@ RAPPORT_KERNEL int choose(const Lanes& lanes, int ndisp, int uniqueness_ratio) n
 // the vertex of the symmetric V through them (equiangular fit, as StereoBM).
 // A SAD cost grows linearly, not quadratically, away from a true match; a
 // parabola here pulls the estimate towards whole pixels (7.25 px read as
-// 7.125, and 1.2% median depth error on the synthetic world against 0.7%).
+// 7.125) and raises the median depth error on the synthetic world (tests/
+// stereo Stereo.SyntheticDepthMatchesTruthInTheReferenceImage prints it).
 int subpixel16(int c_minus, int c0, int c_plus) noexcept {
   const int slope = std::max(c_minus, c_plus) - c0;  // >= 0: c0 is the minimum
   if (slope <= 0) return 0;

@@ -56,9 +56,10 @@ float ColourHistogram::adapt(const ColourHistogram& observed) noexcept {
 namespace {
 
 // Pixels of one colour sit side by side, so incrementing one histogram would
-// chain every add on the previous one's store (~9 cycles a pixel with a float
-// total). Two tallies taken in turn, integer unless weighted, halve the chain
-// and the float total becomes a count; they are folded into h once per call.
+// chain every add on the previous one's store (a store-to-load round trip a
+// pixel, longer with a float total). Two tallies taken in turn, integer
+// unless weighted, halve the chain and the float total becomes a count; they
+// are folded into h once per call (bench_colour times it).
 template <typename T>
 struct Tally {
   std::array<T, ColourHistogram::kMaxBins> t[2]{};

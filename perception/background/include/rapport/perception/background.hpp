@@ -44,8 +44,9 @@ struct BackgroundConfig {
   // Nearer depth whose colour is within this fraction of the tolerance of the
   // background's: the stereo window's overhang past an object's edge
   // ("foreground fattening"), not the object. 0 disables; 0.3 lifts StereoBM
-  // precision from 0.96 to 0.995 but costs 5 points of recall in the
-  // synthetic walk-in test (colour-matched clothes), so it is off.
+  // precision but costs more recall than it gains in the synthetic walk-in
+  // test (tests/background, colour-matched clothes; it prints both), so it is
+  // off.
   float nearer_colour_same = 0.0f;
 
   // Depth. The stereo error grows with Z^2 (dZ = Z^2 / (f b) * dd), so the

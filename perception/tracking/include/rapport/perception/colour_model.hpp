@@ -70,15 +70,15 @@ class HsvBinning {
 //
 // Why not a 32^3 table of 5-bit cells: with 68 bins over half the cells are
 // cut by a bin boundary (saturation bins are 0.11 wide; a cell spans ~0.04 of
-// S), so the cell centre's bin is wrong for ~15% of the pixels of both random
-// and synthetic frames; falling back to the exact integer path in those cells
-// ran 3x slower than cvtColor on sensor-noisy frames (unpredictable branches).
+// S), so the cell centre's bin is wrong for many pixels of both random and
+// synthetic frames; falling back to the exact integer path in those cells
+// ran slower than cvtColor on sensor-noisy frames (unpredictable branches).
 // The frame's colours are spatially coherent, so the table's working set per
 // frame is a small fraction of it. Indices fit 8 bits because
 // ColourHistogram holds at most 256 bins.
 class HsvQuantiser {
  public:
-  // Builds the table (~60 ms: every colour is binned once) and the image.
+  // Builds the table (start-up only: every colour is binned once) and the image.
   Status init(cv::Size size, const HsvBins& bins);
   // CV_8UC3 BGR of the init size; false (bins() untouched) otherwise.
   bool quantise(const cv::Mat& bgr) noexcept;

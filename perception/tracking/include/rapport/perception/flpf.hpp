@@ -12,8 +12,8 @@
 // Known limit: with no detections FSFI tops out at 0.5 (FaceOpenCVDistance
 // = 60 px) and FSC follows the better of FSRI/FSFI, so the weight hardly
 // changes as the head hypothesis slides down the body; a person walking in
-// close (the head climbing the image) leaves the estimate sagging 10-25 px.
-// Detections (the short-cut) remove it.
+// close (the head climbing the image) leaves the estimate sagging below the
+// head. Detections (the short-cut) remove it.
 #pragma once
 
 #include <array>
@@ -41,14 +41,15 @@ struct FlpfConfig {
   float sigma_px = 30.f;   // propagation noise N(0, sigma) in x and y (thesis: 30 px)
   // Short-cut (Fig. 3.8 step 1): the closest detected face is taken when its
   // head is within beta of the last head and its own weight pi_0 > gamma.
-  // 15 px is about half a face width at 1.5 m: far enough for a walking
-  // person at 15 fps, near enough not to jump to a neighbour.
+  // 15 px is about half a face width at 2.3 m (f = 400 px): far enough for a
+  // walking person at 15 fps, near enough not to jump to a neighbour; nearer
+  // than ~2.7 m beta_face_widths gives the larger beta.
   // gamma: the thesis' 0.8 was tuned on its inputs; with SAD stereo and our
-  // background a detected face's pi_0 is 0.6-0.8 (rapport-eval track:
-  // track_walk head RMSE 13.7 px at 0.8, 3.8 at 0.5, 3.5 at 0.3, while a
-  // lower value lets a neighbour's face capture a track more easily; with
-  // the silhouette and the depth gate, the whole track_* suite at 4 seeds:
-  // 2.09 px and 2.5 ID switches at 0.5, 2.87 px and 4.5 at 0.8).
+  // background a detected face's pi_0 often stays below 0.8, so the short-cut
+  // rarely fires, while a lower value lets a neighbour's face capture a track
+  // more easily (0.5 chosen on head RMSE and ID switches against 0.3 and 0.8:
+  // rapport-eval track tests/scenarios/track_*.toml, with [tracking] gamma
+  // varied).
   float beta_px = 15.f;
   float gamma = 0.5f;
   // beta grows with the person: at least this many face widths at the
