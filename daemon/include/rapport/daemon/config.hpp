@@ -74,9 +74,10 @@ struct DetectionSettings {
   // The robot's camera height (the PeopleBot's and the synthetic world's
   // default) turns the face search's height gate on.
   // A window budget bounds the face search's work per frame. With four
-  // windows evaluated at once, 12000 keeps the stage's p99 at 8.9-9.2 ms on
-  // the detect_* scenarios here, and the 0.7-3 m recall ratio at 0.998
-  // (8000: 7.8 ms and 0.970; beyond 12000 the budget rarely binds).
+  // windows evaluated at once, 12000 keeps the stage's p99 well inside its
+  // slot and raises the 0.7-3 m recall ratio over 8000's; beyond 12000 the
+  // budget rarely binds (README "Detection": rapport-eval detect
+  // tests/scenarios/detect_*.toml).
   DetectionSettings() {
     perception.faces.camera_height_m = 1.2f;
     perception.faces.max_windows = 12000;

@@ -48,9 +48,9 @@ struct TrackingConfig {
   // face, or when the best particle weighs at least support_weight: a person
   // walking out of view or fully hidden gives neither. 8 frames (0.53 s at
   // 15 fps) ride out a crossing's ~0.5 s of a hidden face and end a track
-  // that slid onto the background before it costs much (rapport-eval track,
-  // the track_* suite: head RMSE FLPF 16.0 -> 9.4 px, probabilistic 9.7 ->
-  // 5.9 px against 15 frames, 3 seeds; 5 frames: FLPF 13.2 px).
+  // that slid onto the background before it costs much (chosen on head RMSE
+  // against 5 and 15 frames: rapport-eval track tests/scenarios/track_*.toml,
+  // with [tracking] lose_after_frames varied).
   int lose_after_frames = 8;
   float support_weight = 0.3f;
   // The probabilistic tracker's weights are likelihoods relative to its
