@@ -2,8 +2,8 @@
 
 #include <cstdio>
 
-#include "rapport/fuzzy/fcl.hpp"
-#include "rapport/perception/flpf_rule_bases.hpp"
+#include "rapport/perception/fuzzy/fcl.hpp"
+#include "rapport/perception/tracking/flpf_rule_bases.hpp"
 
 namespace rapport::daemon {
 

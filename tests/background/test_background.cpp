@@ -8,7 +8,7 @@
 
 #include <opencv2/core.hpp>
 
-#include "rapport/perception/background.hpp"
+#include "rapport/perception/background/background.hpp"
 #include "rapport/realtime/alloc_counter.hpp"
 
 using namespace rapport;

@@ -10,7 +10,7 @@
 #include <opencv2/video/background_segm.hpp>
 
 #include "rapport/drivers/camera/synthetic/synthetic_source.hpp"
-#include "rapport/perception/stereo.hpp"
+#include "rapport/perception/stereo/stereo.hpp"
 
 namespace rapport::test {
 

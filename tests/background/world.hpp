@@ -10,7 +10,7 @@
 #include <opencv2/core.hpp>
 
 #include "rapport/drivers/camera/synthetic/scenario.hpp"
-#include "rapport/perception/background.hpp"
+#include "rapport/perception/background/background.hpp"
 
 namespace rapport::test {
 

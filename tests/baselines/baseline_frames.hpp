@@ -13,8 +13,8 @@
 
 #include "rapport/drivers/camera/synthetic/synthetic_source.hpp"
 #include "rapport/hal/stereo_frame.hpp"
-#include "rapport/perception/baseline_tracker.hpp"
-#include "rapport/perception/colour_model.hpp"
+#include "rapport/perception/baselines/baseline_tracker.hpp"
+#include "rapport/perception/tracking/colour_model.hpp"
 
 namespace rapport::test {
 

@@ -8,7 +8,7 @@
 #include <string>
 
 #include "baseline_frames.hpp"
-#include "rapport/perception/baseline_tracker.hpp"
+#include "rapport/perception/baselines/baseline_tracker.hpp"
 #include "rapport/realtime/alloc_counter.hpp"
 
 using namespace rapport;

@@ -10,7 +10,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "rapport/drivers/camera/synthetic/synthetic_source.hpp"
-#include "rapport/perception/face_detector.hpp"
+#include "rapport/perception/faces/face_detector.hpp"
 
 namespace rapport::test {
 

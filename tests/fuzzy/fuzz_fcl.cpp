@@ -6,7 +6,7 @@
 #include <cstring>
 #include <vector>
 
-#include "rapport/fuzzy/fcl.hpp"
+#include "rapport/perception/fuzzy/fcl.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   const std::string_view text(reinterpret_cast<const char*>(data), size);

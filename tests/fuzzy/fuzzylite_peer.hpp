@@ -22,7 +22,7 @@
 #include <string>
 #include <vector>
 
-#include "rapport/fuzzy/engine.hpp"
+#include "rapport/perception/fuzzy/engine.hpp"
 
 namespace rapport::fuzzy::testing {
 

@@ -5,8 +5,8 @@
 
 #include <cmath>
 
-#include "rapport/fuzzy/fcl.hpp"
-#include "rapport/fuzzy/lookup_table.hpp"
+#include "rapport/perception/fuzzy/fcl.hpp"
+#include "rapport/perception/fuzzy/lookup_table.hpp"
 #include "rapport/realtime/alloc_counter.hpp"
 #include "test_support.hpp"
 

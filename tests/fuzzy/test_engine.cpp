@@ -2,7 +2,7 @@
 
 #include <thread>
 
-#include "rapport/fuzzy/fcl.hpp"
+#include "rapport/perception/fuzzy/fcl.hpp"
 #include "test_support.hpp"
 
 namespace rf = rapport::fuzzy;

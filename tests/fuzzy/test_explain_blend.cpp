@@ -1,8 +1,8 @@
 #include <gtest/gtest.h>
 
-#include "rapport/fuzzy/blend.hpp"
-#include "rapport/fuzzy/explain.hpp"
-#include "rapport/fuzzy/fcl.hpp"
+#include "rapport/perception/fuzzy/blend.hpp"
+#include "rapport/perception/fuzzy/explain.hpp"
+#include "rapport/perception/fuzzy/fcl.hpp"
 
 namespace rf = rapport::fuzzy;
 

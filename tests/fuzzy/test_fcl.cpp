@@ -1,6 +1,6 @@
 #include <gtest/gtest.h>
 
-#include "rapport/fuzzy/fcl.hpp"
+#include "rapport/perception/fuzzy/fcl.hpp"
 #include "test_support.hpp"
 
 namespace rf = rapport::fuzzy;

@@ -8,7 +8,7 @@
 #include <cstdio>
 
 #include "fuzzylite_peer.hpp"
-#include "rapport/fuzzy/fcl.hpp"
+#include "rapport/perception/fuzzy/fcl.hpp"
 #include "test_support.hpp"
 
 namespace rf = rapport::fuzzy;

@@ -7,8 +7,8 @@
 #include <random>
 #include <thread>
 
-#include "rapport/fuzzy/fcl.hpp"
-#include "rapport/fuzzy/lookup_table.hpp"
+#include "rapport/perception/fuzzy/fcl.hpp"
+#include "rapport/perception/fuzzy/lookup_table.hpp"
 #include "test_support.hpp"
 
 namespace rf = rapport::fuzzy;

@@ -6,7 +6,7 @@
 #include <cctype>
 #include <random>
 
-#include "rapport/fuzzy/fcl.hpp"
+#include "rapport/perception/fuzzy/fcl.hpp"
 #include "test_support.hpp"
 
 namespace rf = rapport::fuzzy;

@@ -2,7 +2,7 @@
 
 #include <random>
 
-#include "rapport/fuzzy/term.hpp"
+#include "rapport/perception/fuzzy/term.hpp"
 
 using rapport::fuzzy::Knot;
 using rapport::fuzzy::Term;

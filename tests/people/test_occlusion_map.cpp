@@ -5,7 +5,7 @@
 
 #include <opencv2/imgcodecs.hpp>
 
-#include "rapport/perception/occlusion_map.hpp"
+#include "rapport/perception/people/occlusion_map.hpp"
 #include "rapport/realtime/alloc_counter.hpp"
 #include "world.hpp"
 

@@ -2,8 +2,8 @@
 
 #include <cmath>
 
-#include "rapport/fuzzy/fcl.hpp"
-#include "rapport/perception/person_tests.hpp"
+#include "rapport/perception/fuzzy/fcl.hpp"
+#include "rapport/perception/people/person_tests.hpp"
 #include "rapport/realtime/alloc_counter.hpp"
 #include "world.hpp"
 

@@ -4,7 +4,7 @@
 #include <numbers>
 #include <vector>
 
-#include "rapport/perception/projection.hpp"
+#include "rapport/perception/people/projection.hpp"
 #include "world.hpp"
 
 using namespace rapport;

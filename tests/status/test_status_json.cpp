@@ -31,7 +31,7 @@ StatusSnapshot sample_snapshot() {
   s.fps = 14.98f;
   s.budget_ms = 66.6667f;
   s.frame = {8.1f, 12.3f, 15.0f, 0};
-  for (int i = 0; i < kStageCount; ++i) s.stages[static_cast<std::size_t>(i)] = {0.5f * static_cast<float>(i + 1), 1.f, 2.f, static_cast<std::uint64_t>(i)};
+  for (std::size_t i = 0; i < kStageCount; ++i) s.stages[i] = {0.5f * static_cast<float>(i + 1), 1.f, 2.f, static_cast<std::uint64_t>(i)};
   s.deadline_misses = 3;
   s.allocations_per_frame = 0.0;
   s.tracker_budget_cuts = 2;

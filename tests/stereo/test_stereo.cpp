@@ -6,7 +6,7 @@
 #include <map>
 
 #include "middlebury.hpp"
-#include "rapport/perception/stereo.hpp"
+#include "rapport/perception/stereo/stereo.hpp"
 #include "rapport/realtime/alloc_counter.hpp"
 #include "synthetic_pair.hpp"
 

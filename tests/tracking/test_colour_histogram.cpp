@@ -7,8 +7,8 @@
 
 #include <opencv2/imgproc.hpp>
 
-#include "rapport/perception/colour_model.hpp"
-#include "rapport/perception/occlusion_map.hpp"
+#include "rapport/perception/tracking/colour_model.hpp"
+#include "rapport/perception/people/occlusion_map.hpp"
 #include "rapport/realtime/alloc_counter.hpp"
 #include "tracking_frames.hpp"
 

@@ -11,9 +11,9 @@
 #include <opencv2/imgproc.hpp>
 
 #include "rapport/drivers/camera/synthetic/synthetic_source.hpp"
-#include "rapport/perception/condensation.hpp"
-#include "rapport/perception/occlusion_map.hpp"
-#include "rapport/perception/person_tests.hpp"
+#include "rapport/perception/tracking/condensation.hpp"
+#include "rapport/perception/people/occlusion_map.hpp"
+#include "rapport/perception/people/person_tests.hpp"
 #include "rapport/realtime/alloc_counter.hpp"
 #include "tracking_frames.hpp"
 

@@ -14,10 +14,10 @@
 #include <vector>
 
 #include "rapport/drivers/camera/synthetic/synthetic_source.hpp"
-#include "rapport/fuzzy/fcl.hpp"
-#include "rapport/perception/flpf.hpp"
-#include "rapport/perception/occlusion_map.hpp"
-#include "rapport/perception/person_tests.hpp"
+#include "rapport/perception/fuzzy/fcl.hpp"
+#include "rapport/perception/tracking/flpf.hpp"
+#include "rapport/perception/people/occlusion_map.hpp"
+#include "rapport/perception/people/person_tests.hpp"
 #include "rapport/realtime/alloc_counter.hpp"
 #include "tracking_frames.hpp"
 

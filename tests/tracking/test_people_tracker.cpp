@@ -12,9 +12,9 @@
 
 #include <opencv2/imgproc.hpp>
 
-#include "rapport/fuzzy/fcl.hpp"
-#include "rapport/perception/people_tracker.hpp"
-#include "rapport/perception/person_tests.hpp"
+#include "rapport/perception/fuzzy/fcl.hpp"
+#include "rapport/perception/tracking/people_tracker.hpp"
+#include "rapport/perception/people/person_tests.hpp"
 #include "rapport/realtime/alloc_counter.hpp"
 #include "tracking_frames.hpp"
 

@@ -7,7 +7,7 @@
 
 #include <opencv2/imgproc.hpp>
 
-#include "rapport/perception/colour_model.hpp"
+#include "rapport/perception/tracking/colour_model.hpp"
 #include "tracking_frames.hpp"
 
 using namespace rapport;

@@ -9,7 +9,7 @@
 
 #include <opencv2/imgproc.hpp>
 
-#include "rapport/perception/occlusion_map.hpp"
+#include "rapport/perception/people/occlusion_map.hpp"
 #include "silhouette_head.hpp"
 
 namespace {

@@ -14,10 +14,10 @@
 
 #include "rapport/drivers/camera/synthetic/synthetic_source.hpp"
 #include "rapport/hal/stereo_frame.hpp"
-#include "rapport/perception/colour_model.hpp"
-#include "rapport/perception/face_detector.hpp"
-#include "rapport/perception/flpf.hpp"
-#include "rapport/perception/projection.hpp"
+#include "rapport/perception/tracking/colour_model.hpp"
+#include "rapport/perception/faces/face_detector.hpp"
+#include "rapport/perception/tracking/flpf.hpp"
+#include "rapport/perception/people/projection.hpp"
 
 namespace rapport::test {
 

@@ -11,10 +11,10 @@
 
 #include "detect_eval.hpp"
 #include "rapport/drivers/camera/synthetic/synthetic_source.hpp"
-#include "rapport/fuzzy/fcl.hpp"
-#include "rapport/perception/baseline_tracker.hpp"
-#include "rapport/perception/people_tracker.hpp"
-#include "rapport/perception/person_tests.hpp"
+#include "rapport/perception/fuzzy/fcl.hpp"
+#include "rapport/perception/baselines/baseline_tracker.hpp"
+#include "rapport/perception/tracking/people_tracker.hpp"
+#include "rapport/perception/people/person_tests.hpp"
 
 namespace rapport::eval {
 

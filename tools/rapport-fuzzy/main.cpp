@@ -13,8 +13,8 @@
 #include <string>
 #include <vector>
 
-#include "rapport/fuzzy/explain.hpp"
-#include "rapport/fuzzy/fcl.hpp"
+#include "rapport/perception/fuzzy/explain.hpp"
+#include "rapport/perception/fuzzy/fcl.hpp"
 
 namespace rf = rapport::fuzzy;
 

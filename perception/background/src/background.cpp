@@ -1,4 +1,4 @@
-#include "rapport/perception/background.hpp"
+#include "rapport/perception/background/background.hpp"
 
 #include <algorithm>
 #include <cmath>

@@ -9,7 +9,7 @@
 
 #include <opencv2/core/hal/intrin.hpp>
 
-#include "rapport/perception/background.hpp"
+#include "rapport/perception/background/background.hpp"
 
 namespace rapport::perception {
 

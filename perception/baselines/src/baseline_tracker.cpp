@@ -1,5 +1,5 @@
 // The factory and the configurations' checks.
-#include "rapport/perception/baseline_tracker.hpp"
+#include "rapport/perception/baselines/baseline_tracker.hpp"
 
 #include <array>
 #include <cmath>

@@ -6,7 +6,7 @@
 
 #include <opencv2/core.hpp>
 
-#include "rapport/perception/baseline_tracker.hpp"
+#include "rapport/perception/baselines/baseline_tracker.hpp"
 
 namespace rapport::perception::baselines {
 

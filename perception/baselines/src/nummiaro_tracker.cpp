@@ -20,7 +20,7 @@
 #include <cstdint>
 
 #include "baselines_internal.hpp"
-#include "rapport/perception/particle_rng.hpp"
+#include "rapport/perception/tracking/particle_rng.hpp"
 
 namespace rapport::perception::baselines {
 

@@ -10,7 +10,7 @@
 #include "cascade.hpp"
 #include "grouping.hpp"
 #include "pyramid.hpp"
-#include "rapport/perception/face_detector.hpp"
+#include "rapport/perception/faces/face_detector.hpp"
 
 namespace rapport::perception {
 

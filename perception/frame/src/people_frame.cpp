@@ -4,7 +4,7 @@
 #include <cmath>
 #include <limits>
 
-#include "rapport/fuzzy/fcl.hpp"
+#include "rapport/perception/fuzzy/fcl.hpp"
 #include "rapport/hal/clock.hpp"
 
 namespace rapport::perception {

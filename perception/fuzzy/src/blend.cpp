@@ -1,4 +1,4 @@
-#include "rapport/fuzzy/blend.hpp"
+#include "rapport/perception/fuzzy/blend.hpp"
 
 namespace rapport::fuzzy {
 

@@ -1,4 +1,4 @@
-#include "rapport/fuzzy/engine.hpp"
+#include "rapport/perception/fuzzy/engine.hpp"
 
 #include <algorithm>
 #include <atomic>

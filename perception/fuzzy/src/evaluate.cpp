@@ -8,7 +8,7 @@
 #include <cmath>
 
 #include "norms.hpp"
-#include "rapport/fuzzy/engine.hpp"
+#include "rapport/perception/fuzzy/engine.hpp"
 
 namespace rapport::fuzzy {
 

@@ -1,4 +1,4 @@
-#include "rapport/fuzzy/explain.hpp"
+#include "rapport/perception/fuzzy/explain.hpp"
 
 #include <algorithm>
 

@@ -3,7 +3,7 @@
 // at the token that caused it. Internally errors unwind as a local exception
 // that never leaves parse_fcl(). Here: the function block, variables,
 // FUZZIFY / DEFUZZIFY and terms; rule blocks are in fcl_rules.cpp.
-#include "rapport/fuzzy/fcl.hpp"
+#include "rapport/perception/fuzzy/fcl.hpp"
 
 #include <fstream>
 #include <optional>

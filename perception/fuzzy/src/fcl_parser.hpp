@@ -10,7 +10,7 @@
 #include <vector>
 
 #include "fcl_lexer.hpp"
-#include "rapport/fuzzy/fcl.hpp"
+#include "rapport/perception/fuzzy/fcl.hpp"
 
 namespace rapport::fuzzy {
 

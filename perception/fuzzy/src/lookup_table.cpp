@@ -1,4 +1,4 @@
-#include "rapport/fuzzy/lookup_table.hpp"
+#include "rapport/perception/fuzzy/lookup_table.hpp"
 
 #include <algorithm>
 #include <cmath>

@@ -4,7 +4,7 @@
 
 #include <algorithm>
 
-#include "rapport/fuzzy/engine.hpp"
+#include "rapport/perception/fuzzy/engine.hpp"
 
 namespace rapport::fuzzy::detail {
 

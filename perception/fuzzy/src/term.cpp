@@ -1,4 +1,4 @@
-#include "rapport/fuzzy/term.hpp"
+#include "rapport/perception/fuzzy/term.hpp"
 
 #include <algorithm>
 #include <limits>

@@ -1,4 +1,4 @@
-#include "rapport/perception/occlusion_map.hpp"
+#include "rapport/perception/people/occlusion_map.hpp"
 
 #include <algorithm>
 #include <cmath>

@@ -1,4 +1,4 @@
-#include "rapport/perception/person_tests.hpp"
+#include "rapport/perception/people/person_tests.hpp"
 
 #include <algorithm>
 #include <array>

@@ -1,4 +1,4 @@
-#include "rapport/perception/projection.hpp"
+#include "rapport/perception/people/projection.hpp"
 
 #include <algorithm>
 #include <cmath>

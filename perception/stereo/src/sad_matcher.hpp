@@ -19,7 +19,7 @@
 
 #include <opencv2/core.hpp>
 
-#include "rapport/perception/stereo.hpp"
+#include "rapport/perception/stereo/stereo.hpp"
 #include "speckle_filter.hpp"
 
 namespace rapport::perception::detail {

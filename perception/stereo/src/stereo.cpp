@@ -1,4 +1,4 @@
-#include "rapport/perception/stereo.hpp"
+#include "rapport/perception/stereo/stereo.hpp"
 
 #include <cmath>
 #include <limits>

@@ -2,7 +2,7 @@
 #include <cmath>
 #include <type_traits>
 
-#include "rapport/perception/colour_model.hpp"
+#include "rapport/perception/tracking/colour_model.hpp"
 
 namespace rapport::perception {
 

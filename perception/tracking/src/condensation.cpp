@@ -1,13 +1,13 @@
 // The probabilistic tracker of thesis Sec. 3.1; see condensation.hpp for the
 // frame protocol and the cues' parameters.
-#include "rapport/perception/condensation.hpp"
+#include "rapport/perception/tracking/condensation.hpp"
 
 #include <algorithm>
 #include <cmath>
 #include <string>
 
 #include "condensation_internal.hpp"
-#include "rapport/perception/person_tests.hpp"
+#include "rapport/perception/people/person_tests.hpp"
 
 namespace rapport::perception {
 

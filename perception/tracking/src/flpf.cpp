@@ -1,13 +1,13 @@
 // The FLPF of thesis Sec. 3.2.1 (Fig. 3.8, 3.9); see flpf.hpp for the frame
 // protocol and config/fuzzy/README.md for the fuzzy systems' inputs.
-#include "rapport/perception/flpf.hpp"
+#include "rapport/perception/tracking/flpf.hpp"
 
 #include <algorithm>
 #include <cmath>
 #include <limits>
 #include <string>
 
-#include "rapport/perception/person_tests.hpp"
+#include "rapport/perception/people/person_tests.hpp"
 #include "silhouette_head.hpp"
 
 namespace rapport::perception {

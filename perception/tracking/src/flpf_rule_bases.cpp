@@ -1,8 +1,8 @@
-#include "rapport/perception/flpf_rule_bases.hpp"
+#include "rapport/perception/tracking/flpf_rule_bases.hpp"
 
 #include <utility>
 
-#include "rapport/fuzzy/fcl.hpp"
+#include "rapport/perception/fuzzy/fcl.hpp"
 
 namespace rapport::perception {
 

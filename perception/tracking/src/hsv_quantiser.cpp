@@ -2,7 +2,7 @@
 #include <cmath>
 #include <string>
 
-#include "rapport/perception/colour_model.hpp"
+#include "rapport/perception/tracking/colour_model.hpp"
 
 namespace rapport::perception {
 

@@ -1,4 +1,4 @@
-#include "rapport/perception/people_tracker.hpp"
+#include "rapport/perception/tracking/people_tracker.hpp"
 
 #include <algorithm>
 #include <cmath>

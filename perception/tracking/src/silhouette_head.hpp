@@ -10,8 +10,8 @@
 #include <opencv2/core.hpp>
 
 #include "rapport/hal/calibration.hpp"
-#include "rapport/perception/flpf.hpp"
-#include "rapport/perception/projection.hpp"
+#include "rapport/perception/tracking/flpf.hpp"
+#include "rapport/perception/people/projection.hpp"
 
 namespace rapport::perception::detail {
 

@@ -11,8 +11,8 @@
 #include <opencv2/video/background_segm.hpp>
 
 #include "rapport/drivers/camera/synthetic/synthetic_source.hpp"
-#include "rapport/perception/background.hpp"
-#include "rapport/perception/stereo.hpp"
+#include "rapport/perception/background/background.hpp"
+#include "rapport/perception/stereo/stereo.hpp"
 #include "rapport/realtime/alloc_counter.hpp"
 
 namespace {

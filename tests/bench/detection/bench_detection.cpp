@@ -23,8 +23,8 @@
 
 #include "rapport/daemon/config.hpp"
 #include "rapport/drivers/camera/synthetic/synthetic_source.hpp"
-#include "rapport/fuzzy/fcl.hpp"
-#include "rapport/perception/people_detector.hpp"
+#include "rapport/perception/fuzzy/fcl.hpp"
+#include "rapport/perception/detection/people_detector.hpp"
 #include "rapport/realtime/alloc_counter.hpp"
 
 namespace {

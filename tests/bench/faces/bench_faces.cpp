@@ -15,7 +15,7 @@
 #include <opencv2/objdetect.hpp>
 
 #include "rapport/drivers/camera/synthetic/synthetic_source.hpp"
-#include "rapport/perception/face_detector.hpp"
+#include "rapport/perception/faces/face_detector.hpp"
 #include "rapport/realtime/alloc_counter.hpp"
 
 namespace {

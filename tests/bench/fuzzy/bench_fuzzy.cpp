@@ -16,8 +16,8 @@
 #include <set>
 
 #include "fuzzylite_peer.hpp"
-#include "rapport/fuzzy/fcl.hpp"
-#include "rapport/fuzzy/lookup_table.hpp"
+#include "rapport/perception/fuzzy/fcl.hpp"
+#include "rapport/perception/fuzzy/lookup_table.hpp"
 #include "test_support.hpp"
 
 namespace rf = rapport::fuzzy;

@@ -18,7 +18,7 @@
 #include <opencv2/core/utility.hpp>
 #include <opencv2/imgproc.hpp>
 
-#include "rapport/perception/stereo.hpp"
+#include "rapport/perception/stereo/stereo.hpp"
 #include "rapport/realtime/alloc_counter.hpp"
 #include "synthetic_pair.hpp"
 

@@ -10,8 +10,8 @@
 #include <string_view>
 
 #include "rapport/hal/status.hpp"
-#include "rapport/perception/people_detector.hpp"
-#include "rapport/perception/people_tracker.hpp"
+#include "rapport/perception/detection/people_detector.hpp"
+#include "rapport/perception/tracking/people_tracker.hpp"
 #include "rapport/realtime/budget_scheduler.hpp"
 
 namespace rapport::daemon {

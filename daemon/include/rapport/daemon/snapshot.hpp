@@ -10,7 +10,7 @@
 
 #include "rapport/hal/frame_source.hpp"
 #include "rapport/hal/person.hpp"
-#include "rapport/perception/detection_frame.hpp"
+#include "rapport/perception/detection/detection_frame.hpp"
 #include "rapport/perception/frame/people_frame.hpp"
 #include "rapport/realtime/budget_scheduler.hpp"
 

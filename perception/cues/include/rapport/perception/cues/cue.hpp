@@ -27,10 +27,10 @@
 #include "rapport/hal/calibration.hpp"
 #include "rapport/hal/person.hpp"
 #include "rapport/hal/status.hpp"
-#include "rapport/perception/occlusion_map.hpp"
-#include "rapport/perception/people_detector.hpp"
-#include "rapport/perception/projection.hpp"
-#include "rapport/perception/track.hpp"
+#include "rapport/perception/people/occlusion_map.hpp"
+#include "rapport/perception/detection/detection_frame.hpp"
+#include "rapport/perception/people/projection.hpp"
+#include "rapport/perception/tracking/track.hpp"
 
 namespace rapport::perception::cues {
 

@@ -27,10 +27,10 @@
 #include "rapport/hal/stereo_frame.hpp"
 #include "rapport/hal/status.hpp"
 #include "rapport/perception/cues/cue.hpp"
-#include "rapport/perception/detection_frame.hpp"
+#include "rapport/perception/detection/detection_frame.hpp"
 #include "rapport/perception/frame/frame_budget.hpp"
-#include "rapport/perception/people_detector.hpp"
-#include "rapport/perception/people_tracker.hpp"
+#include "rapport/perception/detection/people_detector.hpp"
+#include "rapport/perception/tracking/people_tracker.hpp"
 
 namespace rapport::perception {
 

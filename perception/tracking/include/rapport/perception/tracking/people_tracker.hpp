@@ -25,16 +25,16 @@
 
 #include <opencv2/core.hpp>
 
-#include "rapport/fuzzy/engine.hpp"
+#include "rapport/perception/fuzzy/engine.hpp"
 #include "rapport/hal/calibration.hpp"
 #include "rapport/hal/person.hpp"
 #include "rapport/hal/status.hpp"
-#include "rapport/perception/colour_model.hpp"
-#include "rapport/perception/condensation.hpp"
-#include "rapport/perception/flpf.hpp"
-#include "rapport/perception/occlusion_map.hpp"
-#include "rapport/perception/detection_frame.hpp"
-#include "rapport/perception/track.hpp"
+#include "rapport/perception/tracking/colour_model.hpp"
+#include "rapport/perception/tracking/condensation.hpp"
+#include "rapport/perception/tracking/flpf.hpp"
+#include "rapport/perception/people/occlusion_map.hpp"
+#include "rapport/perception/detection/detection_frame.hpp"
+#include "rapport/perception/tracking/track.hpp"
 
 namespace rapport::perception {
 

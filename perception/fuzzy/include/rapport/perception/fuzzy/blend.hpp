@@ -7,7 +7,7 @@
 #include <cmath>
 #include <string_view>
 
-#include "rapport/fuzzy/engine.hpp"
+#include "rapport/perception/fuzzy/engine.hpp"
 
 namespace rapport::fuzzy {
 

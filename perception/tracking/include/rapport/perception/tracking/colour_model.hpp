@@ -16,7 +16,7 @@
 #include <opencv2/core.hpp>
 
 #include "rapport/hal/status.hpp"
-#include "rapport/perception/projection.hpp"
+#include "rapport/perception/people/projection.hpp"
 
 namespace rapport::perception {
 

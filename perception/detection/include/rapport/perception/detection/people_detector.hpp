@@ -14,16 +14,16 @@
 
 #include <opencv2/core.hpp>
 
-#include "rapport/fuzzy/engine.hpp"
+#include "rapport/perception/fuzzy/engine.hpp"
 #include "rapport/hal/calibration.hpp"
 #include "rapport/hal/status.hpp"
-#include "rapport/perception/background.hpp"
-#include "rapport/perception/detection_frame.hpp"
-#include "rapport/perception/face_detector.hpp"
-#include "rapport/perception/occlusion_map.hpp"
-#include "rapport/perception/person_tests.hpp"
-#include "rapport/perception/projection.hpp"
-#include "rapport/perception/stereo.hpp"
+#include "rapport/perception/background/background.hpp"
+#include "rapport/perception/detection/detection_frame.hpp"
+#include "rapport/perception/faces/face_detector.hpp"
+#include "rapport/perception/people/occlusion_map.hpp"
+#include "rapport/perception/people/person_tests.hpp"
+#include "rapport/perception/people/projection.hpp"
+#include "rapport/perception/stereo/stereo.hpp"
 
 namespace rapport::perception {
 

@@ -26,7 +26,7 @@
 #include <opencv2/core.hpp>
 
 #include "rapport/hal/status.hpp"
-#include "rapport/perception/colour_model.hpp"
+#include "rapport/perception/tracking/colour_model.hpp"
 
 namespace rapport::perception {
 

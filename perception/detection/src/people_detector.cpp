@@ -1,4 +1,4 @@
-#include "rapport/perception/people_detector.hpp"
+#include "rapport/perception/detection/people_detector.hpp"
 
 #include <algorithm>
 #include <chrono>

@@ -23,15 +23,15 @@
 
 #include <opencv2/core.hpp>
 
-#include "rapport/fuzzy/engine.hpp"
+#include "rapport/perception/fuzzy/engine.hpp"
 #include "rapport/hal/calibration.hpp"
 #include "rapport/hal/status.hpp"
-#include "rapport/perception/colour_model.hpp"
-#include "rapport/perception/flpf_rule_bases.hpp"
-#include "rapport/perception/occlusion_map.hpp"
-#include "rapport/perception/particle_rng.hpp"
-#include "rapport/perception/projection.hpp"
-#include "rapport/perception/track.hpp"
+#include "rapport/perception/tracking/colour_model.hpp"
+#include "rapport/perception/tracking/flpf_rule_bases.hpp"
+#include "rapport/perception/people/occlusion_map.hpp"
+#include "rapport/perception/tracking/particle_rng.hpp"
+#include "rapport/perception/people/projection.hpp"
+#include "rapport/perception/tracking/track.hpp"
 
 namespace rapport::perception {
 

@@ -26,11 +26,11 @@
 
 #include "rapport/hal/calibration.hpp"
 #include "rapport/hal/status.hpp"
-#include "rapport/perception/colour_model.hpp"
-#include "rapport/perception/flpf.hpp"  // FrameInputs, StepResult
-#include "rapport/perception/particle_rng.hpp"
-#include "rapport/perception/projection.hpp"
-#include "rapport/perception/track.hpp"
+#include "rapport/perception/tracking/colour_model.hpp"
+#include "rapport/perception/tracking/flpf.hpp"  // FrameInputs, StepResult
+#include "rapport/perception/tracking/particle_rng.hpp"
+#include "rapport/perception/people/projection.hpp"
+#include "rapport/perception/tracking/track.hpp"
 
 namespace rapport::perception {
 

@@ -12,7 +12,7 @@
 
 #include "rapport/hal/calibration.hpp"
 #include "rapport/hal/status.hpp"
-#include "rapport/perception/projection.hpp"
+#include "rapport/perception/people/projection.hpp"
 
 namespace rapport::perception {
 

@@ -6,7 +6,7 @@
 
 #include <opencv2/core/types.hpp>
 
-#include "rapport/perception/colour_model.hpp"
+#include "rapport/perception/tracking/colour_model.hpp"
 
 namespace rapport::perception {
 

@@ -6,7 +6,7 @@
 #include <string>
 #include <vector>
 
-#include "rapport/fuzzy/engine.hpp"
+#include "rapport/perception/fuzzy/engine.hpp"
 
 namespace rapport::fuzzy {
 

@@ -10,10 +10,10 @@
 
 #include <opencv2/core.hpp>
 
-#include "rapport/fuzzy/engine.hpp"
+#include "rapport/perception/fuzzy/engine.hpp"
 #include "rapport/hal/status.hpp"
-#include "rapport/perception/occlusion_map.hpp"
-#include "rapport/perception/projection.hpp"
+#include "rapport/perception/people/occlusion_map.hpp"
+#include "rapport/perception/people/projection.hpp"
 
 namespace rapport::perception {
 

@@ -12,7 +12,7 @@
 #include <string_view>
 #include <vector>
 
-#include "rapport/fuzzy/term.hpp"
+#include "rapport/perception/fuzzy/term.hpp"
 #include "rapport/hal/status.hpp"
 
 namespace rapport::fuzzy {

@@ -11,8 +11,8 @@
 
 #include <opencv2/core/types.hpp>
 
-#include "rapport/perception/person_tests.hpp"
-#include "rapport/perception/projection.hpp"
+#include "rapport/perception/people/person_tests.hpp"
+#include "rapport/perception/people/projection.hpp"
 
 namespace rapport::perception {
 

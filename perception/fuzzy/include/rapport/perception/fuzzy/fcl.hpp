@@ -9,7 +9,7 @@
 #include <string>
 #include <string_view>
 
-#include "rapport/fuzzy/engine.hpp"
+#include "rapport/perception/fuzzy/engine.hpp"
 #include "rapport/hal/status.hpp"
 
 namespace rapport::fuzzy {

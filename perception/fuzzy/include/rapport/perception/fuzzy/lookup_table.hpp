@@ -12,7 +12,7 @@
 #include <span>
 #include <vector>
 
-#include "rapport/fuzzy/engine.hpp"
+#include "rapport/perception/fuzzy/engine.hpp"
 #include "rapport/hal/status.hpp"
 
 namespace rapport::fuzzy {

@@ -4,7 +4,7 @@
 
 #include <string>
 
-#include "rapport/fuzzy/engine.hpp"
+#include "rapport/perception/fuzzy/engine.hpp"
 #include "rapport/hal/status.hpp"
 
 namespace rapport::perception {
