@@ -9,7 +9,7 @@ PKGS=(
   libsystemd-dev libtomlplusplus-dev nlohmann-json3-dev libcli11-dev
   libgtest-dev libgmock-dev googletest libbenchmark-dev libboost-dev
   libfuzzylite-dev fuzzylite
-  clang-14 libclang-rt-14-dev
+  clang-14 libclang-rt-14-dev clang-format-14 clang-tidy-14
   debhelper lintian dpkg-dev systemd man-db python3 adduser passwd
 )
 missing=()
