@@ -27,9 +27,10 @@ done
 failed=0
 
 # 1. Formatting, every C++ file we keep in git (generated sources are not).
+# One clang-format per batch of files; the files named in its diagnostics fail.
 mapfile -t unformatted < <(git ls-files -z -- '*.cpp' '*.hpp' '*.h' '*.cpp.in' |
-  xargs -0 -r -n 16 -P "$jobs" sh -c 'for f; do "$0" --dry-run -Werror "$f" >/dev/null 2>&1 || echo "$f"; done' "$fmt" |
-  sort)
+  { xargs -0 -r -n 60 "$fmt" --dry-run -Werror --ferror-limit=1 2>&1 || true; } |
+  sed -n 's/^\(.*\):[0-9]*:[0-9]*: error: .*/\1/p' | sort -u)
 if [ ${#unformatted[@]} -gt 0 ]; then
   failed=1
   echo "check-style: ${#unformatted[@]} file(s) not formatted by .clang-format:"
@@ -116,7 +117,7 @@ EOF
     esac
   done
   if [ ${#tus[@]} -eq 0 ]; then
-    echo "check-style: clang-tidy: no C++ changes since $(git rev-parse --short "$base" 2>/dev/null || echo "$base")"
+    echo "check-style: clang-tidy: nothing to check (no C++ source changed since $(git rev-parse --short "$base" 2>/dev/null || echo "$base"), or none it can parse)"
   else
     echo "check-style: clang-tidy on ${#tus[@]} translation unit(s) (base $(git rev-parse --short "$base"))"
     logs=$(mktemp -d)
