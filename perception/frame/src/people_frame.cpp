@@ -51,7 +51,14 @@ Status PeopleFrame::init(const PeopleFrameConfig& config, const hal::StereoCalib
       return Status::error("detection: " + s.message());
     detector_ = owned_.get();
   }
-  if (Status s = occlusion_.init(calib.image_size, config.detector.silhouette, calib); !s) return s;
+  // An owned detector's own map, which its prepare() clears; beside a
+  // shared detector, a map of this frame's own.
+  if (shared) {
+    if (Status s = own_occlusion_.init(calib.image_size, config.detector.silhouette, calib); !s) return s;
+    occlusion_ = &own_occlusion_;
+  } else {
+    occlusion_ = &detector_->occlusion();
+  }
   if (config.tracking) {
     if (Status s = tracker_.init(config.tracker, calib, std::move(rules->flpf)); !s)
       return Status::error("tracking: " + s.message());
@@ -90,16 +97,16 @@ const FrameResult& PeopleFrame::run_after_detection(const hal::StereoFrame& fram
   result_.people.count = 0;
   if (!detector_) return result_;
   PeopleDetector& det = *detector_;
-  occlusion_.clear();
+  if (occlusion_ == &own_occlusion_) occlusion_->clear();
   // The colour quantisation of begin_frame() belongs to no tracker slot:
   // it is timed with the frame only.
   const bool stepping =
-      tracking_ && tracker_.begin_frame(frame.right, det.gray(), det.depth(), det.foreground(), occlusion_, faces);
+      tracking_ && tracker_.begin_frame(frame.right, det.gray(), det.depth(), det.foreground(), *occlusion_, faces);
   if (stepping) step_tracks(budget);
   budget.begin(Part::Detect, 1);
   const std::span<const cv::Point3f> tracked = tracking_ ? tracker_.positions() : std::span<const cv::Point3f>();
   const DetectionFrame& d =
-      det.verify(faces, det.depth(), det.foreground(), det.background().ready(), occlusion_, tracked);
+      det.verify(faces, det.depth(), det.foreground(), det.background().ready(), *occlusion_, tracked);
   if (stepping) tracker_.end_frame(d);
   count(d);
   result_.detection = d;
@@ -184,7 +191,7 @@ void PeopleFrame::run_cues(const hal::StereoFrame& frame, FrameBudget& budget) n
   cf.gray = &det.gray();
   cf.depth = &det.depth();
   cf.foreground = &det.foreground();
-  cf.occlusion = &occlusion_;
+  cf.occlusion = occlusion_;
   cf.faces = result_.detection.faces;
   const std::span<const Track> tracks = tracking_ ? tracker_.tracks() : std::span<const Track>();
   for (int k = 0; k < result_.people.count && cue_count_ > 0; ++k) {

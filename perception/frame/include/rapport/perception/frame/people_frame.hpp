@@ -97,7 +97,7 @@ class PeopleFrame {
   const PeopleDetector& detector() const noexcept { return *detector_; }
   PeopleDetector& detector() noexcept { return *detector_; }
   const PeopleTracker* tracker() const noexcept { return tracking_ ? &tracker_ : nullptr; }
-  const OcclusionMap& occlusion() const noexcept { return occlusion_; }
+  const OcclusionMap& occlusion() const noexcept { return *occlusion_; }
   std::span<const std::unique_ptr<cues::Cue>> cue_instances() const noexcept { return {cues_.data(), cue_count_}; }
 
  private:
@@ -112,7 +112,8 @@ class PeopleFrame {
   PeopleDetector* detector_ = nullptr;
   PeopleTracker tracker_;
   bool tracking_ = false;
-  OcclusionMap occlusion_;
+  OcclusionMap own_occlusion_;
+  OcclusionMap* occlusion_ = &own_occlusion_;
   hal::StereoCalibration calib_;
   BodyModel body_;
   std::array<std::unique_ptr<cues::Cue>, kMaxCues> cues_;
