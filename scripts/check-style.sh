@@ -7,8 +7,8 @@
 # Environment:
 #   STYLE_BASE  git revision the change is measured from; the files changed
 #               between its merge base with HEAD and the working tree are
-#               tidied (default HEAD~5: the newest five commits plus local
-#               changes; on a branch, STYLE_BASE=origin/main takes the branch).
+#               tidied (default: the commit in .ci/style-base, else HEAD~5;
+#               on a branch, STYLE_BASE=origin/main takes the branch).
 #   STYLE_TIDY  changed (default) | all (every source of the build) | off
 # Exit status: 0 clean, 1 a file is not formatted or clang-tidy reported an
 # error, 2 a tool or the compile database is missing.
@@ -16,7 +16,11 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 build=${1:-build/release}
 tidy_mode=${STYLE_TIDY:-changed}
-base=${STYLE_BASE:-HEAD~5}
+# .ci/style-base names the last commit whose whole tree was formatted and
+# tidied; a session that re-checks the tree moves it.
+default_base=HEAD~5
+[ -f .ci/style-base ] && default_base=$(tr -d '[:space:]' < .ci/style-base)
+base=${STYLE_BASE:-$default_base}
 jobs=$(nproc)
 fmt=clang-format-14
 tidy=clang-tidy-14

@@ -7,14 +7,14 @@
 #include <filesystem>
 #include <fstream>
 #include <set>
-#include <vector>
 #include <sstream>
+#include <vector>
 
 #include <toml++/toml.h>
 
 #include "config_section.hpp"
-#include "rapport/daemon/protocol.hpp"
 #include "rapport/daemon/drivers.hpp"
+#include "rapport/daemon/protocol.hpp"
 
 namespace rapport::daemon {
 
@@ -33,8 +33,7 @@ namespace {
 
 using detail::Section;
 
-std::string read_thread_rt(Section& parent, const char* key, ThreadRt& rt,
-                           const std::string& origin) {
+std::string read_thread_rt(Section& parent, const char* key, ThreadRt& rt, const std::string& origin) {
   const toml::table* t = parent.subtable(key);
   if (!t) return {};
   Section sub(t, std::string("realtime.") + key, origin);
@@ -59,7 +58,9 @@ std::string read_drivers(const toml::table& root, const std::string& origin, con
     const toml::table* t = s.subtable(e.name);
     if (!t || s.failed()) continue;
     const std::string name(e.name);
-    Section sub(t, section + "." + name, origin);
+    std::string dotted = section;
+    (dotted += '.') += name;
+    Section sub(t, dotted, origin);
     e.parse(sub, choice.options[name]);
     if (std::string err = sub.finish(); !err.empty()) return err;
   }
@@ -79,20 +80,19 @@ Result<Config> parse_config(std::string_view text, const std::string& origin) {
     root = toml::parse(text, origin);
   } catch (const toml::parse_error& e) {
     std::ostringstream m;
-    m << origin << ":" << e.source().begin.line << ":" << e.source().begin.column << ": "
-      << e.description();
+    m << origin << ":" << e.source().begin.line << ":" << e.source().begin.column << ": " << e.description();
     return Result<Config>::error(m.str());
   }
 
   Config c;
   c.origin = origin;
-  const std::set<std::string> sections = {"source", "link", "pipeline", "realtime", "status",
+  const std::set<std::string> sections = {"source", "link",   "pipeline",  "realtime", "status",
                                           "log",    "record", "detection", "body",     "tracking"};
   for (const auto& [k, v] : root) {
     if (!sections.count(std::string(k.str()))) {
       std::ostringstream m;
-      m << origin << ":" << v.source().begin.line << ":" << v.source().begin.column
-        << ": unknown section or key '" << k.str() << "'";
+      m << origin << ":" << v.source().begin.line << ":" << v.source().begin.column << ": unknown section or key '"
+        << k.str() << "'";
       return Result<Config>::error(m.str());
     }
   }
@@ -133,8 +133,7 @@ Result<Config> parse_config(std::string_view text, const std::string& origin) {
       unsigned long m = std::strtoul(mode.c_str(), &end, 8);
       if (*end != '\0' || m > 0777)
         err = origin + ": [status] mode: must be an octal file mode such as \"0660\" (got '" + mode + "')";
-      else
-        c.status.mode = static_cast<unsigned>(m);
+      else c.status.mode = static_cast<unsigned>(m);
     }
     s.get_in("max_clients", c.status.max_clients, 1, 1024);
     if (err.empty()) err = s.finish();
@@ -192,9 +191,7 @@ Status validate(const Config& c) {
   return Status::ok();
 }
 
-Status apply_source_override(Config& c, const std::string& spec) {
-  return source_table().select(c.source, spec);
-}
+Status apply_source_override(Config& c, const std::string& spec) { return source_table().select(c.source, spec); }
 
 void apply_fast(Config& c) { source_table().run_fast(c.source); }
 
@@ -221,8 +218,7 @@ std::string resolve_socket_path(const Config& c) {
     return dir + "/status.sock";
   }
   if (::access("/run", W_OK) == 0) return std::string(protocol::kDefaultSocket);
-  if (const char* xdg = std::getenv("XDG_RUNTIME_DIR"); xdg && *xdg)
-    return std::string(xdg) + "/rapportd/status.sock";
+  if (const char* xdg = std::getenv("XDG_RUNTIME_DIR"); xdg && *xdg) return std::string(xdg) + "/rapportd/status.sock";
   return "/tmp/rapportd/status.sock";
 }
 

@@ -80,7 +80,8 @@ std::string read_tracking(const toml::table& root, const std::string& origin, Co
   s.get("enabled", c.tracking.enabled);
   const int method = s.get_choice("method", {"flpf", "probabilistic"});
   if (method >= 0)
-    t.method = method == 0 ? perception::TrackingConfig::Method::Flpf : perception::TrackingConfig::Method::Probabilistic;
+    t.method = method == 0 ? perception::TrackingConfig::Method::Flpf
+                           : perception::TrackingConfig::Method::Probabilistic;
   s.get_in("max_people", t.max_people, 1, perception::TrackingConfig::kMaxTracks);
   s.get_in("lose_after_frames", t.lose_after_frames, 1, 10000);
   s.get_in("support_weight", t.support_weight, 0.0, 1.0);

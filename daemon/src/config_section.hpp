@@ -31,9 +31,7 @@ class Section final : public hal::OptionReader {
       : name_(std::move(name)), origin_(origin), table_(table) {}
 
   bool read(const char* key, bool& out) override { return read_as<bool>(key, out, "must be true or false"); }
-  bool read(const char* key, std::string& out) override {
-    return read_as<std::string>(key, out, "must be a string");
-  }
+  bool read(const char* key, std::string& out) override { return read_as<std::string>(key, out, "must be a string"); }
   bool read(const char* key, std::int64_t& out) override {
     return read_as<std::int64_t>(key, out, "must be an integer");
   }

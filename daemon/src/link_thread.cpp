@@ -139,13 +139,14 @@ bool LinkThread::pump() noexcept {
 bool LinkThread::wait_retry() noexcept {
   using clock = std::chrono::steady_clock;
   const bool never = retry_s_ <= 0.0;
-  const auto until = clock::now() + std::chrono::duration_cast<clock::duration>(
-                                        std::chrono::duration<double>(never ? 0.0 : retry_s_));
+  const auto until = clock::now() +
+                     std::chrono::duration_cast<clock::duration>(std::chrono::duration<double>(never ? 0.0 : retry_s_));
   while (!stopping()) {
     discard_queued();
     const auto now = clock::now();
     if (!never && now >= until) return true;
-    std::this_thread::sleep_for(never ? clock::duration(kDownSlice) : std::min<clock::duration>(kDownSlice, until - now));
+    std::this_thread::sleep_for(never ? clock::duration(kDownSlice)
+                                      : std::min<clock::duration>(kDownSlice, until - now));
   }
   return false;
 }

@@ -37,8 +37,8 @@ struct LinkCounters {
   // Frames that never reached the link: the queue was full, their publish
   // failed, the link was down, or the thread stopped with them queued.
   std::uint64_t dropped = 0;
-  std::uint64_t errors = 0;     // failed open() and publish() calls
-  std::uint64_t opens = 0;      // successful open() calls (1 + reopens)
+  std::uint64_t errors = 0;  // failed open() and publish() calls
+  std::uint64_t opens = 0;   // successful open() calls (1 + reopens)
   LinkState state = LinkState::Idle;
 };
 

@@ -14,9 +14,7 @@ std::atomic<int> g_level{static_cast<int>(LogLevel::Info)};
 // the old level for a moment after SIGHUP is harmless.
 void set_level(LogLevel l) noexcept { g_level.store(static_cast<int>(l), std::memory_order_relaxed); }
 LogLevel level() noexcept { return static_cast<LogLevel>(g_level.load(std::memory_order_relaxed)); }
-bool enabled(LogLevel l) noexcept {
-  return static_cast<int>(l) <= g_level.load(std::memory_order_relaxed);
-}
+bool enabled(LogLevel l) noexcept { return static_cast<int>(l) <= g_level.load(std::memory_order_relaxed); }
 
 void write(LogLevel l, const char* fmt, ...) noexcept {
   char line[1024];

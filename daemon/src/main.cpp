@@ -15,13 +15,13 @@
 #include "link_thread.hpp"
 #include "rapport/daemon/config.hpp"
 #include "rapport/daemon/drivers.hpp"
-#include "rapport/hal/clock.hpp"
 #include "rapport/daemon/log.hpp"
 #include "rapport/daemon/notify.hpp"
-#include "rapport/daemon/pipeline.hpp"
 #include "rapport/daemon/people_setup.hpp"
+#include "rapport/daemon/pipeline.hpp"
 #include "rapport/daemon/status_json.hpp"
 #include "rapport/daemon/status_server.hpp"
+#include "rapport/hal/clock.hpp"
 #include "rapport/realtime/rt_setup.hpp"
 
 #ifndef RAPPORT_VERSION
@@ -66,7 +66,10 @@ Result<Config> build_config(const Cli& cli) {
     const char* names[] = {"error", "warning", "notice", "info", "debug"};
     bool found = false;
     for (int i = 0; i < 5; ++i)
-      if (cli.log_level == names[i]) { c.log_level = static_cast<LogLevel>(i + 3); found = true; }
+      if (cli.log_level == names[i]) {
+        c.log_level = static_cast<LogLevel>(i + 3);
+        found = true;
+      }
     if (!found) return Result<Config>::error("--log-level: must be error, warning, notice, info or debug");
   }
   if (auto s = validate(c); !s) return Result<Config>::error(c.origin + ": " + s.message());
@@ -75,8 +78,8 @@ Result<Config> build_config(const Cli& cli) {
 
 std::string status_line(const Pipeline& p, double fps) {
   char buf[160];
-  std::snprintf(buf, sizeof buf, "%.1f fps, %" PRIu64 " frames, %" PRIu64 " deadline misses, source %s",
-                fps, p.processed(), p.deadline_misses(), hal::to_string(p.source_state()));
+  std::snprintf(buf, sizeof buf, "%.1f fps, %" PRIu64 " frames, %" PRIu64 " deadline misses, source %s", fps,
+                p.processed(), p.deadline_misses(), hal::to_string(p.source_state()));
   return buf;
 }
 
@@ -276,8 +279,8 @@ int run(const Cli& cli) {
     link_thread->request_stop();
     link_thread->join();
     const LinkCounters lc = link_thread->counters();
-    LOG_INFO("link %s: %" PRIu64 " frames offered, %" PRIu64 " published, %" PRIu64 " dropped, %" PRIu64
-             " errors", config.link.kind.c_str(), lc.offered, lc.published, lc.dropped, lc.errors);
+    LOG_INFO("link %s: %" PRIu64 " frames offered, %" PRIu64 " published, %" PRIu64 " dropped, %" PRIu64 " errors",
+             config.link.kind.c_str(), lc.offered, lc.published, lc.dropped, lc.errors);
   }
   stop_status();
   server.close();
@@ -291,11 +294,11 @@ int run(const Cli& cli) {
 int main(int argc, char** argv) {
   CLI::App app{"rapportd: sees who around the robot wants to interact"};
   Cli cli;
-  app.add_option("-c,--config", cli.config_path, std::string("TOML configuration (default ") + kDefaultConfig +
-                                                     " if present, else built-in defaults)");
+  app.add_option("-c,--config", cli.config_path,
+                 std::string("TOML configuration (default ") + kDefaultConfig + " if present, else built-in defaults)");
   app.add_flag("--check-config", cli.check_config, "validate the configuration and exit");
-  app.add_option("--source", cli.source, "NAME[:ARG], NAME one of " + source_table().names() +
-                                             "; e.g. synthetic:SCENARIO, replay:DIR");
+  app.add_option("--source", cli.source,
+                 "NAME[:ARG], NAME one of " + source_table().names() + "; e.g. synthetic:SCENARIO, replay:DIR");
   app.add_option("--scenario", cli.scenario, "synthetic world scenario (TOML)");
   app.add_option("--status-socket", cli.status_socket, "status socket path");
   app.add_option("--frames", cli.frames, "stop after N processed frames and exit 0")->check(CLI::NonNegativeNumber);

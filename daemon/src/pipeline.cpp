@@ -8,9 +8,8 @@
 #include <opencv2/imgproc.hpp>
 
 #include "link_thread.hpp"
-#include "rapport/daemon/people_setup.hpp"
-#include "scheduler_budget.hpp"
 #include "rapport/daemon/log.hpp"
+#include "rapport/daemon/people_setup.hpp"
 #include "rapport/drivers/recording.hpp"
 #include "rapport/hal/clock.hpp"
 #include "rapport/perception/cues/cue_table.hpp"
@@ -21,6 +20,7 @@
 #include "rapport/realtime/rt_setup.hpp"
 #include "rapport/realtime/spsc_queue.hpp"
 #include "rapport/realtime/triple_buffer.hpp"
+#include "scheduler_budget.hpp"
 
 namespace rapport::daemon {
 
@@ -43,8 +43,8 @@ void sleep_ns(std::int64_t ns) {
 }
 
 StageStats to_stats(const rt::StageSummary& s) {
-  return {static_cast<float>(s.p50_ns / 1e6), static_cast<float>(s.p99_ns / 1e6),
-          static_cast<float>(s.max_ns / 1e6), s.overruns};
+  return {static_cast<float>(s.p50_ns / 1e6), static_cast<float>(s.p99_ns / 1e6), static_cast<float>(s.max_ns / 1e6),
+          s.overruns};
 }
 
 // The report's copy of a frame's detection: the faces as perception
@@ -70,8 +70,7 @@ void apply_rt(const char* name, const ThreadRt& cfg) {
   c.priority = cfg.priority;
   c.cpu = cfg.cpu;
   if (auto s = rt::apply_thread_rt(c); !s)
-    LOG_WARN("%s thread: real-time setup not permitted, running without it: %s", name,
-             s.message().c_str());
+    LOG_WARN("%s thread: real-time setup not permitted, running without it: %s", name, s.message().c_str());
 }
 
 }  // namespace
@@ -166,19 +165,17 @@ void Pipeline::Impl::camera_loop() {
         continue;
       }
       // Wait out the retry period in small steps so a stop request is seen.
-      for (std::int64_t t = 0; t < static_cast<std::int64_t>(cfg.source.retry_s * 1e9) &&
-                               !stop.load(std::memory_order_relaxed);
+      for (std::int64_t t = 0;
+           t < static_cast<std::int64_t>(cfg.source.retry_s * 1e9) && !stop.load(std::memory_order_relaxed);
            t += 10'000'000)
         sleep_ns(10'000'000);
       if (stop.load(std::memory_order_relaxed)) break;
       source->stop();
       Status s = source->open();
-      if (s && source->frame_size() != size)
-        s = Status::error("the source came back with another frame size");
+      if (s && source->frame_size() != size) s = Status::error("the source came back with another frame size");
       if (s) s = source->start();
       if (s) {
-        LOG_NOTICE("source %.*s: recovered", static_cast<int>(source->kind().size()),
-                   source->kind().data());
+        LOG_NOTICE("source %.*s: recovered", static_cast<int>(source->kind().size()), source->kind().data());
         post_source_error("");
       } else {
         post_source_error(s.message());
@@ -196,8 +193,7 @@ void Pipeline::Impl::camera_loop() {
     const hal::GrabStatus g = source->grab(*held);
     if (g == hal::GrabStatus::Ok) {
       if (++grabs > static_cast<std::uint64_t>(cfg.pipeline.warmup_frames)) {
-        camera_steady_allocations.fetch_add(rt::thread_allocations() - allocs_before,
-                                            std::memory_order_relaxed);
+        camera_steady_allocations.fetch_add(rt::thread_allocations() - allocs_before, std::memory_order_relaxed);
         camera_steady_grabs.fetch_add(1, std::memory_order_relaxed);
       }
       if (!cfg.record.dir.empty()) {
@@ -208,15 +204,14 @@ void Pipeline::Impl::camera_loop() {
           record_drops.fetch_add(1, std::memory_order_relaxed);
         }
       }
-      if (ring.is_scratch(held)) ring.count_drop(); else ring.publish(held);
+      if (ring.is_scratch(held)) ring.count_drop();
+      else ring.publish(held);
       held = nullptr;
     } else if (g == hal::GrabStatus::EndOfStream) {
-      LOG_NOTICE("source %.*s: end of stream", static_cast<int>(source->kind().size()),
-                 source->kind().data());
+      LOG_NOTICE("source %.*s: end of stream", static_cast<int>(source->kind().size()), source->kind().data());
     } else if (g == hal::GrabStatus::Error) {
       const std::string why = source->last_error();
-      LOG_ERROR("source %.*s failed: %s", static_cast<int>(source->kind().size()),
-                source->kind().data(), why.c_str());
+      LOG_ERROR("source %.*s failed: %s", static_cast<int>(source->kind().size()), source->kind().data(), why.c_str());
       post_source_error(why);
     }
   }
@@ -267,8 +262,8 @@ void Pipeline::Impl::write_snapshot(std::int64_t now) {
   s.sequence = last_sequence;
   s.start_mono_ns = start_ns;
   s.updated_mono_ns = now;
-  std::snprintf(s.source_kind, sizeof s.source_kind, "%.*s",
-                static_cast<int>(source->kind().size()), source->kind().data());
+  std::snprintf(s.source_kind, sizeof s.source_kind, "%.*s", static_cast<int>(source->kind().size()),
+                source->kind().data());
   s.source_state = source->state();
   std::memcpy(s.source_error, source_error, sizeof s.source_error);
   const rt::FrameRingCounters c = ring.counters();
@@ -282,8 +277,8 @@ void Pipeline::Impl::write_snapshot(std::int64_t now) {
   for (std::size_t i = 0; i < rt::kStageCount; ++i)
     s.stages[i] = to_stats(sched.stage_summary(static_cast<rt::Stage>(i)));
   s.deadline_misses = sched.deadline_misses();
-  s.allocations_per_frame =
-      steady_frames ? static_cast<double>(steady_allocations) / static_cast<double>(steady_frames) : 0.0;
+  s.allocations_per_frame = steady_frames ? static_cast<double>(steady_allocations) / static_cast<double>(steady_frames)
+                                          : 0.0;
   const std::uint64_t cam_grabs = camera_steady_grabs.load(std::memory_order_relaxed);
   s.camera_allocations_per_frame =
       cam_grabs ? static_cast<double>(camera_steady_allocations.load(std::memory_order_relaxed)) /
@@ -379,14 +374,12 @@ void Pipeline::Impl::record_loop() {
       continue;
     }
     if (Status s = recorder->write(*f); !s) {
-      if (record_errors.fetch_add(1, std::memory_order_relaxed) == 0)
-        LOG_ERROR("recording: %s", s.message().c_str());
+      if (record_errors.fetch_add(1, std::memory_order_relaxed) == 0) LOG_ERROR("recording: %s", s.message().c_str());
     }
     record_ring.release(f);
   }
   if (Status s = recorder->close(); !s) LOG_ERROR("recording: %s", s.message().c_str());
-  LOG_INFO("recording: %zu frames written to %s, %llu dropped", recorder->frames_written(),
-           recorder->dir().c_str(),
+  LOG_INFO("recording: %zu frames written to %s, %llu dropped", recorder->frames_written(), recorder->dir().c_str(),
            static_cast<unsigned long long>(record_drops.load(std::memory_order_relaxed)));
 }
 
@@ -405,8 +398,7 @@ Pipeline::~Pipeline() {
 Status Pipeline::start() {
   Impl& m = *impl_;
   m.start_ns = hal::mono_ns();
-  if (!m.sched.config_was_valid())
-    return Status::error("[pipeline] stage budgets do not fit the frame budget");
+  if (!m.sched.config_was_valid()) return Status::error("[pipeline] stage budgets do not fit the frame budget");
   if (Status s = m.source->open(); !s) return Status::error("source: " + s.message());
   const hal::StereoCalibration& calib = m.source->calibration();
   auto maps = calib.rectification_maps();
@@ -446,12 +438,8 @@ void Pipeline::join() {
   m.source->stop();
 }
 
-std::uint64_t Pipeline::heartbeat() const noexcept {
-  return impl_->heartbeat.load(std::memory_order_relaxed);
-}
-std::uint64_t Pipeline::processed() const noexcept {
-  return impl_->processed.load(std::memory_order_relaxed);
-}
+std::uint64_t Pipeline::heartbeat() const noexcept { return impl_->heartbeat.load(std::memory_order_relaxed); }
+std::uint64_t Pipeline::processed() const noexcept { return impl_->processed.load(std::memory_order_relaxed); }
 std::uint64_t Pipeline::deadline_misses() const noexcept {
   return impl_->deadline_misses.load(std::memory_order_relaxed);
 }

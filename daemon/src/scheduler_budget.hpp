@@ -18,10 +18,8 @@ class SchedulerBudget final : public perception::FrameBudget {
 
   void begin(Part part, int index) noexcept override {
     part_ = part;
-    if (part == Part::Track)
-      allowance_.emplace(sched_.tracker_slot(index));
-    else
-      allowance_.reset();
+    if (part == Part::Track) allowance_.emplace(sched_.tracker_slot(index));
+    else allowance_.reset();
     start_ns_ = sched_.now();
   }
   std::int64_t end(Part part, int index) noexcept override {

@@ -53,9 +53,8 @@ std::string iso8601_utc(std::int64_t wall_ns) {
   std::tm tm{};
   gmtime_r(&t, &tm);
   char buf[96];  // room for any int fields, so the compiler can prove no truncation
-  std::snprintf(buf, sizeof buf, "%04d-%02d-%02dT%02d:%02d:%02d.%03dZ", tm.tm_year + 1900,
-                tm.tm_mon + 1, tm.tm_mday, tm.tm_hour, tm.tm_min, tm.tm_sec,
-                static_cast<int>(rem / 1'000'000));
+  std::snprintf(buf, sizeof buf, "%04d-%02d-%02dT%02d:%02d:%02d.%03dZ", tm.tm_year + 1900, tm.tm_mon + 1, tm.tm_mday,
+                tm.tm_hour, tm.tm_min, tm.tm_sec, static_cast<int>(rem / 1'000'000));
   return buf;
 }
 
@@ -106,10 +105,7 @@ ojson status_json(const StatusSnapshot& s, std::int64_t now_mono_ns, const Clien
   if (const auto err = bounded(s.source_error); !err.empty()) src["error"] = err;
   j["source"] = std::move(src);
 
-  j["frames"] = {{"captured", s.captured},
-                 {"processed", s.processed},
-                 {"dropped", s.dropped},
-                 {"skipped", s.skipped}};
+  j["frames"] = {{"captured", s.captured}, {"processed", s.processed}, {"dropped", s.dropped}, {"skipped", s.skipped}};
   j["fps"] = rounded(s.fps, 100.0);
   j["budget_ms"] = ms(s.budget_ms);
   j["frame_ms"] = stage_json(s.frame, false);
@@ -132,9 +128,15 @@ ojson status_json(const StatusSnapshot& s, std::int64_t now_mono_ns, const Clien
   j["detection"] = detection_summary_json(s);
   j["cues"] = {{"count", s.cues}, {"runs", s.totals.cue_runs}, {"skips", s.totals.cue_skips}};
   const perception::TrackingTotals& t = s.totals.tracking;
-  j["tracking"] = {{"enabled", s.tracking_enabled}, {"started", t.started},     {"ended", t.ended},
-                   {"merged", t.merged},            {"displaced", t.displaced}, {"left_view", t.left_view},
-                   {"steps", t.steps},              {"shortcuts", t.shortcuts}, {"unsupported", t.lost_steps},
+  j["tracking"] = {{"enabled", s.tracking_enabled},
+                   {"started", t.started},
+                   {"ended", t.ended},
+                   {"merged", t.merged},
+                   {"displaced", t.displaced},
+                   {"left_view", t.left_view},
+                   {"steps", t.steps},
+                   {"shortcuts", t.shortcuts},
+                   {"unsupported", t.lost_steps},
                    {"budget_cuts", s.totals.particle_cuts}};
   return j;
 }
@@ -173,7 +175,8 @@ ojson totals_json(const perception::FrameTotals& t) {
   ojson j = ojson::object();
   j["frames"] = t.frames;
   j["faces"] = t.faces;
-  for (std::size_t i = 0; i < perception::kFaceOutcomeNames.size(); ++i) j[perception::kFaceOutcomeNames[i]] = t.outcomes[i];
+  for (std::size_t i = 0; i < perception::kFaceOutcomeNames.size(); ++i)
+    j[perception::kFaceOutcomeNames[i]] = t.outcomes[i];
   j["errors"] = t.errors;
   return j;
 }

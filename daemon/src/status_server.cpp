@@ -45,15 +45,15 @@ std::string quote(std::string_view req) {
 
 struct Client {
   int fd = -1;
-  std::string in;               // bytes not yet parsed into requests
-  std::string out;              // bytes not yet sent start at out_off
+  std::string in;   // bytes not yet parsed into requests
+  std::string out;  // bytes not yet sent start at out_off
   std::size_t out_off = 0;
   bool discarding = false;      // skipping an over-long request up to its terminator
   bool eof = false;             // peer shut down its write side: flush, then close
   bool eof_terminated = false;  // a final newline was added to `in` after EOF
   bool dead = false;
   bool watch = false;
-  double max_hz = 0.0;          // 0: every frame
+  double max_hz = 0.0;  // 0: every frame
   bool rate_armed = false;
   std::int64_t next_due_ns = 0;
   std::int64_t last_sent_ns = 0;
@@ -80,13 +80,13 @@ struct StatusServer::Impl {
 
   ListenSocket sock;
 
-  std::size_t buffer_limit = 0;   // per-client output bound
-  std::size_t update_limit = 0;   // FRAME updates may fill only up to here, the rest is kept for replies
+  std::size_t buffer_limit = 0;  // per-client output bound
+  std::size_t update_limit = 0;  // FRAME updates may fill only up to here, the rest is kept for replies
 
   std::vector<Client> conns;
   std::vector<pollfd> pfds;
   StatusSnapshot snapshot{};
-  bool snapshot_fresh = false;    // read at most once per loop iteration
+  bool snapshot_fresh = false;  // read at most once per loop iteration
   FrameReport report{};
   std::string frame_line;
   std::string scratch;
@@ -204,8 +204,7 @@ struct StatusServer::Impl {
     if (name == cls::kVersion) {
       queue_reply(c, version_json(opts.release));
     } else if (name == cls::kStatus) {
-      const ClientCounters counters{static_cast<int>(conns.size()),
-                                    dropped_total.load(std::memory_order_relaxed)};
+      const ClientCounters counters{static_cast<int>(conns.size()), dropped_total.load(std::memory_order_relaxed)};
       queue_reply(c, status_json(latest(), hal::now().mono_ns, counters));
     } else if (name == cls::kDetections) {
       queue_reply(c, detections_json(latest()));
@@ -288,8 +287,8 @@ struct StatusServer::Impl {
       const int fd = ::accept4(sock.fd, nullptr, nullptr, SOCK_NONBLOCK | SOCK_CLOEXEC);
       if (fd < 0) return;  // EAGAIN, or a transient error (EMFILE...): retry next poll
       if (static_cast<int>(conns.size()) >= opts.max_clients) {
-        const std::string line = to_line(error_json(
-            "too many clients (max " + std::to_string(opts.max_clients) + "); try again later"));
+        const std::string line = to_line(error_json("too many clients (max " + std::to_string(opts.max_clients) +
+                                                    "); try again later"));
         (void)!::send(fd, line.data(), line.size(), MSG_NOSIGNAL | MSG_DONTWAIT);
         ::close(fd);
         continue;
@@ -322,7 +321,8 @@ struct StatusServer::Impl {
   }
 
   void dispatch_reports() {
-    const bool any_watcher = std::any_of(conns.begin(), conns.end(), [](const Client& c) { return c.watch && !c.dead; });
+    const bool any_watcher = std::any_of(conns.begin(), conns.end(),
+                                         [](const Client& c) { return c.watch && !c.dead; });
     for (int n = 0; n < kMaxDrainPerIteration && pop_report(report); ++n) {
       if (!any_watcher) continue;
       frame_line.clear();

@@ -35,10 +35,9 @@ Status mkdir_parents(const std::string& path) {
   for (std::size_t pos = 1; pos <= dir.size(); ++pos) {
     if (pos != dir.size() && dir[pos] != '/') continue;
     const std::string part = dir.substr(0, pos);
-    if (::mkdir(part.c_str(), 0755) != 0 && errno != EEXIST)
-      return sys_error("cannot create directory " + part, errno);
+    if (::mkdir(part.c_str(), 0755) != 0 && errno != EEXIST) return sys_error("cannot create directory " + part, errno);
   }
-  struct stat st{};
+  struct stat st {};
   if (::stat(dir.c_str(), &st) != 0) return sys_error("cannot stat " + dir, errno);
   if (!S_ISDIR(st.st_mode)) return Status::error(dir + " is not a directory");
   return Status::ok();
@@ -71,8 +70,8 @@ Status adopt_activated_socket(std::string& path, ListenSocket& out) {
   // Report the path systemd really bound, which may differ from the configured one.
   sockaddr_un bound{};
   socklen_t len = sizeof bound;
-  if (::getsockname(any, reinterpret_cast<sockaddr*>(&bound), &len) == 0 &&
-      len > offsetof(sockaddr_un, sun_path) && bound.sun_path[0] != '\0')
+  if (::getsockname(any, reinterpret_cast<sockaddr*>(&bound), &len) == 0 && len > offsetof(sockaddr_un, sun_path) &&
+      bound.sun_path[0] != '\0')
     path.assign(bound.sun_path, ::strnlen(bound.sun_path, sizeof bound.sun_path));
   return Status::ok();
 }
@@ -84,7 +83,7 @@ Status bind_socket_path(const std::string& path, unsigned mode_bits, ListenSocke
                          " bytes): " + path);
   if (Status s = mkdir_parents(path); !s) return s;
 
-  struct stat st{};
+  struct stat st {};
   if (::lstat(path.c_str(), &st) == 0) {
     if (!S_ISSOCK(st.st_mode)) return Status::error(path + " exists and is not a socket; not touching it");
     // A live daemon answers connect(); a dead one leaves a file that refuses.
@@ -134,7 +133,7 @@ void close_listen_socket(ListenSocket& s, const std::string& path) {
   if (s.fd >= 0) ::close(s.fd);
   s.fd = -1;
   if (s.created_file) {
-    struct stat st{};
+    struct stat st {};
     if (::lstat(path.c_str(), &st) == 0 && st.st_dev == s.file_dev && st.st_ino == s.file_ino) ::unlink(path.c_str());
     s.created_file = false;
   }

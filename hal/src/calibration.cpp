@@ -19,8 +19,7 @@ StereoCalibration StereoCalibration::ideal(cv::Size size, double focal_px, doubl
 }
 
 Status StereoCalibration::validate() const {
-  if (image_size.width <= 0 || image_size.height <= 0)
-    return Status::error("image size must be positive");
+  if (image_size.width <= 0 || image_size.height <= 0) return Status::error("image size must be positive");
   if (!(fx > 0) || !(fy > 0)) return Status::error("focal lengths fx, fy must be positive");
   if (!(baseline_m > 0)) return Status::error("baseline_m must be positive");
   if (!std::isfinite(cx) || !std::isfinite(cy)) return Status::error("cx, cy must be finite");
@@ -39,12 +38,10 @@ Result<RectificationMaps> StereoCalibration::rectification_maps() const {
   if (!has_raw_model()) return maps;  // identity: the pair is already rectified
 
   cv::Mat R1, R2, P1, P2, Q;
-  cv::stereoRectify(K_left, D_left, K_right, D_right, image_size, R, T, R1, R2, P1, P2, Q,
-                    cv::CALIB_ZERO_DISPARITY, 0.0, image_size);
-  cv::initUndistortRectifyMap(K_left, D_left, R1, P1, image_size, CV_16SC2, maps.left_x,
-                              maps.left_y);
-  cv::initUndistortRectifyMap(K_right, D_right, R2, P2, image_size, CV_16SC2, maps.right_x,
-                              maps.right_y);
+  cv::stereoRectify(K_left, D_left, K_right, D_right, image_size, R, T, R1, R2, P1, P2, Q, cv::CALIB_ZERO_DISPARITY,
+                    0.0, image_size);
+  cv::initUndistortRectifyMap(K_left, D_left, R1, P1, image_size, CV_16SC2, maps.left_x, maps.left_y);
+  cv::initUndistortRectifyMap(K_right, D_right, R2, P2, image_size, CV_16SC2, maps.right_x, maps.right_y);
   maps.identity = false;
   return maps;
 }
@@ -57,8 +54,8 @@ Status StereoCalibration::write_yaml(const std::string& path) const {
     fs << "image_width" << image_size.width << "image_height" << image_size.height;
     fs << "fx" << fx << "fy" << fy << "cx" << cx << "cy" << cy << "baseline_m" << baseline_m;
     if (has_raw_model()) {
-      fs << "K_left" << K_left << "D_left" << D_left << "K_right" << K_right << "D_right"
-         << D_right << "R" << R << "T" << T;
+      fs << "K_left" << K_left << "D_left" << D_left << "K_right" << K_right << "D_right" << D_right << "R" << R << "T"
+         << T;
     }
   } catch (const cv::Exception& e) {
     return Status::error("cannot write calibration '" + path + "': " + e.what());
@@ -72,12 +69,10 @@ Result<StereoCalibration> StereoCalibration::read_yaml(const std::string& path) 
   StereoCalibration c;
   try {
     cv::FileStorage fs(path, cv::FileStorage::READ);
-    if (!fs.isOpened())
-      return Result<StereoCalibration>::error("cannot read calibration '" + path + "'");
+    if (!fs.isOpened()) return Result<StereoCalibration>::error("cannot read calibration '" + path + "'");
     const char* required[] = {"image_width", "image_height", "fx", "fy", "cx", "cy", "baseline_m"};
     for (const char* key : required) {
-      if (fs[key].empty())
-        return Result<StereoCalibration>::error(path + ": missing key '" + key + "'");
+      if (fs[key].empty()) return Result<StereoCalibration>::error(path + ": missing key '" + key + "'");
     }
     c.image_size = {static_cast<int>(fs["image_width"]), static_cast<int>(fs["image_height"])};
     c.fx = fs["fx"];

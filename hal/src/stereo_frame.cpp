@@ -32,8 +32,7 @@ void StereoFrame::allocate(cv::Size size, bool with_truth) {
 }
 
 bool StereoFrame::allocated_for(cv::Size size) const noexcept {
-  return left.size() == size && right.size() == size && left.type() == CV_8UC3 &&
-         right.type() == CV_8UC3;
+  return left.size() == size && right.size() == size && left.type() == CV_8UC3 && right.type() == CV_8UC3;
 }
 
 void StereoFrame::copy_from(const StereoFrame& other) {

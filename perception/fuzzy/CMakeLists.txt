@@ -7,6 +7,7 @@ add_library(rapport_fuzzy
   src/defuzzify.cpp
   src/fcl_lexer.cpp
   src/fcl.cpp
+  src/rule_base.cpp
   src/fcl_rules.cpp
   src/explain.cpp
   src/lookup_table.cpp

@@ -93,8 +93,7 @@ StageSummary BudgetScheduler::stage_summary(Stage s) const noexcept {
 }
 
 StageSummary BudgetScheduler::frame_summary() const noexcept {
-  return {frame_hist_.p50_ns(), frame_hist_.p99_ns(), frame_hist_.max_ns(), frame_hist_.count(),
-          deadline_misses_};
+  return {frame_hist_.p50_ns(), frame_hist_.p99_ns(), frame_hist_.max_ns(), frame_hist_.count(), deadline_misses_};
 }
 
 void BudgetScheduler::reset_stats() noexcept {

@@ -54,9 +54,7 @@ bool membarrier_ready() noexcept {
 
 // A full memory barrier on every running thread of this process (by IPI), so
 // the thread calling it pairs with threads that use only a compiler barrier.
-bool membarrier_all() noexcept {
-  return syscall(SYS_membarrier, MEMBARRIER_CMD_PRIVATE_EXPEDITED, 0, 0) == 0;
-}
+bool membarrier_all() noexcept { return syscall(SYS_membarrier, MEMBARRIER_CMD_PRIVATE_EXPEDITED, 0, 0) == 0; }
 
 }  // namespace
 
@@ -65,8 +63,7 @@ FrameRing::FrameRing(std::uint32_t buffers, cv::Size size, bool with_truth) {
 }
 
 bool FrameRing::init(std::uint32_t buffers, cv::Size size, bool with_truth) {
-  if (initialized() || buffers < 2 || buffers > kMaxBuffers || size.width <= 0 || size.height <= 0)
-    return false;
+  if (initialized() || buffers < 2 || buffers > kMaxBuffers || size.width <= 0 || size.height <= 0) return false;
   frames_.resize(buffers);
   for (auto& f : frames_) f.allocate(size, with_truth);
   scratch_.allocate(size, with_truth);

@@ -47,8 +47,8 @@ Status apply_thread_rt(pthread_t thread, const ThreadRtConfig& cfg) {
     const int lo = sched_get_priority_min(SCHED_FIFO);
     const int hi = sched_get_priority_max(SCHED_FIFO);
     if (cfg.priority < lo || cfg.priority > hi) {
-      append(problems, "SCHED_FIFO priority " + std::to_string(cfg.priority) + " outside " +
-                           std::to_string(lo) + ".." + std::to_string(hi));
+      append(problems, "SCHED_FIFO priority " + std::to_string(cfg.priority) + " outside " + std::to_string(lo) + ".." +
+                           std::to_string(hi));
     } else {
       sched_param sp{};
       sp.sched_priority = cfg.priority;
@@ -60,8 +60,8 @@ Status apply_thread_rt(pthread_t thread, const ThreadRtConfig& cfg) {
   if (cfg.cpu >= 0) {
     const long ncpu = sysconf(_SC_NPROCESSORS_CONF);
     if (cfg.cpu >= CPU_SETSIZE || (ncpu > 0 && cfg.cpu >= ncpu)) {
-      append(problems, "CPU affinity: CPU " + std::to_string(cfg.cpu) + " does not exist (" +
-                           std::to_string(ncpu) + " configured)");
+      append(problems, "CPU affinity: CPU " + std::to_string(cfg.cpu) + " does not exist (" + std::to_string(ncpu) +
+                           " configured)");
     } else {
       cpu_set_t set;
       CPU_ZERO(&set);
@@ -90,8 +90,7 @@ Status lock_memory() {
       rlimit rl{};
       getrlimit(RLIMIT_MEMLOCK, &rl);
       m += " (needs CAP_IPC_LOCK or a larger RLIMIT_MEMLOCK, have " +
-           (rl.rlim_cur == RLIM_INFINITY ? std::string("unlimited")
-                                         : std::to_string(rl.rlim_cur / 1024) + " KiB") +
+           (rl.rlim_cur == RLIM_INFINITY ? std::string("unlimited") : std::to_string(rl.rlim_cur / 1024) + " KiB") +
            "; continuing with pageable memory)";
     }
     return Status::error(std::move(m));

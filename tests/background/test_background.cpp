@@ -254,7 +254,7 @@ TEST(BackgroundModel, MorphologyRemovesSpecks) {
   cv::Mat depth = plane(kSize, 3.f);
   depth.at<float>(10, 10) = 1.f;  // single-pixel stereo outliers
   depth.at<float>(40, 60) = 1.f;
-  depth(kSquare).setTo(1.5f);     // and a real object
+  depth(kSquare).setTo(1.5f);  // and a real object
   const cv::Mat img = shot(scene, 1.0, 3);
   ASSERT_TRUE(open.apply(img, depth));
   ASSERT_TRUE(plain.apply(img, depth));

@@ -69,8 +69,7 @@ TEST(BackgroundWorld, WalkInPrecisionRecallAndStandingStill) {
 
   std::printf("Per-frame precision / recall, frames with >= 1%% true foreground:\n");
   print_table(run, 0.01, false, 0.0, 1e9);
-  std::printf("False foreground, %% of true background, mean / worst frame (away: > %d px from people):\n",
-              kAwayPx);
+  std::printf("False foreground, %% of true background, mean / worst frame (away: > %d px from people):\n", kAwayPx);
   for (int m = 0; m < kMethods; ++m)
     std::printf("  %-30s all %.3f / %.3f  away %.3f / %.3f\n", method_name(m), 100 * mean_false_rate(run, m, 0, 24),
                 100 * max_false_rate(run, m, 0, 24), 100 * mean_false_rate(run, m, 0, 24, true),
@@ -140,8 +139,7 @@ TEST(BackgroundWorld, SlowLightingChange) {
     worst_gain_error = std::max(worst_gain_error, std::fabs(f.gain - truth / learnt));
   }
   std::printf("worst error of the tracked gain: %.3f\n", worst_gain_error);
-  std::printf("False foreground, %% of true background, mean / worst frame (away: > %d px from people):\n",
-              kAwayPx);
+  std::printf("False foreground, %% of true background, mean / worst frame (away: > %d px from people):\n", kAwayPx);
   for (int m = 0; m < kMethods; ++m)
     std::printf("  %-30s all %.3f / %.3f  away %.3f / %.3f  dim 15-25 s away %.3f / %.3f  empty 23-40 s %.3f / %.3f\n",
                 method_name(m), 100 * mean_false_rate(run, m, 0, 40), 100 * max_false_rate(run, m, 0, 40),

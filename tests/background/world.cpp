@@ -162,7 +162,8 @@ WorldRun run_world(const Scenario& sc, int frames, const perception::BackgroundC
     if (!ours[0].apply(f.right, holed) || !ours[1].apply(f.right, sm.depth()) || !ours[2].apply(f.right, cv::Mat()))
       std::abort();
     mog->apply(f.right, mog_mask);  // 255 foreground, 127 shadow (counted as background)
-    mog_slow->apply(f.right, mog_slow_mask, i < config.learn_frames ? 1.0 / (i + 1) : static_cast<double>(config.adapt_rate));
+    mog_slow->apply(f.right, mog_slow_mask,
+                    i < config.learn_frames ? 1.0 / (i + 1) : static_cast<double>(config.adapt_rate));
     truth_foreground(f.truth.depth_m, empty_depth, truth);
     const double truth_fraction = static_cast<double>(cv::countNonZero(truth)) / static_cast<double>(size.area());
     if (i < config.learn_frames) {
@@ -192,8 +193,7 @@ WorldRun run_world(const Scenario& sc, int frames, const perception::BackgroundC
   return run;
 }
 
-Summary summarise(const WorldRun& run, int method, double min_fraction, bool person1, double t_from,
-                  double t_to) {
+Summary summarise(const WorldRun& run, int method, double min_fraction, bool person1, double t_from, double t_to) {
   Summary s;
   std::vector<double> p, r;
   for (const FrameRecord& f : run.frames) {
@@ -223,9 +223,8 @@ Summary summarise(const WorldRun& run, int method, double min_fraction, bool per
 }
 
 void print_summary(const char* title, const Summary& s) {
-  std::printf("  %-30s frames %4d  precision mean %.3f p10 %.3f min %.3f | recall mean %.3f p10 %.3f min %.3f\n",
-              title, s.frames, s.mean_precision, s.p10_precision, s.min_precision, s.mean_recall, s.p10_recall,
-              s.min_recall);
+  std::printf("  %-30s frames %4d  precision mean %.3f p10 %.3f min %.3f | recall mean %.3f p10 %.3f min %.3f\n", title,
+              s.frames, s.mean_precision, s.p10_precision, s.min_precision, s.mean_recall, s.p10_recall, s.min_recall);
 }
 
 }  // namespace rapport::test

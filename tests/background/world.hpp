@@ -57,7 +57,10 @@ struct Score {
   // False foreground as a fraction of the true background.
   double false_rate() const { return fp + tn ? static_cast<double>(fp) / static_cast<double>(fp + tn) : 0.0; }
   Score& operator+=(const Score& o) {
-    tp += o.tp; fp += o.fp; fn += o.fn; tn += o.tn;
+    tp += o.tp;
+    fp += o.fp;
+    fn += o.fn;
+    tn += o.tn;
     return *this;
   }
 };
@@ -74,7 +77,7 @@ const char* method_name(int m);
 struct FrameRecord {
   std::uint64_t frame = 0;
   double t = 0.0, truth_fraction = 0.0, gain = 1.0;
-  bool standing = false;                    // person 1 standing still
+  bool standing = false;                         // person 1 standing still
   std::array<Score, kMethods> all{}, person1{};  // person1: truth and depth < kPerson1MaxDepthM
   // Background more than kAwayPx from any true foreground: false foreground
   // there is not the stereo window's overhang at people's edges.

@@ -33,8 +33,8 @@ std::string read_file(const std::string& path) {
 }
 
 namespace {
-pid_t spawn(const std::vector<std::string>& args, const std::map<std::string, std::string>& env,
-            bool notify_pid, const std::string& log_path) {
+pid_t spawn(const std::vector<std::string>& args, const std::map<std::string, std::string>& env, bool notify_pid,
+            const std::string& log_path) {
   pid_t pid = fork();
   if (pid != 0) return pid;
   int fd = open(log_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
@@ -87,8 +87,7 @@ std::optional<int> Daemon::wait(std::chrono::milliseconds timeout) {
 
 void Daemon::signal(int sig) { ::kill(pid_, sig); }
 
-std::pair<int, std::string> run_command(const std::vector<std::string>& args,
-                                        std::chrono::milliseconds timeout) {
+std::pair<int, std::string> run_command(const std::vector<std::string>& args, std::chrono::milliseconds timeout) {
   Daemon d(args);
   auto rc = d.wait(timeout);
   return {rc.value_or(-1000), d.log()};

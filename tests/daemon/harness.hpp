@@ -67,9 +67,7 @@ class NotifyListener {
   std::optional<std::string> next(std::chrono::milliseconds timeout);
   // Waits for a datagram containing `needle`; collects everything seen.
   bool wait_for(const std::string& needle, std::chrono::milliseconds timeout);
-  const std::vector<std::pair<std::chrono::steady_clock::time_point, std::string>>& seen() const {
-    return seen_;
-  }
+  const std::vector<std::pair<std::chrono::steady_clock::time_point, std::string>>& seen() const { return seen_; }
 
  private:
   int fd_ = -1;

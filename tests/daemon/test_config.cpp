@@ -220,7 +220,8 @@ dir = "/r"
   EXPECT_NE(e.find("test.toml:2:11: [source.synthetic] scenery: unknown key"), std::string::npos) << e;
   e = parse_err("[source.synthetic]\npace = \"slow\"\n");
   EXPECT_NE(e.find("test.toml:2:8: [source.synthetic] pace: must be one of realtime, fast (got 'slow')"),
-            std::string::npos) << e;
+            std::string::npos)
+      << e;
   e = parse_err("[source.synthetic]\nseed = -3\n");
   EXPECT_NE(e.find("[source.synthetic] seed: must be between 0 and"), std::string::npos) << e;
   e = parse_err("[source.replay]\nloop = 1\n");
@@ -237,11 +238,13 @@ dir = "/r"
 TEST(Config, UnknownKindsListTheRegisteredDrivers) {
   std::string e = parse_err("[source]\nkind = \"webcam\"\n");
   EXPECT_NE(e.find("test.toml:2:8: [source] kind: must be one of " + source_table().names() + " (got 'webcam')"),
-            std::string::npos) << e;
+            std::string::npos)
+      << e;
   e = parse_err("[source.webcam]\nid = 0\n");
   EXPECT_NE(e.find("test.toml:1:1: [source] webcam: no such source driver in this build (known: " +
                    source_table().names() + ")"),
-            std::string::npos) << e;
+            std::string::npos)
+      << e;
   e = parse_err("[source]\nsynthetic = 3\n");
   EXPECT_NE(e.find("[source] synthetic: must be a table"), std::string::npos) << e;
 }

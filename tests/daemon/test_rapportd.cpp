@@ -318,8 +318,7 @@ TEST(Rapportd, SighupReloadsTheLogLevel) {
   const std::string cfg = dir + "/r.toml";
   std::ofstream(cfg) << kRules << "[log]\nlevel = \"info\"\n";
   NotifyListener notify(dir + "/notify.sock");
-  Daemon d({RAPPORTD, "--config", cfg, "--status-socket", dir + "/s.sock"},
-           {{"NOTIFY_SOCKET", notify.path()}});
+  Daemon d({RAPPORTD, "--config", cfg, "--status-socket", dir + "/s.sock"}, {{"NOTIFY_SOCKET", notify.path()}});
   ASSERT_TRUE(notify.wait_for("READY=1", 10s)) << d.log();
   std::ofstream(cfg) << kRules << "[log]\nlevel = \"debug\"\n";
   d.signal(SIGHUP);
@@ -337,8 +336,7 @@ TEST(Rapportd, RecordsReplaysAndSurvivesASourceFailure) {
   const std::string dir = temp_dir("rec");
   const std::string rec = dir + "/rec";
   {
-    auto [rc, out] = run_command(rapportd({"--frames", "40", "--record", rec, "--status-socket",
-                                           dir + "/a.sock"}));
+    auto [rc, out] = run_command(rapportd({"--frames", "40", "--record", rec, "--status-socket", dir + "/a.sock"}));
     ASSERT_EQ(rc, 0) << out;
   }
   ASSERT_TRUE(fs::exists(rec + "/calibration.yml"));

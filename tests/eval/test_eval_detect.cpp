@@ -35,8 +35,8 @@ TEST(EvalDetect, MeetsTheTargetsOnTheDetectionScenarios) {
   const auto j = nlohmann::json::parse(r.out);
   ASSERT_EQ(j["scenarios"].size(), 4u);
   for (const auto& s : j["scenarios"])
-    for (const char* k : {"name", "precision", "recall", "raw_precision", "raw_recall", "bands", "poster_rejection",
-                          "stage_ms_p99"})
+    for (const char* k :
+         {"name", "precision", "recall", "raw_precision", "raw_recall", "bands", "poster_rejection", "stage_ms_p99"})
       EXPECT_TRUE(s.contains(k)) << k;
   const auto& o = j["overall"];
   std::printf("overall: precision %s recall %s raw_recall %s recall 0.7-3 m / raw %s poster rejection %s\n",

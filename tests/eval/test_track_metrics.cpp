@@ -163,8 +163,10 @@ TEST(TrackMetrics, DriftOntoSomeoneElseIsMeasuredAgainstTheBoundPerson) {
   // matched to it -- B's first match, so no switch -- and A is lost, but the
   // error stays against A: 80 px.
   std::vector<Frame> f;
-  for (int i = 0; i < 5; ++i) f.push_back({{person(1, 100.f, 100.f), person(2, 180.f, 100.f)}, {track(5, 100.f, 100.f)}});
-  for (int i = 0; i < 5; ++i) f.push_back({{person(1, 100.f, 100.f), person(2, 180.f, 100.f)}, {track(5, 180.f, 100.f)}});
+  for (int i = 0; i < 5; ++i)
+    f.push_back({{person(1, 100.f, 100.f), person(2, 180.f, 100.f)}, {track(5, 100.f, 100.f)}});
+  for (int i = 0; i < 5; ++i)
+    f.push_back({{person(1, 100.f, 100.f), person(2, 180.f, 100.f)}, {track(5, 180.f, 100.f)}});
   const TrackMetrics m = score(f);
   EXPECT_EQ(m.id_switches, 0);
   EXPECT_EQ(m.matched, 10);

@@ -51,9 +51,9 @@ inline perception::FaceDetectorConfig ungated_config() {
 // One synthetic render: the grey reference image, truth depth and faces.
 struct SyntheticFrame {
   cv::Mat gray, depth;
-  cv::Mat foreground;                 // with_foreground: people vs the empty room (a perfect background model)
-  std::vector<cv::Rect> faces;        // truth face rects of people in view
-  std::vector<float> distances;       // their head distances
+  cv::Mat foreground;            // with_foreground: people vs the empty room (a perfect background model)
+  std::vector<cv::Rect> faces;   // truth face rects of people in view
+  std::vector<float> distances;  // their head distances
   double focal = 0.0;
 };
 
@@ -66,9 +66,10 @@ inline drivers::synthetic::Scenario parse_or_fail(const std::string& toml) {
 // People facing the camera at (x, z) floor positions, GENKI faces, the camera
 // raised to 1.5 m so heads at 1.5-1.65 m stay in view from 0.8 m.
 inline std::string genki_scenario(const std::vector<std::pair<double, double>>& people, int seed, int width = 320) {
-  std::string t = "[scenario]\nseed = " + std::to_string(seed) + "\n[camera]\nheight_m = 1.5\nwidth = " +
-                  std::to_string(width) + "\nheight = " + std::to_string(width * 3 / 4) +
-                  "\n[faces]\nsource = \"genki\"\ndir = \"" + genki_dir() + "\"\n";
+  std::string t = "[scenario]\nseed = " + std::to_string(seed) +
+                  "\n[camera]\nheight_m = 1.5\nwidth = " + std::to_string(width) +
+                  "\nheight = " + std::to_string(width * 3 / 4) + "\n[faces]\nsource = \"genki\"\ndir = \"" +
+                  genki_dir() + "\"\n";
   int id = 1;
   for (const auto& [x, z] : people) {
     const int v = seed + id;

@@ -207,7 +207,7 @@ TEST(FaceDetector, InitErrorsAreClear) {
   EXPECT_NE(s.message().find("/nonexistent/face.xml"), std::string::npos) << s.message();
   EXPECT_FALSE(d.ready());
   if (!test::cascade_present()) return;
-  EXPECT_FALSE(d.init(FaceDetectorConfig{}, {20, 20}, 400));   // smaller than the window
+  EXPECT_FALSE(d.init(FaceDetectorConfig{}, {20, 20}, 400));    // smaller than the window
   EXPECT_FALSE(d.init(FaceDetectorConfig{}, {320, 240}, 0.0));  // no focal length
   ASSERT_TRUE(d.init(FaceDetectorConfig{}, {320, 240}, 400));
   EXPECT_EQ(d.window_size(), cv::Size(24, 24));

@@ -28,9 +28,9 @@ constexpr int kSweepVariants = 3;
 constexpr int kSweepVariants = 8;
 #endif
 
-#define REQUIRE_DATA()                                                                   \
-  do {                                                                                   \
-    if (!test::cascade_present()) GTEST_SKIP() << "opencv-data not installed";            \
+#define REQUIRE_DATA()                                                                      \
+  do {                                                                                      \
+    if (!test::cascade_present()) GTEST_SKIP() << "opencv-data not installed";              \
     if (!test::genki_present()) GTEST_SKIP() << "../shared/data/faces/genki4k not present"; \
   } while (0)
 

@@ -72,8 +72,7 @@ cv::Mat compose(cv::Size size, const std::vector<cv::Mat>& faces, cv::RNG& rng) 
   rng.fill(noise, cv::RNG::UNIFORM, 0, 256);
   cv::GaussianBlur(noise, img, {0, 0}, 2.0);
   cv::Mat grad(size, CV_8U);
-  for (int y = 0; y < size.height; ++y)
-    grad.row(y).setTo(60 + 120 * y / size.height);
+  for (int y = 0; y < size.height; ++y) grad.row(y).setTo(60 + 120 * y / size.height);
   cv::addWeighted(img, 0.6, grad, 0.5, 0, img);
   std::vector<cv::Rect> used;
   for (const cv::Mat& f : faces) {
@@ -156,8 +155,7 @@ void run_parity(const std::string& cascade) {
   const double r2 = p.ours ? static_cast<double>(p.ours_matched) / p.ours : 0.0;
   std::printf("%s parity on %d images: OpenCV %d detections, ours %d; OpenCV's matched by ours (IoU > 0.6) "
               "%d = %.1f%%, ours matched by OpenCV's %d = %.1f%%, pixel-identical %d\n",
-              cascade.c_str(), images, p.ref, p.ours, p.ref_matched, 100 * r1, p.ours_matched, 100 * r2,
-              p.identical);
+              cascade.c_str(), images, p.ref, p.ours, p.ref_matched, 100 * r1, p.ours_matched, 100 * r2, p.identical);
   EXPECT_GE(p.ref, 30) << "too few detections to judge parity";
   EXPECT_GE(r1, 0.95);
   EXPECT_GE(r2, 0.95);

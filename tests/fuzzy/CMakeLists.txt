@@ -10,7 +10,7 @@ add_executable(test_fuzzy
   test_malformed.cpp
   test_explain_blend.cpp
   test_lookup_table.cpp)
-target_link_libraries(test_fuzzy PRIVATE rapport_fuzzy GTest::gtest_main)
+target_link_libraries(test_fuzzy PRIVATE rapport_fuzzy rapport_builtin_rules GTest::gtest_main)
 target_compile_definitions(test_fuzzy PRIVATE RAPPORT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 rapport_target_warnings(test_fuzzy)
 # The multi-threaded tests (*SharedAcrossThreads) are their own CTest entry,

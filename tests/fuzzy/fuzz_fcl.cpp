@@ -21,7 +21,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     for (std::size_t k = 0; k < 8; ++k) {
       for (std::size_t i = 0; i < in.size(); ++i) {
         const auto& v = e->inputs()[i];
-        const double lo = std::isfinite(v.minimum) ? v.minimum : -10.0, hi = std::isfinite(v.maximum) ? v.maximum : 10.0;
+        const double lo = std::isfinite(v.minimum) ? v.minimum : -10.0,
+                     hi = std::isfinite(v.maximum) ? v.maximum : 10.0;
         const std::uint8_t b = size ? data[(k * 31 + i * 7) % size] : 0;
         in[i] = lo + (hi - lo) * (b / 255.0) * 1.2 - 0.1 * (hi - lo);  // a little outside too
       }

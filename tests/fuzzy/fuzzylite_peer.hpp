@@ -58,7 +58,8 @@ inline std::string adapt_for_fuzzylite(std::string text, std::vector<std::string
         std::string lower(kw);
         for (char& c : lower) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
         const std::string replaced = std::regex_replace(body, re, lower);
-        if (replaced != body && std::regex_search(body, std::regex(std::string(R"(\b)") + kw + R"(\b)"))) lowered = true;
+        if (replaced != body && std::regex_search(body, std::regex(std::string(R"(\b)") + kw + R"(\b)")))
+          lowered = true;
         body = replaced;
       }
       if (body.find(',') != std::string::npos) {
@@ -102,13 +103,15 @@ inline void configure_alike(fl::Engine& fle, const Engine& ours, std::vector<std
       check(ov->fuzzyOutput()->getAggregation(), agg, v.name + " ACCU");
       ov->fuzzyOutput()->setAggregation(agg);
     }
-    if (!(std::isnan(v.default_value) && std::isnan(ov->getDefaultValue())) && v.default_value != ov->getDefaultValue() && notes)
+    if (!(std::isnan(v.default_value) && std::isnan(ov->getDefaultValue())) &&
+        v.default_value != ov->getDefaultValue() && notes)
       notes->push_back(v.name + " DEFAULT: fuzzylite read " + std::to_string(ov->getDefaultValue()));
   }
   for (std::size_t b = 0; b < ours.rule_blocks().size(); ++b) {
     const RuleBlock& rb = ours.rule_blocks()[b];
     fl::RuleBlock* frb = fle.getRuleBlock(static_cast<std::size_t>(b));
-    fl::TNorm* con = rb.conjunction == TNorm::minimum ? static_cast<fl::TNorm*>(new fl::Minimum) : new fl::AlgebraicProduct;
+    fl::TNorm* con = rb.conjunction == TNorm::minimum ? static_cast<fl::TNorm*>(new fl::Minimum)
+                                                      : new fl::AlgebraicProduct;
     check(frb->getConjunction(), con, "AND");
     frb->setConjunction(con);
     fl::SNorm* dis = nullptr;
@@ -119,7 +122,8 @@ inline void configure_alike(fl::Engine& fle, const Engine& ours, std::vector<std
     }
     check(frb->getDisjunction(), dis, "OR");
     frb->setDisjunction(dis);
-    fl::TNorm* imp = rb.implication == TNorm::minimum ? static_cast<fl::TNorm*>(new fl::Minimum) : new fl::AlgebraicProduct;
+    fl::TNorm* imp = rb.implication == TNorm::minimum ? static_cast<fl::TNorm*>(new fl::Minimum)
+                                                      : new fl::AlgebraicProduct;
     check(frb->getImplication(), imp, "ACT");
     frb->setImplication(imp);
   }

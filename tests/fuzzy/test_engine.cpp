@@ -14,8 +14,9 @@ std::string system(const std::string& y_terms, const std::string& method, const 
                    const std::string& rules, const std::string& extra_default = "nan") {
   return "FUNCTION_BLOCK t\nVAR_INPUT x : REAL; END_VAR\nVAR_OUTPUT y : REAL; END_VAR\n"
          "FUZZIFY x RANGE := (0 .. 1); TERM lo := Ramp 1 0; TERM hi := Ramp 0 1; TERM all := Rectangle 0 1; END_FUZZIFY\n"
-         "DEFUZZIFY y RANGE := (0 .. 1); " + y_terms + " METHOD : " + method + "; DEFAULT := " + extra_default +
-         "; END_DEFUZZIFY\nRULEBLOCK r " + ops + " " + rules + " END_RULEBLOCK\nEND_FUNCTION_BLOCK\n";
+         "DEFUZZIFY y RANGE := (0 .. 1); " +
+         y_terms + " METHOD : " + method + "; DEFAULT := " + extra_default + "; END_DEFUZZIFY\nRULEBLOCK r " + ops +
+         " " + rules + " END_RULEBLOCK\nEND_FUNCTION_BLOCK\n";
 }
 
 rf::Engine make(const std::string& text, rf::Integration mode = rf::Integration::exact, int resolution = 100) {
@@ -36,7 +37,8 @@ double eval1(const rf::Engine& e, double x, rf::EvalStatus* st = nullptr) {
 
 TEST(Engine, ExactCentroidOfClippedRamp) {
   // y = up(y) clipped at mu_all(x) = 1: centroid of y on [0,1] is 2/3.
-  const auto e = make(system("TERM up := Ramp 0 1;", "COG", "AND : MIN; ACT : MIN;", "RULE 1 : IF x IS all THEN y IS up;"));
+  const auto e = make(system("TERM up := Ramp 0 1;", "COG", "AND : MIN; ACT : MIN;",
+                             "RULE 1 : IF x IS all THEN y IS up;"));
   EXPECT_NEAR(eval1(e, 0.3), 2.0 / 3.0, 1e-12);
   // Clipped at 0.5 (x = 0.5 through `hi`): min(y, 0.5) has centroid 0.229167/0.375.
   const auto c = make(system("TERM up := Ramp 0 1;", "COG", "ACT : MIN;", "RULE 1 : IF x IS hi THEN y IS up;"));

@@ -1,5 +1,11 @@
 #include <gtest/gtest.h>
 
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+
+#include "rapport/config/builtin_rules.hpp"
+
 #include "rapport/perception/fuzzy/fcl.hpp"
 #include "test_support.hpp"
 
@@ -144,4 +150,32 @@ TEST(Fcl, NumbersAndInfiniteVertices) {
   EXPECT_EQ(e->outputs()[0].terms[0].value(), -2.5);
   EXPECT_EQ(e->rule_blocks()[0].rules[1].label, "r2");
   EXPECT_TRUE(std::isinf(e->inputs()[0].minimum));  // no RANGE: no clamping
+}
+
+// The built-in rule bases are config/fuzzy, byte for byte, and load as the
+// files do; an empty folder means them.
+TEST(RuleBases, BuiltInCopiesAreTheShippedFiles) {
+  namespace fs = std::filesystem;
+  int n = 0;
+  for (const auto& entry : fs::directory_iterator(RAPPORT_SOURCE_DIR "/config/fuzzy")) {
+    if (entry.path().extension() != ".fcl") continue;
+    const std::string name = entry.path().stem().string();
+    std::ifstream in(entry.path(), std::ios::binary);
+    const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    const auto builtin = rapport::config::builtin_rule_base(name);
+    ASSERT_TRUE(builtin.has_value()) << name;
+    EXPECT_EQ(*builtin, text) << name;
+    auto from_file = rf::load_rule_base(RAPPORT_SOURCE_DIR "/config/fuzzy", name);
+    auto compiled_in = rf::load_rule_base("", name);
+    ASSERT_TRUE(from_file) << from_file.message();
+    ASSERT_TRUE(compiled_in) << compiled_in.message();
+    EXPECT_EQ(compiled_in->inputs().size(), from_file->inputs().size()) << name;
+    ++n;
+  }
+  EXPECT_EQ(n, static_cast<int>(rapport::config::builtin_rule_bases().size()));
+  EXPECT_GE(n, 12);
+  auto missing = rf::load_rule_base("", "NoSuchSystem");
+  ASSERT_FALSE(missing);
+  EXPECT_NE(missing.message().find("<built-in>/NoSuchSystem.fcl"), std::string::npos) << missing.message();
+  EXPECT_EQ(rf::rule_base_origin("/etc/rapportd/fuzzy", "FST1"), "/etc/rapportd/fuzzy/FST1.fcl");
 }

@@ -14,27 +14,27 @@ namespace rf = rapport::fuzzy;
 namespace {
 
 const std::vector<std::string> kBase = {
-    "FUNCTION_BLOCK m",                   // 1
-    "VAR_INPUT",                          // 2
-    "  x : REAL;",                        // 3
-    "END_VAR",                            // 4
-    "VAR_OUTPUT",                         // 5
-    "  y : REAL;",                        // 6
-    "END_VAR",                            // 7
-    "FUZZIFY x",                          // 8
-    "  RANGE := (0 .. 1);",               // 9
-    "  TERM lo := Triangle 0 0 1;",       // 10
-    "  TERM hi := Triangle 0 1 1;",       // 11
-    "END_FUZZIFY",                        // 12
-    "DEFUZZIFY y",                        // 13
-    "  TERM a := Triangle 0 0 1;",        // 14
-    "  METHOD : COG;",                    // 15
-    "  RANGE := (0 .. 1);",               // 16
-    "END_DEFUZZIFY",                      // 17
-    "RULEBLOCK r",                        // 18
+    "FUNCTION_BLOCK m",                    // 1
+    "VAR_INPUT",                           // 2
+    "  x : REAL;",                         // 3
+    "END_VAR",                             // 4
+    "VAR_OUTPUT",                          // 5
+    "  y : REAL;",                         // 6
+    "END_VAR",                             // 7
+    "FUZZIFY x",                           // 8
+    "  RANGE := (0 .. 1);",                // 9
+    "  TERM lo := Triangle 0 0 1;",        // 10
+    "  TERM hi := Triangle 0 1 1;",        // 11
+    "END_FUZZIFY",                         // 12
+    "DEFUZZIFY y",                         // 13
+    "  TERM a := Triangle 0 0 1;",         // 14
+    "  METHOD : COG;",                     // 15
+    "  RANGE := (0 .. 1);",                // 16
+    "END_DEFUZZIFY",                       // 17
+    "RULEBLOCK r",                         // 18
     "  RULE 1 : if x is lo then y is a;",  // 19
-    "END_RULEBLOCK",                      // 20
-    "END_FUNCTION_BLOCK",                 // 21
+    "END_RULEBLOCK",                       // 20
+    "END_FUNCTION_BLOCK",                  // 21
 };
 
 // Line `line` (1-based) replaced by `text`, or deleted when text is "<del>".

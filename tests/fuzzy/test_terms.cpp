@@ -80,10 +80,14 @@ TEST(Term, DiscreteInterpolatesAndExtendsFlat) {
 }
 
 TEST(Term, OutlineMatchesMembership) {
-  const std::vector<Term> terms = {
-      Term::triangle("a", 0, 1, 3),        Term::trapezoid("b", 0.5, 1, 2, 3), Term::ramp("c", 2, 1),
-      Term::ramp("d", 1, 2.5, 0.7),        Term::rectangle("e", 1, 2),         Term::triangle("f", 0, 0, 2),
-      Term::discrete("g", {{0, 0.2}, {1, 0.9}, {2, 0.1}}), Term::trapezoid("h", -inf, -inf, 1, 2)};
+  const std::vector<Term> terms = {Term::triangle("a", 0, 1, 3),
+                                   Term::trapezoid("b", 0.5, 1, 2, 3),
+                                   Term::ramp("c", 2, 1),
+                                   Term::ramp("d", 1, 2.5, 0.7),
+                                   Term::rectangle("e", 1, 2),
+                                   Term::triangle("f", 0, 0, 2),
+                                   Term::discrete("g", {{0, 0.2}, {1, 0.9}, {2, 0.1}}),
+                                   Term::trapezoid("h", -inf, -inf, 1, 2)};
   std::mt19937 rng(1);
   std::uniform_real_distribution<double> u(-1, 4);
   for (const Term& t : terms) {

@@ -61,7 +61,8 @@ TEST(StereoCalibration, ReadErrorsNameTheFileAndKey) {
   EXPECT_NE(missing.message().find("/nonexistent/calib.yml"), std::string::npos);
 
   const std::string path = temp_path("partial.yml");
-  std::ofstream(path) << "%YAML:1.0\n---\nimage_width: 320\nimage_height: 240\nfx: 400.\nfy: 400.\ncx: 160.\ncy: 120.\n";
+  std::ofstream(path)
+      << "%YAML:1.0\n---\nimage_width: 320\nimage_height: 240\nfx: 400.\nfy: 400.\ncx: 160.\ncy: 120.\n";
   auto partial = StereoCalibration::read_yaml(path);
   ASSERT_FALSE(partial);
   EXPECT_NE(partial.message().find("baseline_m"), std::string::npos) << partial.message();

@@ -53,7 +53,8 @@ TEST(OcclusionMap, NearestFirstGivesTheFartherPersonItsVisibleFraction) {
   ASSERT_GT(s1.pixels, 0);
   const float free = d.map.non_occluded_ratio(d.far);
   const float truth = d.w.frame.truth.people[1].visible_fraction;
-  std::printf("farther person: non-occluded ratio %.2f, rendered visible fraction %.2f\n", static_cast<double>(free), static_cast<double>(truth));
+  std::printf("farther person: non-occluded ratio %.2f, rendered visible fraction %.2f\n", static_cast<double>(free),
+              static_cast<double>(truth));
   EXPECT_LT(free, 0.9f);
   EXPECT_NEAR(free, truth, 0.15f);
 
@@ -101,7 +102,9 @@ TEST(OcclusionMap, SilhouetteIsTheWholeBodyAndStaysOnIt) {
     }
   if (const char* dump = std::getenv("RAPPORT_TEST_DUMP")) {
     cv::Mat vis;
-    cv::merge(std::vector<cv::Mat>{d.w.foreground, d.map.labels() * 120, cv::Mat::zeros(d.w.foreground.size(), CV_8UC1)}, vis);
+    cv::merge(std::vector<cv::Mat>{d.w.foreground, d.map.labels() * 120,
+                                   cv::Mat::zeros(d.w.foreground.size(), CV_8UC1)},
+              vis);
     cv::imwrite(dump, vis);
   }
   std::printf("silhouette: %d px, %d of %d person pixels\n", s.pixels, labelled, person);
@@ -128,10 +131,10 @@ TEST(OcclusionMap, ClearRefusesBadInputAndDoesNotAllocate) {
   EXPECT_EQ(realtime::thread_allocations() - before, 0u);
 
   d.map.clear();
-  EXPECT_EQ(d.map.draw(0, d.near, fg, depth).pixels, 0);   // label 0 means nobody
-  EXPECT_EQ(d.map.draw(OcclusionMap::kMaxPeople + 1, d.near, fg, depth).pixels, 0);
+  EXPECT_EQ(d.map.draw(0, d.near, fg, depth).pixels, 0);  // label 0 means nobody
+  EXPECT_EQ(d.map.draw(OcclusionMap::kMaxLabels + 1, d.near, fg, depth).pixels, 0);
   EXPECT_GT(d.map.draw(3, d.near, fg, depth).pixels, 0);
-  EXPECT_EQ(d.map.draw(3, d.far, fg, depth).pixels, 0);    // a label is drawn once a frame
+  EXPECT_EQ(d.map.draw(3, d.far, fg, depth).pixels, 0);  // a label is drawn once a frame
   EXPECT_EQ(d.map.draw(4, d.far, cv::Mat(), depth).pixels, 0);
   cv::Mat small(10, 10, CV_8UC1, cv::Scalar(255));
   EXPECT_EQ(d.map.draw(5, d.far, small, depth).pixels, 0);

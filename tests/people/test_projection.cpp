@@ -65,7 +65,8 @@ TEST(EllipseSpans, CoverExactlyThePixelsInside) {
   }
   // A large ellipse well inside: close to pi a b.
   const Ellipse big{{160.f, 120.f}, {60.f, 90.f}};
-  EXPECT_NEAR(static_cast<double>(EllipseSpans(big, img).area()), std::numbers::pi * 60 * 90, 0.01 * std::numbers::pi * 60 * 90);
+  EXPECT_NEAR(static_cast<double>(EllipseSpans(big, img).area()), std::numbers::pi * 60 * 90,
+              0.01 * std::numbers::pi * 60 * 90);
   // Degenerate ellipses have no pixels.
   EXPECT_EQ(EllipseSpans(Ellipse{{50.f, 50.f}, {0.f, 10.f}}, img).area(), 0);
   EXPECT_EQ(EllipseSpans(Ellipse{{NAN, 50.f}, {5.f, 10.f}}, img).area(), 0);

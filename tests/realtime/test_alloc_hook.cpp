@@ -7,8 +7,8 @@
 
 #include <atomic>
 #include <cerrno>
-#include <cstdlib>
 #include <cstdint>
+#include <cstdlib>
 #include <memory>
 #include <new>
 #include <thread>
@@ -188,12 +188,8 @@ TEST(AllocHook, SchedulerCycleAllocatesNothing) {
   std::int64_t particles = 0;
   for (int frame = 0; frame < 5'000; ++frame) {
     sched.begin_frame();
-    {
-      auto t = sched.stage(rt::Stage::Acquire);
-    }
-    {
-      auto t = sched.stage(rt::Stage::Detect);
-    }
+    { auto t = sched.stage(rt::Stage::Acquire); }
+    { auto t = sched.stage(rt::Stage::Detect); }
     for (int slot = 0; slot < rt::kTrackerSlots; ++slot) {
       auto t = sched.stage(rt::tracker_stage(slot));
       auto a = sched.tracker_slot(slot);

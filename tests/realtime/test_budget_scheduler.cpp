@@ -5,7 +5,6 @@
 #include <cstring>
 #include <limits>
 
-
 namespace rt = rapport::realtime;
 using rt::Stage;
 

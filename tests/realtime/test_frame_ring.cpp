@@ -16,8 +16,8 @@ const cv::Size kSize{8, 8};
 
 void expect_balanced(const rt::FrameRingCounters& c) {
   EXPECT_EQ(c.produced, c.dropped + c.skipped + c.delivered)
-      << "produced " << c.produced << " dropped " << c.dropped << " skipped " << c.skipped
-      << " delivered " << c.delivered;
+      << "produced " << c.produced << " dropped " << c.dropped << " skipped " << c.skipped << " delivered "
+      << c.delivered;
 }
 }  // namespace
 

@@ -109,8 +109,7 @@ TEST(Recording, RoundTripWithTruthIsExact) {
     EXPECT_EQ(out.truth.valid, w.truth.valid);
     EXPECT_EQ(out.truth.count, w.truth.count);
     for (int k = 0; k < w.truth.count; ++k)
-      expect_same_person(out.truth.people[static_cast<std::size_t>(k)],
-                         w.truth.people[static_cast<std::size_t>(k)]);
+      expect_same_person(out.truth.people[static_cast<std::size_t>(k)], w.truth.people[static_cast<std::size_t>(k)]);
     if (w.truth.valid) {
       EXPECT_FALSE(r->frame(static_cast<std::size_t>(i)).depth_path.empty());
       expect_depth_round_trip(w.truth.depth_m, out.truth.depth_m);
@@ -199,7 +198,7 @@ TEST(Recording, WriterIsMovableAndDestructorCloses) {
     test::fill_frame(f, kSize, 1, true);
     ASSERT_TRUE(w2.write(f));
     EXPECT_FALSE(w.write(f)) << "moved-from writer reports, never crashes";  // NOLINT(bugprone-use-after-move)
-  }  // w2 destroyed without close()
+  }                                                                          // w2 destroyed without close()
   auto r = RecordingReader::open(tmp.path());
   ASSERT_TRUE(r) << r.message();
   EXPECT_TRUE(r->complete());
@@ -314,15 +313,13 @@ class BrokenRecording : public ::testing::Test {
   void replace_line(const std::string& file, int line, const std::string& text) {
     const auto lines = test::lines_of(test::slurp(tmp_ / file));
     std::string out;
-    for (std::size_t n = 0; n < lines.size(); ++n)
-      out += (static_cast<int>(n) + 1 == line ? text : lines[n]) + "\n";
+    for (std::size_t n = 0; n < lines.size(); ++n) out += (static_cast<int>(n) + 1 == line ? text : lines[n]) + "\n";
     test::spit(tmp_ / file, out);
   }
   TempDir tmp_;
 };
 
-#define EXPECT_MENTIONS(msg, what) \
-  EXPECT_NE((msg).find(what), std::string::npos) << "message: " << (msg)
+#define EXPECT_MENTIONS(msg, what) EXPECT_NE((msg).find(what), std::string::npos) << "message: " << (msg)
 
 TEST_F(BrokenRecording, MissingDirectory) {
   auto r = RecordingReader::open(tmp_ / "nope");
@@ -404,8 +401,7 @@ TEST_F(BrokenRecording, BadTruthFieldIsNamed) {
 }
 
 TEST_F(BrokenRecording, TruthLineCountMismatch) {
-  test::spit(tmp_ / "truth.jsonl", test::slurp(tmp_ / "truth.jsonl") +
-                                       "{\"index\":3,\"valid\":false,\"people\":[]}\n");
+  test::spit(tmp_ / "truth.jsonl", test::slurp(tmp_ / "truth.jsonl") + "{\"index\":3,\"valid\":false,\"people\":[]}\n");
   EXPECT_MENTIONS(open_error(), "4 lines for 3 frames");
 }
 

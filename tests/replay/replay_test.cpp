@@ -22,9 +22,7 @@ using Clock = std::chrono::steady_clock;
 
 const cv::Size kSize{64, 48};
 
-double seconds_since(Clock::time_point t0) {
-  return std::chrono::duration<double>(Clock::now() - t0).count();
-}
+double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
 
 // Grabs until Ok, EndOfStream or Error (Timeout just retries).
 GrabStatus grab_next(ReplaySource& src, hal::StereoFrame& out) {
@@ -34,8 +32,7 @@ GrabStatus grab_next(ReplaySource& src, hal::StereoFrame& out) {
   }
 }
 
-std::unique_ptr<ReplaySource> started(const std::string& dir, ReplayOptions::Pace pace,
-                                      bool loop = false) {
+std::unique_ptr<ReplaySource> started(const std::string& dir, ReplayOptions::Pace pace, bool loop = false) {
   auto src = std::make_unique<ReplaySource>(ReplayOptions{dir, pace, loop});
   auto s = src->open();
   EXPECT_TRUE(s) << s.message();

@@ -3,9 +3,9 @@
 #pragma once
 
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
-#include <cstdio>
 #include <limits>
 #include <string>
 #include <vector>
@@ -62,8 +62,8 @@ inline hal::PersonTruth test_person(int id, int frame) {
 
 // Frame `i` of a test recording: noise images, two people, depth with
 // unknown (NaN, inf, 0, negative) pixels. `period_ns` spaces mono_ns.
-inline void fill_frame(hal::StereoFrame& f, cv::Size size, int i, bool with_truth,
-                       std::int64_t period_ns = 66'666'667, std::uint64_t first_sequence = 100) {
+inline void fill_frame(hal::StereoFrame& f, cv::Size size, int i, bool with_truth, std::int64_t period_ns = 66'666'667,
+                       std::uint64_t first_sequence = 100) {
   f.allocate(size, with_truth);
   cv::RNG rng(static_cast<std::uint64_t>(1234 + i));
   rng.fill(f.left, cv::RNG::UNIFORM, 0, 256);
@@ -87,8 +87,8 @@ inline void fill_frame(hal::StereoFrame& f, cv::Size size, int i, bool with_trut
 }
 
 // Writes `n` frames (with truth when asked) and closes the recording.
-inline void write_recording(const std::string& dir, int n, bool with_truth,
-                            std::int64_t period_ns = 66'666'667, cv::Size size = {64, 48}) {
+inline void write_recording(const std::string& dir, int n, bool with_truth, std::int64_t period_ns = 66'666'667,
+                            cv::Size size = {64, 48}) {
   auto w = drivers::RecordingWriter::create(dir, test_calibration(size));
   ASSERT_TRUE(w) << w.message();
   hal::StereoFrame f;

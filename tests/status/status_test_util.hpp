@@ -151,7 +151,9 @@ class RawClient {
 
   bool connected() const { return connected_; }
   int fd() const { return fd_; }
-  void send(const std::string& s) { ASSERT_EQ(::send(fd_, s.data(), s.size(), MSG_NOSIGNAL), static_cast<ssize_t>(s.size())); }
+  void send(const std::string& s) {
+    ASSERT_EQ(::send(fd_, s.data(), s.size(), MSG_NOSIGNAL), static_cast<ssize_t>(s.size()));
+  }
   void shutdown_write() { ::shutdown(fd_, SHUT_WR); }
 
   // The next raw line (without CR LF); nullopt on timeout or EOF (eof() tells).

@@ -247,7 +247,9 @@ TEST_F(RapportctlTest, WatchJsonCountsFrames) {
 }
 
 TEST_F(RapportctlTest, WatchPlainLinesWhenNotATerminal) {
-  const CtlRun r = with_frames([&] { return rapportctl({"--socket", path, "watch", "--count", "2", "--max-hz", "50"}); });
+  const CtlRun r = with_frames([&] {
+    return rapportctl({"--socket", path, "watch", "--count", "2", "--max-hz", "50"});
+  });
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_EQ(r.out.find('\x1b'), std::string::npos) << "no ANSI codes into a pipe";
   int frames = 0, statuses = 0;

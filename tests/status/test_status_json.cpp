@@ -31,7 +31,8 @@ StatusSnapshot sample_snapshot() {
   s.fps = 14.98f;
   s.budget_ms = 66.6667f;
   s.frame = {8.1f, 12.3f, 15.0f, 0};
-  for (std::size_t i = 0; i < kStageCount; ++i) s.stages[i] = {0.5f * static_cast<float>(i + 1), 1.f, 2.f, static_cast<std::uint64_t>(i)};
+  for (std::size_t i = 0; i < kStageCount; ++i)
+    s.stages[i] = {0.5f * static_cast<float>(i + 1), 1.f, 2.f, static_cast<std::uint64_t>(i)};
   s.deadline_misses = 3;
   s.allocations_per_frame = 0.0;
   s.tracker_budget_cuts = 2;
@@ -62,14 +63,13 @@ TEST(StatusJson, VersionShape) {
 TEST(StatusJson, StatusHasEveryKeyInOrder) {
   const StatusSnapshot s = sample_snapshot();
   const ojson j = status_json(s, 11'500'000'000LL, {3, 42});
-  EXPECT_EQ(keys(j), (std::vector<std::string>{"class", "uptime_s", "sequence", "source", "frames", "fps",
-                                               "budget_ms", "frame_ms", "deadline_misses", "stages",
-                                               "allocations_per_frame", "camera_allocations_per_frame",
-                                               "tracker_budget_cuts", "people", "clients", "record",
-                                               "detection", "cues", "tracking"}));
-  EXPECT_EQ(keys(j["tracking"]), (std::vector<std::string>{"enabled", "started", "ended", "merged", "displaced",
-                                                           "left_view", "steps", "shortcuts", "unsupported",
-                                                           "budget_cuts"}));
+  EXPECT_EQ(keys(j), (std::vector<std::string>{"class", "uptime_s", "sequence", "source", "frames", "fps", "budget_ms",
+                                               "frame_ms", "deadline_misses", "stages", "allocations_per_frame",
+                                               "camera_allocations_per_frame", "tracker_budget_cuts", "people",
+                                               "clients", "record", "detection", "cues", "tracking"}));
+  EXPECT_EQ(keys(j["tracking"]),
+            (std::vector<std::string>{"enabled", "started", "ended", "merged", "displaced", "left_view", "steps",
+                                      "shortcuts", "unsupported", "budget_cuts"}));
   EXPECT_EQ(j["class"], "STATUS");
   EXPECT_DOUBLE_EQ(j["uptime_s"].get<double>(), 10.5);
   EXPECT_EQ(j["source"]["kind"], "synthetic");
@@ -150,9 +150,9 @@ StatusSnapshot detection_snapshot() {
 TEST(StatusJson, DetectionsShape) {
   const StatusSnapshot s = detection_snapshot();
   const ojson j = detections_json(s);
-  EXPECT_EQ(keys(j), (std::vector<std::string>{"class", "sequence", "enabled", "background_ready", "timings_ms",
-                                               "stereo_density", "foreground_fraction", "accepted", "faces",
-                                               "totals"}));
+  EXPECT_EQ(keys(j),
+            (std::vector<std::string>{"class", "sequence", "enabled", "background_ready", "timings_ms",
+                                      "stereo_density", "foreground_fraction", "accepted", "faces", "totals"}));
   EXPECT_EQ(j["class"], "DETECTIONS");
   EXPECT_EQ(j["sequence"], 1234);
   EXPECT_EQ(keys(j["timings_ms"]), (std::vector<std::string>{"convert", "stereo", "background", "faces", "tests"}));
@@ -164,7 +164,8 @@ TEST(StatusJson, DetectionsShape) {
   EXPECT_EQ(a["outcome"], "accepted");
   EXPECT_DOUBLE_EQ(a["fst1"]["visible_person"].get<double>(), 0.91);
   EXPECT_DOUBLE_EQ(a["fst2"]["similar_depth"].get<double>(), 0.96);
-  EXPECT_EQ(keys(a["fst2"]), (std::vector<std::string>{"average_difference_m", "standard_deviation_m", "similar_depth"}));
+  EXPECT_EQ(keys(a["fst2"]),
+            (std::vector<std::string>{"average_difference_m", "standard_deviation_m", "similar_depth"}));
   // A face that failed FST1 never reached FST2.
   EXPECT_EQ(j["faces"][1]["outcome"], "fst1");
   EXPECT_TRUE(j["faces"][1].contains("fst1"));
@@ -172,7 +173,9 @@ TEST(StatusJson, DetectionsShape) {
   // No depth: null, and neither test ran.
   EXPECT_TRUE(ojson::parse(j.dump())["faces"][2]["depth_m"].is_null());  // NaN goes out as null
   EXPECT_FALSE(j["faces"][2].contains("fst1"));
-  EXPECT_EQ(j["totals"], ojson::parse(R"({"frames":100,"faces":150,"accepted":90,"known":10,"no_depth":5,"fst1":40,"fst2":5,"errors":0})"));
+  EXPECT_EQ(j["totals"],
+            ojson::parse(
+                R"({"frames":100,"faces":150,"accepted":90,"known":10,"no_depth":5,"fst1":40,"fst2":5,"errors":0})"));
 
   const ojson st = status_json(s, 0, {});
   EXPECT_EQ(st["detection"]["faces"], 3);
@@ -182,7 +185,8 @@ TEST(StatusJson, DetectionsShape) {
 
   StatusSnapshot bad = s;
   bad.detection.faces_count = 1000;  // clamped to the array
-  bad.detection.faces[0].outcome = static_cast<rapport::perception::FaceOutcome>(200);  // an unknown outcome is "?", never out of bounds
+  bad.detection.faces[0].outcome =
+      static_cast<rapport::perception::FaceOutcome>(200);  // an unknown outcome is "?", never out of bounds
   const ojson jb = detections_json(bad);
   EXPECT_EQ(jb["faces"].size(), static_cast<std::size_t>(kMaxFaces));
   EXPECT_EQ(jb["faces"][0]["outcome"], "?");
@@ -191,7 +195,12 @@ TEST(StatusJson, DetectionsShape) {
 TEST(StatusJson, DetectionLogLine) {
   const StatusSnapshot s = detection_snapshot();
   const std::string line = detection_log_line(812, s.detection);
-  EXPECT_EQ(line.rfind("frame 812: 3 face(s), 1 accepted; [148,52,30,31] 1.98 m accepted (VisiblePerson 0.91, SimilarDepth 0.96)", 0), 0u) << line;
+  EXPECT_EQ(
+      line.rfind(
+          "frame 812: 3 face(s), 1 accepted; [148,52,30,31] 1.98 m accepted (VisiblePerson 0.91, SimilarDepth 0.96)",
+          0),
+      0u)
+      << line;
   EXPECT_NE(line.find("4.50 m fst1 (VisiblePerson 0.25"), std::string::npos) << line;
   EXPECT_NE(line.find("nan m no_depth"), std::string::npos) << line;
 }
@@ -223,8 +232,13 @@ TEST(StatusJson, PersonShape) {
   p.id = 3;
   p.head_px[0] = 160.25f;
   p.head_px[1] = 80.f;
-  p.face_rect[0] = 150; p.face_rect[1] = 70; p.face_rect[2] = 20; p.face_rect[3] = 24;
-  p.position_m[0] = 0.1f; p.position_m[1] = -0.2f; p.position_m[2] = 2.5f;
+  p.face_rect[0] = 150;
+  p.face_rect[1] = 70;
+  p.face_rect[2] = 20;
+  p.face_rect[3] = 24;
+  p.position_m[0] = 0.1f;
+  p.position_m[1] = -0.2f;
+  p.position_m[2] = 2.5f;
   p.distance_m = 2.51f;
   p.angle_deg = 2.3f;
   p.confidence = 0.9f;
@@ -233,9 +247,9 @@ TEST(StatusJson, PersonShape) {
   p.interest = 0.8f;
   p.human_response = 0.6f;
   const ojson j = person_json(p);
-  EXPECT_EQ(keys(j), (std::vector<std::string>{"id", "head_px", "face_rect", "position_m", "distance_m", "angle_deg",
-                                               "confidence", "occluded_fraction", "age_frames", "interest",
-                                               "human_response"}));
+  EXPECT_EQ(keys(j),
+            (std::vector<std::string>{"id", "head_px", "face_rect", "position_m", "distance_m", "angle_deg",
+                                      "confidence", "occluded_fraction", "age_frames", "interest", "human_response"}));
   EXPECT_EQ(j["face_rect"], ojson({150, 70, 20, 24}));
   EXPECT_DOUBLE_EQ(j["position_m"][2].get<double>(), 2.5);
   EXPECT_DOUBLE_EQ(j["distance_m"].get<double>(), 2.51);

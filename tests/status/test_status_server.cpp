@@ -137,9 +137,9 @@ TEST_F(StatusServerTest, DetectionsShowTheLastFramesVerdicts) {
 TEST_F(StatusServerTest, ErrorsKeepTheConnectionUsable) {
   start();
   auto c = client();
-  for (const std::string bad : {"?FOO;", "STATUS;", "?WATCH={\"enable\":tru;", "?WATCH=[1,2];",
-                                "?WATCH={\"max_hz\":-1};", "?WATCH={\"enable\":1};", "?STATUS=nonsense;", "?;",
-                                "?status;", "?VERSION x;"}) {
+  for (const std::string bad :
+       {"?FOO;", "STATUS;", "?WATCH={\"enable\":tru;", "?WATCH=[1,2];", "?WATCH={\"max_hz\":-1};",
+        "?WATCH={\"enable\":1};", "?STATUS=nonsense;", "?;", "?status;", "?VERSION x;"}) {
     c->send(bad);
     auto j = c->json();
     ASSERT_TRUE(j) << bad;
@@ -332,7 +332,8 @@ TEST_F(StatusServerTest, StuckClientDoesNotBlockOthersAndItsDropsAreCounted) {
   const std::int64_t t0 = 1'797'106'669'000'000'000LL;
   bool paced = true;
   for (std::uint64_t i = 1; i <= 1000 && paced; i += 5) {
-    for (std::uint64_t k = i; k < i + 5; ++k) pipe.push(make_report(k, t0 + static_cast<std::int64_t>(k) * 66'666'667LL, 4));
+    for (std::uint64_t k = i; k < i + 5; ++k)
+      pipe.push(make_report(k, t0 + static_cast<std::int64_t>(k) * 66'666'667LL, 4));
     paced = wait_for([&] { return good_last.load() >= i + 4; }, 10s);
   }
   reader.join();
@@ -389,7 +390,7 @@ void make_stale_socket(const std::string& path) {
 }
 
 mode_t file_mode(const std::string& path) {
-  struct stat st{};
+  struct stat st {};
   if (::lstat(path.c_str(), &st) != 0) return 0;
   return st.st_mode;
 }
@@ -488,7 +489,7 @@ TEST(StatusServerActivation, AdoptsSocketFromSystemd) {
     if (!server.open()) ::_exit(12);
     if (!server.socket_activated()) ::_exit(13);
     if (file_mode(dir.file("configured-elsewhere.sock")) != 0) ::_exit(14);  // did not bind its own
-    if (server.socket_path() != path) ::_exit(18);  // reports the socket it really serves
+    if (server.socket_path() != path) ::_exit(18);                           // reports the socket it really serves
     // Serve one iteration: a client connecting to the activated path gets VERSION.
     RawClient c(path);
     if (!c.connected()) ::_exit(15);

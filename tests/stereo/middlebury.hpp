@@ -18,7 +18,13 @@ struct MiddleburyPair {
 
 // Files and disparity scale factors as the dataset publishes them.
 inline std::vector<MiddleburyPair> load_middlebury(const std::string& root) {
-  struct Spec { const char* name; const char* left; const char* right; const char* disp; double scale; };
+  struct Spec {
+    const char* name;
+    const char* left;
+    const char* right;
+    const char* disp;
+    double scale;
+  };
   const Spec specs[] = {{"tsukuba", "im3.png", "im4.png", "disp3.pgm", 16.0},
                         {"venus", "im2.png", "im6.png", "disp2.pgm", 8.0},
                         {"teddy", "im2.png", "im6.png", "disp2.png", 4.0},

@@ -82,8 +82,7 @@ cv::Mat to_fixed16(const cv::Mat& disparity, std::int16_t invalid) {
 }  // namespace
 
 TEST(StereoConfig, MatcherNamesRoundTrip) {
-  for (auto m : {StereoConfig::Matcher::BlockMatching, StereoConfig::Matcher::SemiGlobal,
-                 StereoConfig::Matcher::Sad}) {
+  for (auto m : {StereoConfig::Matcher::BlockMatching, StereoConfig::Matcher::SemiGlobal, StereoConfig::Matcher::Sad}) {
     StereoConfig::Matcher parsed = StereoConfig::Matcher::SemiGlobal;
     EXPECT_TRUE(matcher_from_string(to_string(m), parsed)) << to_string(m);
     EXPECT_EQ(parsed, m);

@@ -31,8 +31,8 @@ const char* name(StereoConfig::Matcher m) {
   return "?";
 }
 
-constexpr StereoConfig::Matcher kMatchers[] = {StereoConfig::Matcher::BlockMatching,
-                                               StereoConfig::Matcher::SemiGlobal, StereoConfig::Matcher::Sad};
+constexpr StereoConfig::Matcher kMatchers[] = {StereoConfig::Matcher::BlockMatching, StereoConfig::Matcher::SemiGlobal,
+                                               StereoConfig::Matcher::Sad};
 
 }  // namespace
 
@@ -63,8 +63,8 @@ TEST(Stereo, MiddleburyBadPixelRates) {
       ASSERT_TRUE(sm.init(config_for(m), calib, Reference::Left));
       ASSERT_TRUE(sm.compute(p.left, p.right));
       const DisparityScore s = score_disparity(sm.disparity(), p.truth, 0);
-      std::printf("%-8s %-11s %6.1f%% %6.1f%% %8.1f%% %8.1f%% %7.1f%%\n", p.name.c_str(), name(m),
-                  100 * s.bad1, 100 * s.bad2, 100 * s.bad1_matched, 100 * s.bad2_matched, 100 * s.density);
+      std::printf("%-8s %-11s %6.1f%% %6.1f%% %8.1f%% %8.1f%% %7.1f%%\n", p.name.c_str(), name(m), 100 * s.bad1,
+                  100 * s.bad2, 100 * s.bad1_matched, 100 * s.bad2_matched, 100 * s.density);
       EXPECT_GT(s.density, 0.5) << p.name;
       EXPECT_LT(s.bad2_matched, 0.25) << p.name << " " << name(m);
       scores[{m, p.name}] = s;

@@ -62,12 +62,12 @@ Rates measure(cv::CascadeClassifier& cc, const std::string& faces_toml) {
       // Across the middle of the view, the face wholly inside it even at 1 m.
       const double x = (-0.2 + 0.4 * v / (kVariants - 1)) * kDistances[di];
       const std::string hair = v % 3 == 0 ? "[20, 20, 25]" : v % 3 == 1 ? "[60, 45, 30]" : "[120, 90, 60]";
-      const Scenario sc = parse_or_die(
-          "[scenario]\nseed = " + std::to_string(100 + 17 * v + di) + "\n[camera]\nheight_m = 1.5\n" + faces_toml +
-          "[[person]]\nhead_height_m = " + std::to_string(1.5 + 0.05 * (v % 4)) +
-          "\nskin_tone = " + std::to_string(v % 6) + "\nhair_color = " + hair +
-          "\nsmile = [[0.0, " + (v % 2 ? "true" : "false") + "]]\npath = [[0.0, " + std::to_string(x) + ", " +
-          std::to_string(kDistances[di]) + "]]\n");
+      const Scenario sc = parse_or_die("[scenario]\nseed = " + std::to_string(100 + 17 * v + di) +
+                                       "\n[camera]\nheight_m = 1.5\n" + faces_toml +
+                                       "[[person]]\nhead_height_m = " + std::to_string(1.5 + 0.05 * (v % 4)) +
+                                       "\nskin_tone = " + std::to_string(v % 6) + "\nhair_color = " + hair +
+                                       "\nsmile = [[0.0, " + (v % 2 ? "true" : "false") + "]]\npath = [[0.0, " +
+                                       std::to_string(x) + ", " + std::to_string(kDistances[di]) + "]]\n");
       hal::StereoFrame f;
       testing::render_frame(sc, f);
       const cv::Rect truth = f.truth.people[0].face_rect;

@@ -59,14 +59,18 @@ TEST(SyntheticFaces, HaarFindsProceduralFacesAt1To3Metres) {
         cc.detectMultiScale(g, faces, 1.05, 3);
         ++cases;
         for (const auto& r : faces)
-          if (overlaps(r, truth)) { ++native_hits; break; }
+          if (overlaps(r, truth)) {
+            ++native_hits;
+            break;
+          }
       }
   // Most are found without upscaling (all at 1 m; most at 2-3 m).
   EXPECT_GE(native_hits, cases * 3 / 4);
 }
 
 TEST(SyntheticFaces, SmileChangesTheMouthOnly) {
-  const std::string base = "[camera]\nnoise_sigma = 0.0\nheight_m = 1.5\n[[person]]\nhead_height_m = 1.5\npath = [[0.0, 0.0, 1.0]]\n";
+  const std::string base =
+      "[camera]\nnoise_sigma = 0.0\nheight_m = 1.5\n[[person]]\nhead_height_m = 1.5\npath = [[0.0, 0.0, 1.0]]\n";
   hal::StereoFrame a, b;
   render_frame(parse_or_die(base + "smile = [[0.0, false]]\n"), a);
   render_frame(parse_or_die(base + "smile = [[0.0, true]]\n"), b);
@@ -146,8 +150,9 @@ TEST(SyntheticFaces, FarFacesMatchASupersampledRender) {
     int n = 0;
     for (int tone : {1, 3}) {
       const std::string toml = "[camera]\nnoise_sigma = 0.0\nheight_m = 1.5\n[[person]]\nhead_height_m = 1.55\n"
-                               "skin_tone = " + std::to_string(tone) + "\npath = [[0.0, " + std::to_string(0.1 * tone) +
-                               ", " + std::to_string(z) + "]]\n";
+                               "skin_tone = " +
+                               std::to_string(tone) + "\npath = [[0.0, " + std::to_string(0.1 * tone) + ", " +
+                               std::to_string(z) + "]]\n";
       hal::StereoFrame lo, hi;
       testing::render_frame(parse_or_die(toml), lo);
       Scenario big = parse_or_die(toml);

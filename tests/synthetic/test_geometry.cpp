@@ -13,8 +13,8 @@ using testing::render_frame;
 constexpr double kF = 400, kCx = 159.5, kCy = 119.5, kCamH = 1.2;
 
 TEST(SyntheticGeometry, RoomDepthMatchesRayPlaneIntersection) {
-  const Scenario sc = parse_or_die(
-      "[room]\nwidth_m = 3.0\ndepth_m = 7.0\nheight_m = 2.7\n[camera]\nnoise_sigma = 0.0\n");
+  const Scenario sc =
+      parse_or_die("[room]\nwidth_m = 3.0\ndepth_m = 7.0\nheight_m = 2.7\n[camera]\nnoise_sigma = 0.0\n");
   hal::StereoFrame f;
   render_frame(sc, f);
   ASSERT_TRUE(f.truth.valid);
@@ -31,8 +31,8 @@ TEST(SyntheticGeometry, RoomDepthMatchesRayPlaneIntersection) {
 }
 
 TEST(SyntheticGeometry, BoxFrontFaceDepthAndPosition) {
-  const Scenario sc = parse_or_die(
-      "[camera]\nnoise_sigma = 0.0\n[[furniture]]\ncenter = [0.5, 2.5]\nsize = [0.6, 1.6, 0.4]\n");
+  const Scenario sc =
+      parse_or_die("[camera]\nnoise_sigma = 0.0\n[[furniture]]\ncenter = [0.5, 2.5]\nsize = [0.6, 1.6, 0.4]\n");
   hal::StereoFrame f;
   render_frame(sc, f);
   // Front face at z = 2.3 spans x in [0.2, 0.8], y in [0, 1.6].
@@ -54,8 +54,9 @@ TEST(SyntheticGeometry, BoxFrontFaceDepthAndPosition) {
 TEST(SyntheticGeometry, HeadTruthIsProjectionOfHeadPosition) {
   for (double x : {-0.6, 0.0, 0.4}) {
     for (double z : {1.0, 2.0, 3.5}) {
-      const Scenario sc = parse_or_die("[camera]\nnoise_sigma = 0.0\n[[person]]\nid = 7\nhead_height_m = 1.3\npath = [[0.0, " +
-                                       std::to_string(x) + ", " + std::to_string(z) + "]]\n");
+      const Scenario sc =
+          parse_or_die("[camera]\nnoise_sigma = 0.0\n[[person]]\nid = 7\nhead_height_m = 1.3\npath = [[0.0, " +
+                       std::to_string(x) + ", " + std::to_string(z) + "]]\n");
       hal::StereoFrame f;
       render_frame(sc, f);
       ASSERT_EQ(f.truth.count, 1);
@@ -88,14 +89,16 @@ TEST(SyntheticGeometry, HeadTruthIsProjectionOfHeadPosition) {
 TEST(SyntheticGeometry, TorsoIsBelowHeadAtThesisOffsets) {
   // Torso 0.45 m below the head centre: the torso centre pixel must be at the
   // torso's front depth (0.13 m deep half-axis).
-  const Scenario sc = parse_or_die("[camera]\nnoise_sigma = 0.0\n[[person]]\nhead_height_m = 1.62\npath = [[0.0, 0.0, 3.0]]\n");
+  const Scenario sc =
+      parse_or_die("[camera]\nnoise_sigma = 0.0\n[[person]]\nhead_height_m = 1.62\npath = [[0.0, 0.0, 3.0]]\n");
   hal::StereoFrame f;
   render_frame(sc, f);
   const double v_torso = kCy + kF * (kCamH - (1.62 - 0.45)) / 3.0;
   EXPECT_NEAR(f.truth.depth_m.at<float>(static_cast<int>(std::lround(v_torso)), 160), 3.0 - 0.13, 0.01);
   // 0.45 m to the side is clear of the torso (half width 0.20) and the hanging arm.
   EXPECT_GT(f.truth.depth_m.at<float>(static_cast<int>(std::lround(v_torso)),
-                                      static_cast<int>(std::lround(kCx + kF * 0.45 / 3.0))), 5.0f);
+                                      static_cast<int>(std::lround(kCx + kF * 0.45 / 3.0))),
+            5.0f);
 }
 
 TEST(SyntheticGeometry, SchedulesDriveTruthPoseAndCues) {
@@ -141,7 +144,7 @@ TEST(SyntheticGeometry, ExtendedArmComesTowardTheCamera) {
   cv::minMaxLoc(down.truth.depth_m, &min_down);
   cv::minMaxLoc(ext.truth.depth_m, &min_ext);
   EXPECT_NEAR(min_down, 2.5 - 0.13, 0.05);  // the torso front
-  EXPECT_LT(min_ext, 2.5 - 0.4);           // the hand reaches ~0.55 m forward
+  EXPECT_LT(min_ext, 2.5 - 0.4);            // the hand reaches ~0.55 m forward
 }
 
 TEST(SyntheticGeometry, FocalScalesWithWidth) {

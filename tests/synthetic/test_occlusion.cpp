@@ -37,7 +37,10 @@ TEST(SyntheticOcclusion, SideBySideBothVisibleAndFurnitureOccludes) {
   EXPECT_GT(f.truth.people[0].visible_fraction, 0.95f);
   EXPECT_GT(f.truth.people[1].visible_fraction, 0.95f);
   // A 1.15 m tall box in front hides the lower torso (torso spans 0.87-1.47 m).
-  render_frame(parse_or_die("[[furniture]]\ncenter = [0.0, 1.5]\nsize = [1.0, 1.15, 0.4]\n[[person]]\npath = [[0.0, 0.0, 3.0]]\n"), f);
+  render_frame(
+      parse_or_die(
+          "[[furniture]]\ncenter = [0.0, 1.5]\nsize = [1.0, 1.15, 0.4]\n[[person]]\npath = [[0.0, 0.0, 3.0]]\n"),
+      f);
   EXPECT_LT(f.truth.people[0].visible_fraction, 0.9f);
   EXPECT_GT(f.truth.people[0].visible_fraction, 0.4f);
 }

@@ -8,8 +8,8 @@
 
 #include <gtest/gtest.h>
 
-#include "rapport/drivers/recording.hpp"
 #include "rapport/drivers/camera/synthetic/synthetic_source.hpp"
+#include "rapport/drivers/recording.hpp"
 
 namespace rapport::drivers::synthetic {
 namespace {
@@ -18,7 +18,8 @@ TEST(RapportSynth, RecordingRoundTrip) {
   const auto dir = std::filesystem::temp_directory_path() / ("rapport-synth-test-" + std::to_string(::getpid()));
   std::filesystem::remove_all(dir);
   const std::string scenario = std::string(RAPPORT_SCENARIO_DIR) + "/two_crossing.toml";
-  const std::string cmd = std::string(RAPPORT_SYNTH_TOOL) + " -q " + scenario + " " + dir.string() + " --frames 6 --seed 9";
+  const std::string cmd = std::string(RAPPORT_SYNTH_TOOL) + " -q " + scenario + " " + dir.string() +
+                          " --frames 6 --seed 9";
   ASSERT_EQ(std::system(cmd.c_str()), 0) << cmd;
 
   auto rec = RecordingReader::open(dir.string());

@@ -27,7 +27,8 @@ TEST(SyntheticScenario, BadKeyTypeNamesFileKeyAndReason) {
 }
 
 TEST(SyntheticScenario, UnknownArmStateIsRejected) {
-  const std::string m = error_of("[[person]]\npath = [[0.0, 0.0, 2.0]]\nleft_arm = [[0.0, \"down\"], [1.0, \"flapping\"]]\n");
+  const std::string m =
+      error_of("[[person]]\npath = [[0.0, 0.0, 2.0]]\nleft_arm = [[0.0, \"down\"], [1.0, \"flapping\"]]\n");
   EXPECT_THAT(m, HasSubstr("bad.toml: person[0].left_arm[1][1]: unknown value 'flapping'"));
   EXPECT_THAT(m, HasSubstr("down, raised, extended, waving"));
 }
@@ -52,8 +53,7 @@ TEST(SyntheticScenario, MissingFileNamesThePath) {
   EXPECT_THAT(r.message(), HasSubstr("/nonexistent/dir/nothing.toml"));
   EXPECT_THAT(r.message(), HasSubstr("cannot open"));
   // A missing trajectory file is named too.
-  const std::string m =
-      error_of("[[person]]\n[person.trajectory]\nfile = \"/nonexistent/obsmat.txt\"\nid = 3\n");
+  const std::string m = error_of("[[person]]\n[person.trajectory]\nfile = \"/nonexistent/obsmat.txt\"\nid = 3\n");
   EXPECT_THAT(m, HasSubstr("person[0].trajectory"));
   EXPECT_THAT(m, HasSubstr("/nonexistent/obsmat.txt"));
 }

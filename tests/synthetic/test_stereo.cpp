@@ -86,7 +86,10 @@ TEST(SyntheticStereo, LeftCameraSeesNearObjectsFurtherRight) {
   auto dark_centroid = [](const cv::Mat& bgr) {
     double sum = 0, n = 0;
     for (int u = 0; u < bgr.cols; ++u)
-      if (bgr.at<cv::Vec3b>(100, u)[1] < 60) { sum += u; n += 1; }
+      if (bgr.at<cv::Vec3b>(100, u)[1] < 60) {
+        sum += u;
+        n += 1;
+      }
     return sum / n;
   };
   const double shift = dark_centroid(f.left) - dark_centroid(f.right);

@@ -7,8 +7,8 @@
 
 #include <opencv2/imgproc.hpp>
 
-#include "rapport/perception/tracking/colour_model.hpp"
 #include "rapport/perception/people/occlusion_map.hpp"
+#include "rapport/perception/tracking/colour_model.hpp"
 #include "rapport/realtime/alloc_counter.hpp"
 #include "tracking_frames.hpp"
 
@@ -21,7 +21,8 @@ constexpr int kBins = 68;
 
 ColourHistogram random_histogram(cv::RNG& rng, int n = kBins) {
   ColourHistogram h(n);
-  for (int u = 0; u < n; ++u) h.bin[static_cast<std::size_t>(u)] = rng.uniform(0.f, 1.f) < 0.3f ? 0.f : rng.uniform(0.f, 50.f);
+  for (int u = 0; u < n; ++u)
+    h.bin[static_cast<std::size_t>(u)] = rng.uniform(0.f, 1.f) < 0.3f ? 0.f : rng.uniform(0.f, 50.f);
   for (int u = 0; u < n; ++u) h.total += h.bin[static_cast<std::size_t>(u)];
   return h;
 }
@@ -117,7 +118,8 @@ TEST(Accumulate, HonoursOcclusionLabelsAndForegroundLikeBruteForce) {
     ASSERT_EQ(n, expected) << "ellipse " << i;
     EXPECT_NEAR(ours.total, truth.total, 1e-3f * (1.f + truth.total));
     for (int u = 0; u < kBins; ++u)
-      ASSERT_NEAR(ours.bin[static_cast<std::size_t>(u)], truth.bin[static_cast<std::size_t>(u)], 1e-3f) << i << " bin " << u;
+      ASSERT_NEAR(ours.bin[static_cast<std::size_t>(u)], truth.bin[static_cast<std::size_t>(u)], 1e-3f)
+          << i << " bin " << u;
   }
   // Accumulation adds; mismatched masks are refused.
   const Ellipse e{{80.f, 60.f}, {20.f, 30.f}};
@@ -137,7 +139,8 @@ TEST(Blend, AlphaZeroKeepsAlphaOneReplacesStaysNormalised) {
   model.normalise();
   const ColourHistogram before = model;
   model.blend(observed, 0.f);
-  for (int u = 0; u < kBins; ++u) EXPECT_NEAR(model.bin[static_cast<std::size_t>(u)], before.bin[static_cast<std::size_t>(u)], 1e-6f);
+  for (int u = 0; u < kBins; ++u)
+    EXPECT_NEAR(model.bin[static_cast<std::size_t>(u)], before.bin[static_cast<std::size_t>(u)], 1e-6f);
   model.blend(observed, 1.f);
   EXPECT_NEAR(model.bhattacharyya(observed), 1.f, 1e-5f);
   EXPECT_NEAR(model.bin[5], observed.bin[5] / observed.total, 1e-6f);
@@ -190,8 +193,8 @@ TEST(ColourModel, TorsoOfAMatchesAAcrossFramesBetterThanB) {
   torsos(f1, b);
   const float aa = a[0].bhattacharyya(b[0]), ab = a[0].bhattacharyya(b[1]);
   const float bb = a[1].bhattacharyya(b[1]), ba = a[1].bhattacharyya(b[0]);
-  std::printf("torso rho: A-A %.3f, A-B %.3f, B-B %.3f, B-A %.3f\n", static_cast<double>(aa),
-              static_cast<double>(ab), static_cast<double>(bb), static_cast<double>(ba));
+  std::printf("torso rho: A-A %.3f, A-B %.3f, B-B %.3f, B-A %.3f\n", static_cast<double>(aa), static_cast<double>(ab),
+              static_cast<double>(bb), static_cast<double>(ba));
   EXPECT_GT(aa, 0.85f);
   EXPECT_GT(bb, 0.85f);
   EXPECT_GT(aa - ab, 0.4f);

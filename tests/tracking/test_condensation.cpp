@@ -11,9 +11,9 @@
 #include <opencv2/imgproc.hpp>
 
 #include "rapport/drivers/camera/synthetic/synthetic_source.hpp"
-#include "rapport/perception/tracking/condensation.hpp"
 #include "rapport/perception/people/occlusion_map.hpp"
 #include "rapport/perception/people/person_tests.hpp"
+#include "rapport/perception/tracking/condensation.hpp"
 #include "rapport/realtime/alloc_counter.hpp"
 #include "tracking_frames.hpp"
 
@@ -131,8 +131,9 @@ TEST(Condensation, CuesPeakAtThePerson) {
               "40 cm deeper: w %.3g | above: rho %.2f\n",
               static_cast<double>(at.head_rho), static_cast<double>(at.torso_rho), static_cast<double>(at.head_mu_z_m),
               static_cast<double>(at.face_depth_m), static_cast<double>(at.fitting), static_cast<double>(at.weight),
-              static_cast<double>(aside.head_rho), static_cast<double>(aside.fitting), static_cast<double>(aside.weight),
-              static_cast<double>(deeper.weight), static_cast<double>(above.head_rho));
+              static_cast<double>(aside.head_rho), static_cast<double>(aside.fitting),
+              static_cast<double>(aside.weight), static_cast<double>(deeper.weight),
+              static_cast<double>(above.head_rho));
   EXPECT_GT(at.head_rho, 0.9f);
   EXPECT_GT(at.head_rho, aside.head_rho);
   EXPECT_LT(at.fitting, aside.fitting);
@@ -325,8 +326,8 @@ TEST(Condensation, BudgetLimitsTheParticles) {
     worst = std::max(worst, static_cast<double>(dist(track.head_px, s.person(1)->head_px)));
   }
   std::printf("10 particles: worst error %.1f px over 15 frames\n", worst);
-  EXPECT_LT(worst, 12.0);  // measured 6.3
-  EXPECT_EQ(t.particles(1).size(), 50u);  // the set stays full: resampled from the 10
+  EXPECT_LT(worst, 12.0);                                    // measured 6.3
+  EXPECT_EQ(t.particles(1).size(), 50u);                     // the set stays full: resampled from the 10
   EXPECT_EQ(t.step(track, s.inputs(), {}, 0).evaluated, 1);  // clamped up
   EXPECT_EQ(t.step(track, s.inputs(), {}, 1000).evaluated, 50);
 }
@@ -434,7 +435,8 @@ TEST(Condensation, BadInputsGiveADefinedResult) {
   // track keeps its state and counts a lost frame.
   int unused = 0;
   for (int k = 0; k < track.head_model.count; ++k)
-    if (track.head_model.bin[static_cast<std::size_t>(k)] == 0.f && track.torso_model.bin[static_cast<std::size_t>(k)] == 0.f)
+    if (track.head_model.bin[static_cast<std::size_t>(k)] == 0.f &&
+        track.torso_model.bin[static_cast<std::size_t>(k)] == 0.f)
       unused = k;
   const cv::Mat one_bin(s.calib.image_size, CV_8UC1, cv::Scalar(unused));
   FrameInputs blank = ok;

@@ -15,9 +15,9 @@
 
 #include "rapport/drivers/camera/synthetic/synthetic_source.hpp"
 #include "rapport/perception/fuzzy/fcl.hpp"
-#include "rapport/perception/tracking/flpf.hpp"
 #include "rapport/perception/people/occlusion_map.hpp"
 #include "rapport/perception/people/person_tests.hpp"
+#include "rapport/perception/tracking/flpf.hpp"
 #include "rapport/realtime/alloc_counter.hpp"
 #include "tracking_frames.hpp"
 
@@ -93,9 +93,9 @@ TEST(Flpf, WeightPeaksAtThePerson) {
   const ParticleObservation at = t.observe(track, s.inputs(), h, {});
   const ParticleObservation near = t.observe(track, s.inputs(), h + cv::Point2f(15.f, 0.f), {});
   const ParticleObservation off = t.observe(track, s.inputs(), h + cv::Point2f(0.f, -60.f), {});
-  std::printf("weights: at %.3f (fsc %.2f ppdi %.2f fsti %.2f)  +15px %.3f  60px above %.3f\n", static_cast<double>(at.weight),
-              static_cast<double>(at.fsc), static_cast<double>(at.fsppdi), static_cast<double>(at.fsti),
-              static_cast<double>(near.weight), static_cast<double>(off.weight));
+  std::printf("weights: at %.3f (fsc %.2f ppdi %.2f fsti %.2f)  +15px %.3f  60px above %.3f\n",
+              static_cast<double>(at.weight), static_cast<double>(at.fsc), static_cast<double>(at.fsppdi),
+              static_cast<double>(at.fsti), static_cast<double>(near.weight), static_cast<double>(off.weight));
   EXPECT_GT(at.weight, 0.5f);
   EXPECT_GT(at.weight, near.weight);
   EXPECT_LT(off.weight, 0.1f);
@@ -137,12 +137,14 @@ TEST(Flpf, FollowsOnePersonWalking) {
     max_a = std::max(max_a, ea);
     if (std::getenv("FLPF_DEBUG") && i % 5 == 0) {
       const ParticleObservation o = blind.observe(a, s.inputs(), p->head_px, {});
-      std::printf("%3d err %.1f (%.1f,%.1f) truth (%.1f,%.1f) z %.2f/%.2f best %.3f mean %.3f | truth w %.3f fsri %.2f fsfi %.2f fsc %.2f fsti %.2f rho %.2f/%.2f\n", i, ea,
-                  static_cast<double>(a.head_px.x - p->head_px.x), static_cast<double>(a.head_px.y - p->head_px.y),
-                  static_cast<double>(p->head_px.x), static_cast<double>(p->head_px.y), static_cast<double>(a.depth_m),
-                  static_cast<double>(p->distance_m), static_cast<double>(ra.best_weight), static_cast<double>(ra.mean_weight),
-                  static_cast<double>(o.weight), static_cast<double>(o.fsri), static_cast<double>(o.fsfi), static_cast<double>(o.fsc),
-                  static_cast<double>(o.fsti), static_cast<double>(o.head_rho), static_cast<double>(o.torso_rho));
+      std::printf(
+          "%3d err %.1f (%.1f,%.1f) truth (%.1f,%.1f) z %.2f/%.2f best %.3f mean %.3f | truth w %.3f fsri %.2f fsfi %.2f fsc %.2f fsti %.2f rho %.2f/%.2f\n",
+          i, ea, static_cast<double>(a.head_px.x - p->head_px.x), static_cast<double>(a.head_px.y - p->head_px.y),
+          static_cast<double>(p->head_px.x), static_cast<double>(p->head_px.y), static_cast<double>(a.depth_m),
+          static_cast<double>(p->distance_m), static_cast<double>(ra.best_weight), static_cast<double>(ra.mean_weight),
+          static_cast<double>(o.weight), static_cast<double>(o.fsri), static_cast<double>(o.fsfi),
+          static_cast<double>(o.fsc), static_cast<double>(o.fsti), static_cast<double>(o.head_rho),
+          static_cast<double>(o.torso_rho));
     }
     ++n;
   }

@@ -13,8 +13,8 @@
 #include <opencv2/imgproc.hpp>
 
 #include "rapport/perception/fuzzy/fcl.hpp"
-#include "rapport/perception/tracking/people_tracker.hpp"
 #include "rapport/perception/people/person_tests.hpp"
+#include "rapport/perception/tracking/people_tracker.hpp"
 #include "rapport/realtime/alloc_counter.hpp"
 #include "tracking_frames.hpp"
 
@@ -339,8 +339,8 @@ TEST(PeopleTracker, BadFramesAreRefused) {
   EXPECT_EQ(t.pending(), 0);
   EXPECT_EQ(t.step_next(50).slot, -1);
   PeopleTracker never_initialised;
-  EXPECT_FALSE(never_initialised.begin_frame(w.seq.frame.right, w.seq.gray, w.seq.frame.truth.depth_m,
-                                             w.seq.foreground, w.occlusion, {}));
+  EXPECT_FALSE(never_initialised.begin_frame(w.seq.frame.right, w.seq.gray, w.seq.frame.truth.depth_m, w.seq.foreground,
+                                             w.occlusion, {}));
 }
 
 // After the first frames, a whole frame of the life cycle (begin, steps, end

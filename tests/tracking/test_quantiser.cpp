@@ -98,14 +98,14 @@ TEST(HsvQuantiser, AgreesWithCvtColorOnEveryColour) {
   cv::Mat all(4096, 4096, CV_8UC3);
   for (int i = 0; i < 1 << 24; ++i)
     all.at<cv::Vec3b>(i >> 12, i & 4095) = {static_cast<std::uint8_t>(i >> 16), static_cast<std::uint8_t>(i >> 8),
-                                             static_cast<std::uint8_t>(i)};
+                                            static_cast<std::uint8_t>(i)};
   expect_agreement(all, "all 2^24 colours");
 }
 
 TEST(HsvQuantiser, AgreesWithCvtColorOnSyntheticFrames) {
   for (int width : {320, 640}) {
-    const test::TrackingFrame w =
-        test::render_tracking_frame(std::string(drivers::synthetic::default_scenario_toml()), width, 40);
+    const test::TrackingFrame w = test::render_tracking_frame(std::string(drivers::synthetic::default_scenario_toml()),
+                                                              width, 40);
     ASSERT_TRUE(w.error.empty()) << w.error;
     expect_agreement(w.frame.right, "synthetic default scenario");
   }

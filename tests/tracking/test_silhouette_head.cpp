@@ -46,16 +46,14 @@ struct Scene {
     cv::ellipse(depth, torso, torso_axes, 0, 0, 360, face_z + 0.1f, -1);
     return head;
   }
-  FrameInputs inputs(const rapport::perception::OcclusionMap* occ = nullptr) const {
-    return {&bins, &depth, &fg, occ};
-  }
+  FrameInputs inputs(const rapport::perception::OcclusionMap* occ = nullptr) const { return {&bins, &depth, &fg, occ}; }
 };
 
 TEST(SilhouetteHead, FindsTheHeadFromAGuessOffByHalfAHead) {
   Scene s;
   const cv::Point2f truth = s.person({160.f, 90.f}, 1.5f);
-  for (const cv::Point2f off : {cv::Point2f(25.f, 0.f), cv::Point2f(-25.f, 10.f), cv::Point2f(0.f, -25.f),
-                                cv::Point2f(0.f, 0.f)}) {
+  for (const cv::Point2f off :
+       {cv::Point2f(25.f, 0.f), cv::Point2f(-25.f, 10.f), cv::Point2f(0.f, -25.f), cv::Point2f(0.f, 0.f)}) {
     const auto h = silhouette_head(truth + off, 1.5f, s.inputs(), 1, s.body, s.calib);
     ASSERT_TRUE(h.has_value()) << off;
     EXPECT_NEAR(h->x, truth.x, 2.f) << off;

@@ -14,10 +14,10 @@
 
 #include "rapport/drivers/camera/synthetic/synthetic_source.hpp"
 #include "rapport/hal/stereo_frame.hpp"
-#include "rapport/perception/tracking/colour_model.hpp"
 #include "rapport/perception/faces/face_detector.hpp"
-#include "rapport/perception/tracking/flpf.hpp"
 #include "rapport/perception/people/projection.hpp"
+#include "rapport/perception/tracking/colour_model.hpp"
+#include "rapport/perception/tracking/flpf.hpp"
 
 namespace rapport::test {
 
@@ -166,7 +166,8 @@ class Sequence {
   }
   const hal::PersonTruth* person(int id) const {
     for (int i = 0; i < frame.truth.count; ++i)
-      if (frame.truth.people[static_cast<std::size_t>(i)].id == id) return &frame.truth.people[static_cast<std::size_t>(i)];
+      if (frame.truth.people[static_cast<std::size_t>(i)].id == id)
+        return &frame.truth.people[static_cast<std::size_t>(i)];
     return nullptr;
   }
 

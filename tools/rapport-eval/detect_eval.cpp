@@ -26,7 +26,6 @@ std::int64_t sum(const std::array<std::int64_t, N>& a) {
   return s;
 }
 
-
 // JSON has no NaN: an undefined ratio (no cases) is null.
 ojson num(double v) { return std::isfinite(v) ? ojson(std::round(v * 10000.0) / 10000.0) : ojson(nullptr); }
 
@@ -37,7 +36,7 @@ bool in_07_3(float d) { return d >= 0.7f && d < 3.0f; }
 float percentile(std::vector<float> v, double q) {
   if (v.empty()) return NAN;
   const auto k = static_cast<std::size_t>(std::min<double>(static_cast<double>(v.size()) - 1,
-                                                          std::ceil(q * static_cast<double>(v.size())) - 1));
+                                                           std::ceil(q * static_cast<double>(v.size())) - 1));
   std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(k), v.end());
   return v[k];
 }
@@ -108,11 +107,10 @@ void explain_rejections(int frame, const perc::DetectionFrame& d, const hal::Fra
                  "frame %d person %d at %.2f m (visible %.2f): %s, Z %.2f; fg %.2f stereo %.2f free %.2f -> %.2f; "
                  "diff %.2f sd %.2f -> %.2f\n",
                  frame, p.id, static_cast<double>(p.distance_m), static_cast<double>(p.visible_fraction),
-                 perc::to_string(f.outcome), static_cast<double>(f.depth_m),
-                 static_cast<double>(m.foreground_ratio), static_cast<double>(m.stereo_ratio),
-                 static_cast<double>(m.non_occluded_ratio), static_cast<double>(f.verdict.visible_person),
-                 static_cast<double>(m.average_difference_m), static_cast<double>(m.depth_sd_m),
-                 static_cast<double>(f.verdict.similar_depth));
+                 perc::to_string(f.outcome), static_cast<double>(f.depth_m), static_cast<double>(m.foreground_ratio),
+                 static_cast<double>(m.stereo_ratio), static_cast<double>(m.non_occluded_ratio),
+                 static_cast<double>(f.verdict.visible_person), static_cast<double>(m.average_difference_m),
+                 static_cast<double>(m.depth_sd_m), static_cast<double>(f.verdict.similar_depth));
   }
 }
 
@@ -286,17 +284,16 @@ ojson to_json(const DetectCounts& c) {
 }
 
 void print_header() {
-  std::printf("%-26s %6s %6s %6s %6s %6s %9s %7s %7s\n", "scenario", "frames", "prec", "recall", "rawP",
-              "rawR", "R/raw0.7-3", "poster", "p99 ms");
+  std::printf("%-26s %6s %6s %6s %6s %6s %9s %7s %7s\n", "scenario", "frames", "prec", "recall", "rawP", "rawR",
+              "R/raw0.7-3", "poster", "p99 ms");
 }
 
 void print_table(const std::string& name, const DetectCounts& c) {
   const double poster = ratio(c.poster_raw - c.poster_accepted, c.poster_raw);
-  std::printf("%-26s %6lld %6.3f %6.3f %6.3f %6.3f %9.3f %7.3f %7.2f\n", name.c_str(),
-              static_cast<long long>(c.frames), ratio(sum(c.accepted_true), sum(c.accepted)),
-              ratio(sum(c.found), sum(c.expected)), ratio(sum(c.raw_true), sum(c.raw)),
-              ratio(sum(c.raw_found), sum(c.expected)), ratio(c.found_07_3, c.raw_found_07_3), poster,
-              static_cast<double>(percentile(c.stage_ms, 0.99)));
+  std::printf("%-26s %6lld %6.3f %6.3f %6.3f %6.3f %9.3f %7.3f %7.2f\n", name.c_str(), static_cast<long long>(c.frames),
+              ratio(sum(c.accepted_true), sum(c.accepted)), ratio(sum(c.found), sum(c.expected)),
+              ratio(sum(c.raw_true), sum(c.raw)), ratio(sum(c.raw_found), sum(c.expected)),
+              ratio(c.found_07_3, c.raw_found_07_3), poster, static_cast<double>(percentile(c.stage_ms, 0.99)));
 }
 
 }  // namespace rapport::eval

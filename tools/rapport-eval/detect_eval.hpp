@@ -28,13 +28,13 @@ struct DetectOptions {
 // Counts over frames; merging two is adding them (overall = sum).
 struct DetectCounts {
   using Bands = std::array<std::int64_t, kBands.size()>;
-  std::int64_t frames = 0;            // scored (the background is learnt)
-  std::int64_t learning_frames = 0;   // skipped while the background was learnt
-  Bands expected{}, found{}, raw_found{};       // visible frontal faces, by truth distance
-  Bands accepted{}, accepted_true{};            // accepted people, by measured depth
-  Bands raw{}, raw_true{};                      // raw detector faces, by measured depth
+  std::int64_t frames = 0;                                             // scored (the background is learnt)
+  std::int64_t learning_frames = 0;                                    // skipped while the background was learnt
+  Bands expected{}, found{}, raw_found{};                              // visible frontal faces, by truth distance
+  Bands accepted{}, accepted_true{};                                   // accepted people, by measured depth
+  Bands raw{}, raw_true{};                                             // raw detector faces, by measured depth
   std::int64_t expected_07_3 = 0, found_07_3 = 0, raw_found_07_3 = 0;  // 0.7-3 m
-  std::int64_t poster_raw = 0, poster_accepted = 0;  // raw faces on face posters
+  std::int64_t poster_raw = 0, poster_accepted = 0;                    // raw faces on face posters
   std::vector<float> stage_ms, stereo_ms, background_ms, faces_ms, tests_ms;  // per frame
 
   void add(const DetectCounts& o);

@@ -12,8 +12,8 @@
 #include <CLI/CLI.hpp>
 
 #include "detect_eval.hpp"
-#include "track_eval.hpp"
 #include "rapport/daemon/config.hpp"
+#include "track_eval.hpp"
 
 namespace {
 
@@ -146,8 +146,9 @@ int main(int argc, char** argv) {
   int seeds = 30;
   CLI::App* track = app.add_subcommand("track", "people tracking: head and size RMSE, ID switches, lost frames, cost");
   track->add_option("scenarios", scenarios, "scenario TOML files")->required()->check(CLI::ExistingFile);
-  track->add_option("--tracker", tracker,
-                    "ours: flpf, pf (the probabilistic tracker); or a baseline: nummiaro, camshift, csrt, kcf")
+  track
+      ->add_option("--tracker", tracker,
+                   "ours: flpf, pf (the probabilistic tracker); or a baseline: nummiaro, camshift, csrt, kcf")
       ->check(CLI::IsMember({"flpf", "pf", "nummiaro", "camshift", "csrt", "kcf"}));
   track->add_option("--seeds", seeds, "tracker seeds per scenario (stochastic trackers; default 30)")
       ->check(CLI::PositiveNumber);

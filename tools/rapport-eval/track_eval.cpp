@@ -11,10 +11,10 @@
 
 #include "detect_eval.hpp"
 #include "rapport/drivers/camera/synthetic/synthetic_source.hpp"
-#include "rapport/perception/fuzzy/fcl.hpp"
 #include "rapport/perception/baselines/baseline_tracker.hpp"
-#include "rapport/perception/tracking/people_tracker.hpp"
+#include "rapport/perception/fuzzy/fcl.hpp"
 #include "rapport/perception/people/person_tests.hpp"
+#include "rapport/perception/tracking/people_tracker.hpp"
 
 namespace rapport::eval {
 
@@ -33,7 +33,9 @@ ojson num(double v, double scale = 1000.0) {
   return std::isfinite(v) ? ojson(std::round(v * scale) / scale) : ojson(nullptr);
 }
 
-std::uint64_t seed_of(int s) { return 0x9e3779b97f4a7c15ull * static_cast<std::uint64_t>(s + 1) ^ 0x5851f42d4c957f2dull; }
+std::uint64_t seed_of(int s) {
+  return 0x9e3779b97f4a7c15ull * static_cast<std::uint64_t>(s + 1) ^ 0x5851f42d4c957f2dull;
+}
 
 // What every instance shares on a frame: the detection stage's first half.
 struct Shared {
@@ -132,17 +134,17 @@ class BaselineInstance final : public Instance {
       if (e.ok) s.estimate = e;
       const float m = 0.5f * static_cast<float>(s.estimate.face_rect.width);
       const cv::Point2f h = s.estimate.head_px;
-      if (h.x < -m || h.y < -m || h.x > static_cast<float>(size.width) + m || h.y > static_cast<float>(size.height) + m) {
+      if (h.x < -m || h.y < -m || h.x > static_cast<float>(size.width) + m ||
+          h.y > static_cast<float>(size.height) + m) {
         s.tracker.reset();  // left the image: the only end a baseline has
         continue;
       }
       // Its 3D head, for distNewFace: the baselines know no depth, the stage does.
       const float z = perc::face_depth(s.estimate.face_rect, det.depth());
-      if (std::isfinite(z))
-        positions_.push_back(perc::back_project(h, perc::head_centre_depth(z, body_), calib_));
+      if (std::isfinite(z)) positions_.push_back(perc::back_project(h, perc::head_centre_depth(z, body_), calib_));
     }
-    const perc::DetectionFrame& d =
-        det.verify(f.faces, det.depth(), det.foreground(), det.background().ready(), occlusion, positions_);
+    const perc::DetectionFrame& d = det.verify(f.faces, det.depth(), det.foreground(), det.background().ready(),
+                                               occlusion, positions_);
     for (const perc::FaceReport& r : d.faces) {
       if (r.outcome != perc::FaceOutcome::Accepted) continue;
       const auto live = std::count_if(slots_.begin(), slots_.end(), [](const Slot& s) { return s.tracker != nullptr; });
@@ -157,8 +159,7 @@ class BaselineInstance final : public Instance {
       free_slot->estimate = {true, r.rect, r.head_px};
     }
     for (const Slot& s : slots_)
-      if (s.tracker)
-        out.push_back({s.id, s.estimate.head_px, static_cast<float>(s.estimate.face_rect.width)});
+      if (s.tracker) out.push_back({s.id, s.estimate.head_px, static_cast<float>(s.estimate.face_rect.width)});
   }
 
  private:
@@ -245,11 +246,13 @@ Result<TrackRun> evaluate_track(const std::string& path, const TrackOptions& opt
     truth.clear();
     for (int p = 0; p < frame.truth.count; ++p) {
       const hal::PersonTruth& t = frame.truth.people[static_cast<std::size_t>(p)];
-      truth.push_back({t.id, t.head_px, static_cast<float>(t.face_rect.width), t.in_view && t.visible_fraction >= 0.3f});
+      truth.push_back({t.id, t.head_px, static_cast<float>(t.face_rect.width),
+                       t.in_view && t.visible_fraction >= 0.3f});
     }
     ++run.frames;
     if (opt.trace_seed >= 0) {
-      for (const cv::Rect& r : faces) std::fprintf(stderr, "frame %d face %d %d %d %d\n", i, r.x, r.y, r.width, r.height);
+      for (const cv::Rect& r : faces)
+        std::fprintf(stderr, "frame %d face %d %d %d %d\n", i, r.x, r.y, r.width, r.height);
       for (int p = 0; p < frame.truth.count; ++p) {
         const cv::Rect& r = frame.truth.people[static_cast<std::size_t>(p)].face_rect;
         std::fprintf(stderr, "frame %d truthface %d %d %d %d\n", i, r.x, r.y, r.width, r.height);

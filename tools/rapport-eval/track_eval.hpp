@@ -33,10 +33,10 @@ struct TrackOptions {
   daemon::DetectionSettings detection;
   daemon::TrackingSettings tracking;
   std::string tracker = "flpf";
-  int seeds = 30;                     // tracker seeds; deterministic trackers run one
-  int max_frames = 0;                 // 0: the scenario's length
+  int seeds = 30;                           // tracker seeds; deterministic trackers run one
+  int max_frames = 0;                       // 0: the scenario's length
   std::optional<std::uint64_t> scene_seed;  // overrides the scenario's (sensor noise)
-  int trace_seed = -1;  // >= 0: per frame on stderr, the faces, the truth and this seed's tracks
+  int trace_seed = -1;                      // >= 0: per frame on stderr, the faces, the truth and this seed's tracks
 };
 
 struct TrackRun {

@@ -16,9 +16,7 @@ float gate_of(const TruthHead& t) noexcept { return std::max(kGateFaceWidths * t
 
 float dist(cv::Point2f a, cv::Point2f b) noexcept { return std::hypot(a.x - b.x, a.y - b.y); }
 
-double ratio(std::int64_t a, std::int64_t b) {
-  return b > 0 ? static_cast<double>(a) / static_cast<double>(b) : kNaN;
-}
+double ratio(std::int64_t a, std::int64_t b) { return b > 0 ? static_cast<double>(a) / static_cast<double>(b) : kNaN; }
 
 ojson num(double v) { return std::isfinite(v) ? ojson(std::round(v * 10000.0) / 10000.0) : ojson(nullptr); }
 
@@ -61,8 +59,10 @@ void TrackMetrics::add(const TrackMetrics& o) {
 }
 
 void TrackScorer::add_frame(std::span<const TruthHead> truth, std::span<const TrackedHead> tracks) {
-  require_unique(truth, [](const TruthHead& t) { return t.person; }, "person");
-  require_unique(tracks, [](const TrackedHead& t) { return t.id; }, "track id");
+  require_unique(
+      truth, [](const TruthHead& t) { return t.person; }, "person");
+  require_unique(
+      tracks, [](const TrackedHead& t) { return t.id; }, "track id");
   // One NaN would silently turn the whole RMSE into NaN.
   for (const TruthHead& t : truth)
     if (t.visible && !finite(t.head_px, t.face_width_px))
@@ -119,10 +119,8 @@ void TrackScorer::add_frame(std::span<const TruthHead> truth, std::span<const Tr
     if (last != last_track_.end() && last->second != id) {
       // Only a previous track that still exists makes this a confusion of
       // identities; a dead one could not have kept the person.
-      if (alive(last->second))
-        ++m_.id_switches;
-      else
-        ++m_.reacquired;
+      if (alive(last->second)) ++m_.id_switches;
+      else ++m_.reacquired;
     }
     last_track_[person] = id;
     int& b = bound_[id];
@@ -134,7 +132,8 @@ void TrackScorer::add_frame(std::span<const TruthHead> truth, std::span<const Tr
     m_.false_tracks += unmatched;
     const int person = bound_[tracks[i].id];
     if (person < 0) continue;
-    const auto t = std::find_if(truth.begin(), truth.end(), [person](const TruthHead& h) { return h.person == person; });
+    const auto t = std::find_if(truth.begin(), truth.end(),
+                                [person](const TruthHead& h) { return h.person == person; });
     if (t == truth.end()) continue;  // bound person gone: nothing to measure against
     if (!t->visible) {               // hidden: nothing to measure against either
       m_.coasting_frames += unmatched;

@@ -57,7 +57,7 @@ struct TruthHead {
   int person = -1;        // stable truth identity over the sequence
   cv::Point2f head_px{};  // head centre, reference image
   float face_width_px = 0.f;
-  bool visible = false;   // trackable this frame (see the suggested rule above)
+  bool visible = false;  // trackable this frame (see the suggested rule above)
 };
 
 struct TrackedHead {
@@ -77,17 +77,17 @@ struct TrackMetrics {
   std::int64_t matched = 0;        // of them, matched to a track
   std::int64_t lost_frames = 0;    // truth_visible - matched
   std::int64_t id_switches = 0;
-  std::int64_t reacquired = 0;     // person's new track after the old one died
-  std::int64_t track_frames = 0;   // tracks reported, summed over frames
-  std::int64_t false_tracks = 0;   // track-frames matched to nobody
+  std::int64_t reacquired = 0;       // person's new track after the old one died
+  std::int64_t track_frames = 0;     // tracks reported, summed over frames
+  std::int64_t false_tracks = 0;     // track-frames matched to nobody
   std::int64_t coasting_frames = 0;  // of them, bound person listed but not visible
-  std::int64_t tracks = 0;         // track lifetimes seen
-  std::int64_t error_frames = 0;   // track-frames with an error sample (bound person visible)
-  std::int64_t drift_frames = 0;   // of them, beyond the gate from the bound person
-  double sum_sq_px = 0.0;          // squared head-centre errors, px^2
-  double sum_sq_size_px = 0.0;     // squared face-width errors, px^2
+  std::int64_t tracks = 0;           // track lifetimes seen
+  std::int64_t error_frames = 0;     // track-frames with an error sample (bound person visible)
+  std::int64_t drift_frames = 0;     // of them, beyond the gate from the bound person
+  double sum_sq_px = 0.0;            // squared head-centre errors, px^2
+  double sum_sq_size_px = 0.0;       // squared face-width errors, px^2
   double max_error_px = 0.0;
-  double rmse_px = std::numeric_limits<double>::quiet_NaN();       // NaN: no error samples
+  double rmse_px = std::numeric_limits<double>::quiet_NaN();  // NaN: no error samples
   double size_rmse_px = std::numeric_limits<double>::quiet_NaN();
 
   void add(const TrackMetrics& o);
@@ -108,9 +108,9 @@ class TrackScorer {
     std::size_t track, truth;
   };
   TrackMetrics m_;
-  std::unordered_map<int, int> bound_;         // live track id -> bound person (-1: none yet)
-  std::unordered_map<int, int> last_track_;    // person -> last matched track id
-  std::vector<Pair> pairs_;                    // reused per frame
+  std::unordered_map<int, int> bound_;       // live track id -> bound person (-1: none yet)
+  std::unordered_map<int, int> last_track_;  // person -> last matched track id
+  std::vector<Pair> pairs_;                  // reused per frame
   std::vector<int> track_match_, truth_match_;
 };
 

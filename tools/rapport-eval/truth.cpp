@@ -52,8 +52,7 @@ std::vector<FaceTruth> faces_in(const hal::FrameTruth& truth, const hal::StereoC
   return out;
 }
 
-std::vector<cv::Rect> face_poster_rects(const drivers::synthetic::Scenario& sc,
-                                        const hal::StereoCalibration& calib) {
+std::vector<cv::Rect> face_poster_rects(const drivers::synthetic::Scenario& sc, const hal::StereoCalibration& calib) {
   using drivers::synthetic::PosterKind;
   using drivers::synthetic::Wall;
   std::vector<cv::Rect> out;
@@ -70,19 +69,31 @@ std::vector<cv::Rect> face_poster_rects(const drivers::synthetic::Scenario& sc,
       for (double y : {po.y - po.height / 2, po.y + po.height / 2}) {
         double X = 0, Z = 0;
         switch (po.wall) {
-          case Wall::Back: X = u; Z = sc.room.depth_m; break;
-          case Wall::Left: X = -sc.room.width_m / 2; Z = u; break;
-          case Wall::Right: X = sc.room.width_m / 2; Z = u; break;
+          case Wall::Back:
+            X = u;
+            Z = sc.room.depth_m;
+            break;
+          case Wall::Left:
+            X = -sc.room.width_m / 2;
+            Z = u;
+            break;
+          case Wall::Right:
+            X = sc.room.width_m / 2;
+            Z = u;
+            break;
         }
         if (Z <= 0.05) visible = false;
         const double Y = cam_y - y;
         const double px = calib.cx + calib.fx * X / Z, py = calib.cy + calib.fy * Y / Z;
-        umin = std::min(umin, px); umax = std::max(umax, px);
-        vmin = std::min(vmin, py); vmax = std::max(vmax, py);
+        umin = std::min(umin, px);
+        umax = std::max(umax, px);
+        vmin = std::min(vmin, py);
+        vmax = std::max(vmax, py);
       }
     if (!visible) continue;
     const cv::Rect r = cv::Rect(cv::Point(static_cast<int>(std::floor(umin)), static_cast<int>(std::floor(vmin))),
-                                cv::Point(static_cast<int>(std::ceil(umax)), static_cast<int>(std::ceil(vmax)))) & image;
+                                cv::Point(static_cast<int>(std::ceil(umax)), static_cast<int>(std::ceil(vmax)))) &
+                       image;
     if (r.area() > 0) out.push_back(r);
   }
   return out;

@@ -17,20 +17,19 @@ namespace rapport::eval {
 // A face the detector should find: in view, turned at most 30 degrees away,
 // and mostly unoccluded (>= 70% of its rectangle shows the face's depth).
 struct FaceTruth {
-  int person = -1;          // index into FrameTruth::people
+  int person = -1;  // index into FrameTruth::people
   cv::Rect rect{};
   float distance_m = 0.f;
-  bool frontal = false;     // |yaw|, |pitch| <= 30 degrees
-  float face_visible = 0.f; // fraction of the rectangle that is this face
-  float in_image = 0.f;     // fraction of the whole face rectangle inside the image
+  bool frontal = false;      // |yaw|, |pitch| <= 30 degrees
+  float face_visible = 0.f;  // fraction of the rectangle that is this face
+  float in_image = 0.f;      // fraction of the whole face rectangle inside the image
   bool expected() const noexcept { return frontal && face_visible >= 0.7f && in_image >= 0.7f; }
 };
 
 std::vector<FaceTruth> faces_in(const hal::FrameTruth& truth, const hal::StereoCalibration& calib);
 
 // Image rectangles of the scenario's face posters (empty if off-screen).
-std::vector<cv::Rect> face_poster_rects(const drivers::synthetic::Scenario& sc,
-                                        const hal::StereoCalibration& calib);
+std::vector<cv::Rect> face_poster_rects(const drivers::synthetic::Scenario& sc, const hal::StereoCalibration& calib);
 
 // The truth person a detected rectangle belongs to: the in-view person whose
 // face rectangle it overlaps most (IoU >= 0.25, or its centre lies inside the
@@ -44,11 +43,8 @@ struct Band {
   const char* name;
   float lo, hi;
 };
-inline constexpr std::array<Band, 5> kBands = {{{"0.5-1", 0.f, 1.f},
-                                                {"1-2", 1.f, 2.f},
-                                                {"2-3", 2.f, 3.f},
-                                                {"3-4", 3.f, 4.f},
-                                                {"4-5+", 4.f, 1e9f}}};
+inline constexpr std::array<Band, 5> kBands = {
+    {{"0.5-1", 0.f, 1.f}, {"1-2", 1.f, 2.f}, {"2-3", 2.f, 3.f}, {"3-4", 3.f, 4.f}, {"4-5+", 4.f, 1e9f}}};
 int band_of(float distance_m) noexcept;  // -1 for NaN
 
 }  // namespace rapport::eval

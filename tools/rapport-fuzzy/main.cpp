@@ -76,7 +76,8 @@ int main(int argc, char** argv) {
   app.add_option("--fld", fld, "FLD table of inputs: a header of input names, then rows ('-' = stdin)");
   app.add_flag("--explain", explain, "print each rule's strength and each output's activations ('#' lines)");
   app.add_flag("--exact", exact, "exact (analytic) integration instead of fuzzylite-compatible sampling");
-  app.add_option("--resolution", resolution, "samples per output for sampled integration")->check(CLI::Range(1, 1000000));
+  app.add_option("--resolution", resolution, "samples per output for sampled integration")
+      ->check(CLI::Range(1, 1000000));
   app.add_option("--decimals", decimals, "decimals in the output table")->check(CLI::Range(0, 17));
   CLI11_PARSE(app, argc, argv);
 
@@ -145,7 +146,8 @@ int main(int argc, char** argv) {
       for (const std::string& w : words) {
         const int i = engine.input_index(w);
         if (i < 0 || seen[static_cast<std::size_t>(i)]) {
-          std::fprintf(stderr, "rapport-fuzzy: %s:%d: '%s' is not an input variable (or repeated)\n", fld.c_str(), line_no, w.c_str());
+          std::fprintf(stderr, "rapport-fuzzy: %s:%d: '%s' is not an input variable (or repeated)\n", fld.c_str(),
+                       line_no, w.c_str());
           return 2;
         }
         seen[static_cast<std::size_t>(i)] = true;
@@ -159,7 +161,8 @@ int main(int argc, char** argv) {
       continue;
     }
     if (words.size() != n_in) {
-      std::fprintf(stderr, "rapport-fuzzy: %s:%d: expected %zu values, found %zu\n", fld.c_str(), line_no, n_in, words.size());
+      std::fprintf(stderr, "rapport-fuzzy: %s:%d: expected %zu values, found %zu\n", fld.c_str(), line_no, n_in,
+                   words.size());
       return 2;
     }
     for (std::size_t c = 0; c < n_in; ++c)

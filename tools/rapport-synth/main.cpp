@@ -9,8 +9,8 @@
 
 #include <CLI/CLI.hpp>
 
-#include "rapport/drivers/recording.hpp"
 #include "rapport/drivers/camera/synthetic/synthetic_source.hpp"
+#include "rapport/drivers/recording.hpp"
 
 using namespace rapport;
 using namespace rapport::drivers;

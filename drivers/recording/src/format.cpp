@@ -47,8 +47,7 @@ bool get_int(const json& j, int& out) {
 
 bool parse_arm(const json& j, hal::ArmState& out) {
   if (!j.is_string()) return false;
-  for (auto s : {hal::ArmState::Down, hal::ArmState::Raised, hal::ArmState::Extended,
-                 hal::ArmState::Waving}) {
+  for (auto s : {hal::ArmState::Down, hal::ArmState::Raised, hal::ArmState::Extended, hal::ArmState::Waving}) {
     if (j.get_ref<const std::string&>() == hal::to_string(s)) {
       out = s;
       return true;
@@ -100,16 +99,14 @@ Status person_from_json(const json& j, hal::PersonTruth& p) {
   if (!(f = field("id")) || !get_int(*f, p.id)) return bad("id");
   if (!(f = field("in_view")) || !f->is_boolean()) return bad("in_view");
   p.in_view = f->get<bool>();
-  if (!(f = field("head_px")) || !f->is_array() || f->size() != 2 ||
-      !get_float((*f)[0], p.head_px.x) || !get_float((*f)[1], p.head_px.y))
+  if (!(f = field("head_px")) || !f->is_array() || f->size() != 2 || !get_float((*f)[0], p.head_px.x) ||
+      !get_float((*f)[1], p.head_px.y))
     return bad("head_px");
-  if (!(f = field("face_rect")) || !f->is_array() || f->size() != 4 ||
-      !get_int((*f)[0], p.face_rect.x) || !get_int((*f)[1], p.face_rect.y) ||
-      !get_int((*f)[2], p.face_rect.width) || !get_int((*f)[3], p.face_rect.height))
+  if (!(f = field("face_rect")) || !f->is_array() || f->size() != 4 || !get_int((*f)[0], p.face_rect.x) ||
+      !get_int((*f)[1], p.face_rect.y) || !get_int((*f)[2], p.face_rect.width) || !get_int((*f)[3], p.face_rect.height))
     return bad("face_rect");
-  if (!(f = field("head_m")) || !f->is_array() || f->size() != 3 ||
-      !get_float((*f)[0], p.head_m[0]) || !get_float((*f)[1], p.head_m[1]) ||
-      !get_float((*f)[2], p.head_m[2]))
+  if (!(f = field("head_m")) || !f->is_array() || f->size() != 3 || !get_float((*f)[0], p.head_m[0]) ||
+      !get_float((*f)[1], p.head_m[1]) || !get_float((*f)[2], p.head_m[2]))
     return bad("head_m");
   if (!(f = field("distance_m")) || !get_float(*f, p.distance_m)) return bad("distance_m");
   if (!(f = field("yaw_deg")) || !get_float(*f, p.yaw_deg)) return bad("yaw_deg");
@@ -119,8 +116,7 @@ Status person_from_json(const json& j, hal::PersonTruth& p) {
   if (!(f = field("left_arm")) || !parse_arm(*f, p.left_arm)) return bad("left_arm");
   if (!(f = field("right_arm")) || !parse_arm(*f, p.right_arm)) return bad("right_arm");
   if (!(f = field("motion")) || !parse_motion(*f, p.motion)) return bad("motion");
-  if (!(f = field("visible_fraction")) || !get_float(*f, p.visible_fraction))
-    return bad("visible_fraction");
+  if (!(f = field("visible_fraction")) || !get_float(*f, p.visible_fraction)) return bad("visible_fraction");
   return Status::ok();
 }
 

@@ -100,8 +100,8 @@ struct RecordingReader::Impl {
     if (!f || !f->is_number_integer()) return Status::error(p + ": missing integer 'version'");
     if (f->get<std::int64_t>() != kRecordingFormatVersion)
       return Status::error(p + ": format version " + std::to_string(f->get<std::int64_t>()) +
-                           " is not supported (this reader reads version " +
-                           std::to_string(kRecordingFormatVersion) + ")");
+                           " is not supported (this reader reads version " + std::to_string(kRecordingFormatVersion) +
+                           ")");
     const json* w = member(m, "image_width");
     const json* h = member(m, "image_height");
     if (!w || !h || !w->is_number_unsigned() || !h->is_number_unsigned())
@@ -141,8 +141,8 @@ struct RecordingReader::Impl {
           f->get<std::uint64_t>() > std::numeric_limits<std::uint32_t>::max())
         return Status::error(where + "bad or missing 'source_id'");
       r.source_id = f->get<std::uint32_t>();
-      for (auto [key, out] : {std::pair{"left", &r.left_path}, std::pair{"right", &r.right_path},
-                              std::pair{"depth", &r.depth_path}}) {
+      for (auto [key, out] :
+           {std::pair{"left", &r.left_path}, std::pair{"right", &r.right_path}, std::pair{"depth", &r.depth_path}}) {
         f = member(j, key);
         const bool optional = std::string_view(key) == "depth";
         if (optional && (!f || f->is_null())) continue;
@@ -154,10 +154,9 @@ struct RecordingReader::Impl {
       if (!frames.empty()) {
         const RecordedFrame& prev = frames.back();
         if (r.sequence <= prev.sequence)
-          return Status::error(where + "'sequence' " + std::to_string(r.sequence) +
-                               " does not follow " + std::to_string(prev.sequence));
-        if (r.capture.mono_ns < prev.capture.mono_ns)
-          return Status::error(where + "'mono_ns' goes backwards");
+          return Status::error(where + "'sequence' " + std::to_string(r.sequence) + " does not follow " +
+                               std::to_string(prev.sequence));
+        if (r.capture.mono_ns < prev.capture.mono_ns) return Status::error(where + "'mono_ns' goes backwards");
       }
       frames.push_back(std::move(r));
     }
@@ -185,11 +184,9 @@ struct RecordingReader::Impl {
       if (!f || !f->is_number_unsigned() || f->get<std::size_t>() != i)
         return Status::error(where + "'index' must be " + std::to_string(i));
       RecordedTruth& t = truths[i];
-      if (!(f = member(l.value, "valid")) || !f->is_boolean())
-        return Status::error(where + "bad or missing 'valid'");
+      if (!(f = member(l.value, "valid")) || !f->is_boolean()) return Status::error(where + "bad or missing 'valid'");
       t.valid = f->get<bool>();
-      if (!(f = member(l.value, "people")) || !f->is_array())
-        return Status::error(where + "bad or missing 'people'");
+      if (!(f = member(l.value, "people")) || !f->is_array()) return Status::error(where + "bad or missing 'people'");
       if (f->size() > static_cast<std::size_t>(hal::kMaxTruthPeople))
         return Status::error(where + std::to_string(f->size()) + " people, at most " +
                              std::to_string(hal::kMaxTruthPeople) + " supported");
@@ -213,11 +210,11 @@ struct RecordingReader::Impl {
     }
     if (scratch.empty()) return Status::error("cannot decode '" + file + "' as PNG");
     if (scratch.size() != calib.image_size)
-      return Status::error("'" + file + "' is " + size_text(scratch.size()) +
-                           ", the calibration says " + size_text(calib.image_size));
+      return Status::error("'" + file + "' is " + size_text(scratch.size()) + ", the calibration says " +
+                           size_text(calib.image_size));
     if (scratch.type() != type)
-      return Status::error("'" + file + "' has pixel type " + std::to_string(scratch.type()) +
-                           ", expected " + std::to_string(type));
+      return Status::error("'" + file + "' has pixel type " + std::to_string(scratch.type()) + ", expected " +
+                           std::to_string(type));
     return Status::ok();
   }
 };
@@ -241,9 +238,8 @@ Result<RecordingReader> RecordingReader::open(const std::string& dir) {
   if (!calib) return R::error(calib.message());
   impl->calib = std::move(calib.value());
   if (impl->calib.image_size != size)
-    return R::error(impl->path(format::kCalibration) + ": image size " +
-                    size_text(impl->calib.image_size) + " does not match the manifest's " +
-                    size_text(size));
+    return R::error(impl->path(format::kCalibration) + ": image size " + size_text(impl->calib.image_size) +
+                    " does not match the manifest's " + size_text(size));
   if (auto s = impl->parse_frames(); !s) return s;
   if (impl->complete && impl->frames.size() != frame_count)
     return R::error(impl->path(format::kFrames) + ": " + std::to_string(impl->frames.size()) +
@@ -291,10 +287,8 @@ Status RecordingReader::read(std::size_t i, hal::StereoFrame& out) {
   out.truth.valid = t.valid;
   out.truth.count = t.count;
   out.truth.people = t.people;
-  if (!f.depth_path.empty())
-    format::mm_to_depth(r.depth_mm, out.truth.depth_m);
-  else if (!out.truth.depth_m.empty())
-    out.truth.depth_m.setTo(std::numeric_limits<float>::quiet_NaN());
+  if (!f.depth_path.empty()) format::mm_to_depth(r.depth_mm, out.truth.depth_m);
+  else if (!out.truth.depth_m.empty()) out.truth.depth_m.setTo(std::numeric_limits<float>::quiet_NaN());
   return Status::ok();
 }
 

@@ -84,8 +84,7 @@ struct RecordingWriter::Impl {
   Status write_png(const cv::Mat& img, const std::string& rel) {
     const std::string p = path(rel);
     try {
-      if (!cv::imencode(".png", img, png, png_params))
-        return Status::error("cannot encode '" + p + "' as PNG");
+      if (!cv::imencode(".png", img, png, png_params)) return Status::error("cannot encode '" + p + "' as PNG");
     } catch (const cv::Exception& e) {
       return Status::error("cannot encode '" + p + "' as PNG: " + e.what());
     }
@@ -95,8 +94,7 @@ struct RecordingWriter::Impl {
   Status open_truth() {
     truth_path = path(format::kTruth);
     truth_fd = ::open(truth_path.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_APPEND | O_CLOEXEC, 0644);
-    if (truth_fd < 0)
-      return Status::error("cannot create '" + truth_path + "': " + format::errno_text(errno));
+    if (truth_fd < 0) return Status::error("cannot create '" + truth_path + "': " + format::errno_text(errno));
     has_truth = true;
     // One line per frame: frames before the first with truth get valid=false.
     std::string backfill;
@@ -108,24 +106,22 @@ struct RecordingWriter::Impl {
   Status check(const hal::StereoFrame& f) const {
     const cv::Size sz = calib.image_size;
     if (f.left.size() != sz || f.left.type() != CV_8UC3)
-      return Status::error("left image is " + size_text(f.left.size()) + " type " +
-                           std::to_string(f.left.type()) + ", recording '" + dir + "' expects " +
-                           size_text(sz) + " CV_8UC3");
+      return Status::error("left image is " + size_text(f.left.size()) + " type " + std::to_string(f.left.type()) +
+                           ", recording '" + dir + "' expects " + size_text(sz) + " CV_8UC3");
     if (f.right.size() != sz || f.right.type() != CV_8UC3)
-      return Status::error("right image is " + size_text(f.right.size()) + " type " +
-                           std::to_string(f.right.type()) + ", recording '" + dir + "' expects " +
-                           size_text(sz) + " CV_8UC3");
+      return Status::error("right image is " + size_text(f.right.size()) + " type " + std::to_string(f.right.type()) +
+                           ", recording '" + dir + "' expects " + size_text(sz) + " CV_8UC3");
     if (have_last && f.sequence <= last_sequence)
-      return Status::error("frame sequence " + std::to_string(f.sequence) +
-                           " does not follow " + std::to_string(last_sequence));
+      return Status::error("frame sequence " + std::to_string(f.sequence) + " does not follow " +
+                           std::to_string(last_sequence));
     if (have_last && f.capture.mono_ns < last_mono)
-      return Status::error("frame mono_ns goes backwards (" + std::to_string(f.capture.mono_ns) +
-                           " < " + std::to_string(last_mono) + ")");
+      return Status::error("frame mono_ns goes backwards (" + std::to_string(f.capture.mono_ns) + " < " +
+                           std::to_string(last_mono) + ")");
     if (f.truth.valid && (f.truth.count < 0 || f.truth.count > hal::kMaxTruthPeople))
       return Status::error("truth count " + std::to_string(f.truth.count) + " out of range");
     if (wants_depth(f) && (f.truth.depth_m.size() != sz || f.truth.depth_m.type() != CV_32FC1))
-      return Status::error("truth depth is " + size_text(f.truth.depth_m.size()) +
-                           ", expected " + size_text(sz) + " CV_32FC1");
+      return Status::error("truth depth is " + size_text(f.truth.depth_m.size()) + ", expected " + size_text(sz) +
+                           " CV_32FC1");
     return Status::ok();
   }
 
@@ -195,8 +191,7 @@ RecordingWriter::~RecordingWriter() {
   if (impl_ && !impl_->closed) (void)close();
 }
 
-Result<RecordingWriter> RecordingWriter::create(const std::string& dir,
-                                                const hal::StereoCalibration& calib,
+Result<RecordingWriter> RecordingWriter::create(const std::string& dir, const hal::StereoCalibration& calib,
                                                 const RecordingOptions& opts) {
   using R = Result<RecordingWriter>;
   if (dir.empty()) return R::error("recording directory is empty");
@@ -220,10 +215,8 @@ Result<RecordingWriter> RecordingWriter::create(const std::string& dir,
   if (auto s = calib.write_yaml(impl->path(format::kCalibration)); !s) return s;
 
   impl->frames_path = impl->path(format::kFrames);
-  impl->frames_fd =
-      ::open(impl->frames_path.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_APPEND | O_CLOEXEC, 0644);
-  if (impl->frames_fd < 0)
-    return R::error("cannot create '" + impl->frames_path + "': " + format::errno_text(errno));
+  impl->frames_fd = ::open(impl->frames_path.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_APPEND | O_CLOEXEC, 0644);
+  if (impl->frames_fd < 0) return R::error("cannot create '" + impl->frames_path + "': " + format::errno_text(errno));
   if (auto s = impl->write_manifest(false); !s) return s;
   return RecordingWriter(std::move(impl));
 }
@@ -234,8 +227,8 @@ Status RecordingWriter::write(const hal::StereoFrame& frame) {
   if (!impl_->failure) return impl_->failure;
   if (auto s = impl_->check(frame); !s) return s;
   if (auto s = impl_->write_frame(frame); !s) {
-    impl_->failure = Status::error("recording '" + impl_->dir + "' frame " +
-                                   std::to_string(impl_->count) + ": " + s.message());
+    impl_->failure = Status::error("recording '" + impl_->dir + "' frame " + std::to_string(impl_->count) + ": " +
+                                   s.message());
     return impl_->failure;
   }
   impl_->have_last = true;

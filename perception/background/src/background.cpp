@@ -51,8 +51,8 @@ Status BackgroundModel::init(const BackgroundConfig& config, cv::Size size) {
   // Rows padded to a multiple of 8 pixels, the classification's step.
   stride_ = (static_cast<std::size_t>(size.width) + 7) & ~std::size_t{7};
   const std::size_t n = stride_ * static_cast<std::size_t>(size.height);
-  for (auto* plane : {&model_.s, &model_.var_s, &model_.r, &model_.g, &model_.var_c, &model_.z, &model_.var_z,
-                      &model_.depth_valid})
+  for (auto* plane :
+       {&model_.s, &model_.var_s, &model_.r, &model_.g, &model_.var_c, &model_.z, &model_.var_z, &model_.depth_valid})
     plane->assign(n, 0.f);
   for (auto* row : {&row_s_, &row_r_, &row_g_, &row_z_}) row->assign(stride_, 0.f);
   row_out_.assign(stride_, 0);
@@ -73,8 +73,8 @@ void BackgroundModel::reset() noexcept {
   learnt_ = 0;
   gain_ = 1.0;
   fraction_ = 0.0;
-  for (auto* plane : {&model_.s, &model_.var_s, &model_.r, &model_.g, &model_.var_c, &model_.z, &model_.var_z,
-                      &model_.depth_valid})
+  for (auto* plane :
+       {&model_.s, &model_.var_s, &model_.r, &model_.g, &model_.var_c, &model_.z, &model_.var_z, &model_.depth_valid})
     std::fill(plane->begin(), plane->end(), 0.f);
   if (!mask_.empty()) {
     mask_.setTo(cv::Scalar::all(0));

@@ -31,8 +31,7 @@ struct HeadAnchor {
 
 // True when `m` is a non-empty image of `type` (and of `size` if given).
 inline bool image_ok(const cv::Mat* m, int type, cv::Size size = {}) noexcept {
-  return m != nullptr && !m->empty() && m->type() == type && m->dims == 2 &&
-         (size.area() == 0 || m->size() == size);
+  return m != nullptr && !m->empty() && m->type() == type && m->dims == 2 && (size.area() == 0 || m->size() == size);
 }
 
 std::unique_ptr<BaselineTracker> make_nummiaro(const NummiaroConfig& config);

@@ -34,7 +34,8 @@ struct Particle {
 
 class NummiaroTracker final : public BaselineTracker {
  public:
-  explicit NummiaroTracker(const NummiaroConfig& config) : config_(config), n_(static_cast<std::size_t>(config.particles)) {
+  explicit NummiaroTracker(const NummiaroConfig& config)
+      : config_(config), n_(static_cast<std::size_t>(config.particles)) {
     inv_two_sigma2_ = 1.f / (2.f * config_.sigma * config_.sigma);
     model_.reset(config_.bins.size());
     observed_.reset(config_.bins.size());
@@ -111,7 +112,8 @@ class NummiaroTracker final : public BaselineTracker {
   AccumulateOptions options(float s) const noexcept {
     const float area = 3.14159265f * s * s * base_half_.width * base_half_.height;
     AccumulateOptions o;
-    o.stride = std::max(1, static_cast<int>(std::ceil(std::sqrt(area / static_cast<float>(config_.max_samples_per_ellipse)))));
+    o.stride =
+        std::max(1, static_cast<int>(std::ceil(std::sqrt(area / static_cast<float>(config_.max_samples_per_ellipse)))));
     o.kernel = true;
     return o;
   }

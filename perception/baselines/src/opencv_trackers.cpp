@@ -28,8 +28,7 @@ class OpenCvTracker final : public BaselineTracker {
     tracker_.reset();
     last_ = {};
     if (!image_ok(in.bgr, CV_8UC3)) return Status::error(std::string(name_) + ": needs the CV_8UC3 reference image");
-    if ((face & cv::Rect({0, 0}, in.bgr->size())).area() <= 0 || !std::isfinite(head_px.x) ||
-        !std::isfinite(head_px.y))
+    if ((face & cv::Rect({0, 0}, in.bgr->size())).area() <= 0 || !std::isfinite(head_px.x) || !std::isfinite(head_px.y))
       return Status::error(std::string(name_) + ": face rectangle outside the image or non-finite head centre");
     try {
       cv::Ptr<cv::Tracker> t = factory_();

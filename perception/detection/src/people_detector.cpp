@@ -34,18 +34,18 @@ Status DetectionConfig::validate() const {
   if (Status s = silhouette.validate(); !s) return Status::error("silhouette: " + s.message());
   if (!(alpha1 > 0.f && alpha1 < 1.f) || !(alpha2 > 0.f && alpha2 < 1.f))
     return Status::error("alpha1 and alpha2 must lie in (0, 1)");
-  if (!(dist_new_face_m > 0.f && dist_new_face_m < 5.f))
-    return Status::error("dist_new_face_m must lie in (0, 5)");
+  if (!(dist_new_face_m > 0.f && dist_new_face_m < 5.f)) return Status::error("dist_new_face_m must lie in (0, 5)");
   return Status::ok();
 }
 
-Status PeopleDetector::init(const DetectionConfig& config, const hal::StereoCalibration& calib,
-                            fuzzy::Engine fst1, fuzzy::Engine fst2) {
+Status PeopleDetector::init(const DetectionConfig& config, const hal::StereoCalibration& calib, fuzzy::Engine fst1,
+                            fuzzy::Engine fst2) {
   if (Status s = config.validate(); !s) return s;
   config_ = config;
   calib_ = calib;
   const cv::Size size = calib.image_size;
-  if (Status s = stereo_.init(config.stereo, calib, Reference::Right); !s) return Status::error("stereo: " + s.message());
+  if (Status s = stereo_.init(config.stereo, calib, Reference::Right); !s)
+    return Status::error("stereo: " + s.message());
   if (Status s = background_.init(config.background, size); !s) return Status::error("background: " + s.message());
   if (Status s = faces_.init(config.faces, size, calib.fx, calib.cy); !s) return Status::error("faces: " + s.message());
   if (Status s = occlusion_.init(size, config.silhouette, calib); !s) return s;
@@ -85,8 +85,8 @@ std::span<const cv::Rect> PeopleDetector::find_faces() {
     // While the background is being learnt the foreground is empty: search
     // everywhere rather than nowhere, so candidates still show.
     const cv::Mat none;
-    const std::span<const FaceCandidate> found =
-        faces_.detect(gray_right_, stereo_.depth(), background_.ready() ? foreground() : none);
+    const std::span<const FaceCandidate> found = faces_.detect(gray_right_, stereo_.depth(),
+                                                               background_.ready() ? foreground() : none);
     found_ = std::min(found.size(), rects_.size());
     for (std::size_t i = 0; i < found_; ++i) {
       rects_[i] = found[i].rect;
@@ -110,8 +110,8 @@ const DetectionFrame& PeopleDetector::detect(std::span<const cv::Point3f> tracke
   return verify(faces, stereo_.depth(), foreground(), background_.ready(), occlusion_, tracked);
 }
 
-const DetectionFrame& PeopleDetector::verify(std::span<const cv::Rect> faces, const cv::Mat& depth,
-                                             const cv::Mat& fg, bool background_ready, OcclusionMap& occlusion,
+const DetectionFrame& PeopleDetector::verify(std::span<const cv::Rect> faces, const cv::Mat& depth, const cv::Mat& fg,
+                                             bool background_ready, OcclusionMap& occlusion,
                                              std::span<const cv::Point3f> tracked) {
   frame_.faces = {};
   frame_.accepted = 0;
@@ -154,17 +154,17 @@ const DetectionFrame& PeopleDetector::verify(std::span<const cv::Rect> faces, co
     }
     r.measures = measure_projection(r.projection, r.depth_m, fg, depth, occlusion);
     r.verdict = tests_.evaluate(r.measures);
-    if (!r.verdict.passed_fst1) {
-      r.outcome = FaceOutcome::FailedFst1;
-    } else if (!r.verdict.passed_fst2) {
+    if (r.verdict.passed_fst1 && !r.verdict.passed_fst2) {
       r.outcome = FaceOutcome::FailedFst2;
-    } else if (background_ready && next_label <= OcclusionMap::kMaxPeople) {
+    } else if (r.verdict.passed() && background_ready && next_label <= OcclusionMap::kMaxLabels) {
       r.outcome = FaceOutcome::Accepted;
       r.label = next_label++;
       (void)occlusion.draw(r.label, r.projection, fg, depth);
       ++frame_.accepted;
     } else {
-      r.outcome = FaceOutcome::FailedFst1;  // no foreground yet: not a visible person
+      // FST1 failed, or no foreground yet (the background is being learnt):
+      // not a visible person.
+      r.outcome = FaceOutcome::FailedFst1;
     }
   }
   frame_.faces = std::span<const FaceReport>(reports_.data(), n);

@@ -80,8 +80,7 @@ inline v4sf feature_value4(const CompiledFeature& f, const std::int32_t* p) noex
 }  // namespace
 
 template <int Step>
-void CompiledCascade::stumps4(const std::int32_t* sum, const float vnf[4], bool alive[4],
-                              int out[4]) const noexcept {
+void CompiledCascade::stumps4(const std::int32_t* sum, const float vnf[4], bool alive[4], int out[4]) const noexcept {
   const v4sf norm = {vnf[0], vnf[1], vnf[2], vnf[3]};
   const Stump* st = stumps_.data();
   const int nstages = static_cast<int>(stages_.size());

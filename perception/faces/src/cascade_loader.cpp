@@ -60,8 +60,7 @@ Status read_stages(const cv::FileNode& fn, const std::string& path, Cascade& c) 
     const std::string where = "stage " + std::to_string(si) + ": ";
     const cv::FileNode weak = s["weakClassifiers"];
     const cv::FileNode thr = s["stageThreshold"];
-    if (thr.empty() || !(thr.isReal() || thr.isInt()))
-      return fail(path, where + "missing stageThreshold");
+    if (thr.empty() || !(thr.isReal() || thr.isInt())) return fail(path, where + "missing stageThreshold");
     if (weak.empty() || !weak.isSeq() || weak.size() == 0) return fail(path, where + "no weakClassifiers");
     Stage st;
     st.threshold = static_cast<float>(s["stageThreshold"]) - kStageThresholdEps;

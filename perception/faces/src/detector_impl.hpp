@@ -21,10 +21,10 @@ namespace rapport::perception {
 inline constexpr int kCell = 4;
 
 struct PyramidLevel {
-  float scale = 1.f;   // input pixels per level pixel: > 1 shrinks, < 1 enlarges
+  float scale = 1.f;  // input pixels per level pixel: > 1 shrinks, < 1 enlarges
   bool upscaled = false;
-  cv::Size size;       // level image
-  cv::Size rect;       // a window's size in input pixels
+  cv::Size size;  // level image
+  cv::Size rect;  // a window's size in input pixels
   int step = 2;
   float z_near = 0.f, z_far = 0.f;  // depths at which rect.width is a plausible face
   faces::ResizeAxis ax, ay;
@@ -45,14 +45,14 @@ struct FaceDetector::Impl {
   std::vector<PyramidLevel> levels;  // window width ascending
 
   // Per-frame buffers.
-  int stride = 0;                     // of both integral images
+  int stride = 0;  // of both integral images
   std::vector<std::uint8_t> level_image;
   int level_step = 0;
   std::vector<std::uint16_t> lines;
   std::vector<std::int32_t> sum;
   std::vector<std::uint32_t> sqsum;
   int cells_w = 0, cells_h = 0;
-  std::vector<float> cell_depth;      // mean valid depth, NaN when mostly unknown
+  std::vector<float> cell_depth;  // mean valid depth, NaN when mostly unknown
   // Admissible level range [lo, hi] of each cell (lo > hi: none).
   std::vector<std::int16_t> cell_level_lo, cell_level_hi;
   // Per level and cell row: first and last admissible cell column (lo > hi:

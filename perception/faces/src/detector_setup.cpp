@@ -14,12 +14,14 @@ Status FaceDetectorConfig::validate() const {
   if (!(min_distance_m > 0.f && max_distance_m > min_distance_m && std::isfinite(max_distance_m)))
     return Status::error("faces: need 0 < min_distance_m < max_distance_m");
   if (!(face_width_m > 0.f && face_width_m < 10.f)) return Status::error("faces: face_width_m must be in (0, 10) m");
-  if (!(width_tolerance >= 0.f && width_tolerance < 1.f)) return Status::error("faces: width_tolerance must be in [0, 1)");
+  if (!(width_tolerance >= 0.f && width_tolerance < 1.f))
+    return Status::error("faces: width_tolerance must be in [0, 1)");
   if (max_candidates < 1 || max_candidates > 1024) return Status::error("faces: max_candidates must be in [1, 1024]");
   if (step_px < 0 || step_px > 8) return Status::error("faces: step_px must be in [0, 8]");
   if (!(camera_height_m >= 0.f && camera_height_m <= 10.f))
     return Status::error("faces: camera_height_m must be in [0, 10] m (0: no height gate)");
-  if (!(face_height_min_m < face_height_max_m) || !std::isfinite(face_height_min_m) || !std::isfinite(face_height_max_m))
+  if (!(face_height_min_m < face_height_max_m) || !std::isfinite(face_height_min_m) ||
+      !std::isfinite(face_height_max_m))
     return Status::error("faces: need face_height_min_m < face_height_max_m");
   if (max_windows < 0) return Status::error("faces: max_windows must be >= 0 (0: no bound)");
   if (max_raw_detections < 1 || max_raw_detections > 65536)

@@ -55,7 +55,8 @@ void FaceDetector::Impl::summarise(const cv::Mat& depth, const cv::Mat& fg, bool
       if (gated && cfg.camera_height_m > 0.f && std::isfinite(z)) {
         const double yc = 0.5 * (y0 + y1 - 1);
         const double h = static_cast<double>(cfg.camera_height_m) - (yc - principal_y) * static_cast<double>(z) / focal;
-        head_height = h >= static_cast<double>(cfg.face_height_min_m) && h <= static_cast<double>(cfg.face_height_max_m);
+        head_height = h >= static_cast<double>(cfg.face_height_min_m) &&
+                      h <= static_cast<double>(cfg.face_height_max_m);
       }
       cell_depth[ci] = z;
       bool any_fg = fg.empty();
@@ -78,7 +79,8 @@ void FaceDetector::Impl::summarise(const cv::Mat& depth, const cv::Mat& fg, bool
                               levels.begin());
         hi = static_cast<int>(std::partition_point(levels.begin(), levels.end(),
                                                    [z](const PyramidLevel& L) { return z <= L.z_far; }) -
-                              levels.begin()) - 1;
+                              levels.begin()) -
+             1;
       }
       cell_level_lo[ci] = static_cast<std::int16_t>(lo);
       cell_level_hi[ci] = static_cast<std::int16_t>(hi);
@@ -137,8 +139,8 @@ void FaceDetector::Impl::search_level(int li, const cv::Mat& gray, const cv::Mat
 }
 
 // Windows with top-left in [xa, xb] x [ya, yb] of level li.
-void FaceDetector::Impl::search_region(int li, int xa, int xb, int ya, int yb, const cv::Mat& gray,
-                                       const cv::Mat& fg, bool cell_gate) {
+void FaceDetector::Impl::search_region(int li, int xa, int xb, int ya, int yb, const cv::Mat& gray, const cv::Mat& fg,
+                                       bool cell_gate) {
   const PyramidLevel& L = levels[static_cast<std::size_t>(li)];
   const cv::Size win = cascade.window;
   // Keep OpenCV's window grid (multiples of the step) inside the region.
@@ -149,8 +151,8 @@ void FaceDetector::Impl::search_region(int li, int xa, int xb, int ya, int yb, c
   if (li != last_level) ++stats.scales;
   last_level = li;
   if (L.size == image) {
-    faces::integral(gray.ptr<std::uint8_t>(roi.y) + roi.x, gray.step, roi.width, roi.height, sum.data(),
-                    sqsum.data(), stride);
+    faces::integral(gray.ptr<std::uint8_t>(roi.y) + roi.x, gray.step, roi.width, roi.height, sum.data(), sqsum.data(),
+                    stride);
   } else {
     faces::resize_roi(gray, L.ax, L.ay, roi, level_image.data(), static_cast<std::size_t>(level_step), lines.data());
     faces::integral(level_image.data(), static_cast<std::size_t>(level_step), roi.width, roi.height, sum.data(),
@@ -200,9 +202,9 @@ void FaceDetector::Impl::search_region(int li, int xa, int xb, int ya, int yb, c
       ++stats.windows_evaluated;
       if (r > 0) {
         if (nraw < cap) {
-          raw[static_cast<std::size_t>(nraw++)] =
-              cv::Rect(cvRound(static_cast<float>(x) * L.scale), cvRound(static_cast<float>(y) * L.scale),
-                       L.rect.width, L.rect.height);
+          raw[static_cast<std::size_t>(nraw++)] = cv::Rect(cvRound(static_cast<float>(x) * L.scale),
+                                                           cvRound(static_cast<float>(y) * L.scale), L.rect.width,
+                                                           L.rect.height);
         } else {
           ++stats.dropped_detections;
         }
@@ -216,8 +218,8 @@ void FaceDetector::Impl::search_region(int li, int xa, int xb, int ya, int yb, c
 
 std::span<const FaceCandidate> FaceDetector::Impl::finish(bool have_depth) {
   stats.raw_detections = nraw;
-  const int m = grouper.group(std::span<const cv::Rect>(raw.data(), static_cast<std::size_t>(nraw)),
-                              cfg.min_neighbours, kGroupEps, std::span<faces::GroupedRect>(grouped));
+  const int m = grouper.group(std::span<const cv::Rect>(raw.data(), static_cast<std::size_t>(nraw)), cfg.min_neighbours,
+                              kGroupEps, std::span<faces::GroupedRect>(grouped));
   const auto end = grouped.begin() + m;
   // Largest first; ties broken by position so the order is deterministic.
   std::sort(grouped.begin(), end, [](const faces::GroupedRect& a, const faces::GroupedRect& b) {
@@ -242,7 +244,7 @@ std::span<const FaceCandidate> FaceDetector::Impl::finish(bool have_depth) {
 }
 
 std::span<const FaceCandidate> FaceDetector::detect(const cv::Mat& gray, const cv::Mat& depth,
-                                                     const cv::Mat& foreground) {
+                                                    const cv::Mat& foreground) {
   if (!impl_) return {};
   Impl& d = *impl_;
   d.stats = {};

@@ -59,8 +59,8 @@ void hline(const std::uint8_t* s, const ResizeAxis& ax, int x0, int x1, std::uin
 
 }  // namespace
 
-void resize_roi(const cv::Mat& src, const ResizeAxis& ax, const ResizeAxis& ay, const cv::Rect& roi,
-                std::uint8_t* dst, std::size_t dst_step, std::uint16_t* lines) noexcept {
+void resize_roi(const cv::Mat& src, const ResizeAxis& ax, const ResizeAxis& ay, const cv::Rect& roi, std::uint8_t* dst,
+                std::size_t dst_step, std::uint16_t* lines) noexcept {
   const int w = roi.width;
   std::uint16_t* buf[2] = {lines, lines + w};
   int tag[2] = {-1, -1};
@@ -92,8 +92,8 @@ void resize_roi(const cv::Mat& src, const ResizeAxis& ax, const ResizeAxis& ay, 
   }
 }
 
-void integral(const std::uint8_t* src, std::size_t src_step, int w, int h, std::int32_t* sum,
-              std::uint32_t* sqsum, int stride) noexcept {
+void integral(const std::uint8_t* src, std::size_t src_step, int w, int h, std::int32_t* sum, std::uint32_t* sqsum,
+              int stride) noexcept {
   std::fill(sum, sum + w + 1, 0);
   std::fill(sqsum, sqsum + w + 1, 0u);
   for (int y = 0; y < h; ++y, src += src_step) {

@@ -33,13 +33,13 @@ struct ResizeAxis {
 // Writes the `roi` part of resize(src -> ax.dst_size x ay.dst_size) to dst
 // (roi.width x roi.height, row step dst_step). `lines` is scratch for two rows
 // of at least roi.width entries each. src: CV_8UC1 of ax.src_size x ay.src_size.
-void resize_roi(const cv::Mat& src, const ResizeAxis& ax, const ResizeAxis& ay, const cv::Rect& roi,
-                std::uint8_t* dst, std::size_t dst_step, std::uint16_t* lines) noexcept;
+void resize_roi(const cv::Mat& src, const ResizeAxis& ax, const ResizeAxis& ay, const cv::Rect& roi, std::uint8_t* dst,
+                std::size_t dst_step, std::uint16_t* lines) noexcept;
 
 // Sum and squared-sum integral images of a w x h 8-bit image: (h+1) x (w+1)
 // entries each, row stride `stride` (>= w + 1). The squared sum wraps modulo
 // 2^32 like OpenCV's CV_32S one; window differences stay exact.
-void integral(const std::uint8_t* src, std::size_t src_step, int w, int h, std::int32_t* sum,
-              std::uint32_t* sqsum, int stride) noexcept;
+void integral(const std::uint8_t* src, std::size_t src_step, int w, int h, std::int32_t* sum, std::uint32_t* sqsum,
+              int stride) noexcept;
 
 }  // namespace rapport::perception::faces

@@ -4,8 +4,8 @@
 #include <cmath>
 #include <limits>
 
-#include "rapport/perception/fuzzy/fcl.hpp"
 #include "rapport/hal/clock.hpp"
+#include "rapport/perception/fuzzy/fcl.hpp"
 
 namespace rapport::perception {
 
@@ -30,9 +30,8 @@ PeopleFrame::PeopleFrame() = default;
 PeopleFrame::~PeopleFrame() = default;
 
 Status PeopleFrame::init(const PeopleFrameConfig& config, const hal::StereoCalibration& calib,
-                         std::optional<PeopleRuleBases> rules,
-                         std::span<const cues::CueEntry> cues, const cues::CueSetup& cue_setup,
-                         PeopleDetector* shared) {
+                         std::optional<PeopleRuleBases> rules, std::span<const cues::CueEntry> cues,
+                         const cues::CueSetup& cue_setup, PeopleDetector* shared) {
   owned_.reset();
   detector_ = nullptr;
   tracking_ = false;
@@ -100,13 +99,13 @@ const FrameResult& PeopleFrame::run_after_detection(const hal::StereoFrame& fram
   if (occlusion_ == &own_occlusion_) occlusion_->clear();
   // The colour quantisation of begin_frame() belongs to no tracker slot:
   // it is timed with the frame only.
-  const bool stepping =
-      tracking_ && tracker_.begin_frame(frame.right, det.gray(), det.depth(), det.foreground(), *occlusion_, faces);
+  const bool stepping = tracking_ && tracker_.begin_frame(frame.right, det.gray(), det.depth(), det.foreground(),
+                                                          *occlusion_, faces);
   if (stepping) step_tracks(budget);
   budget.begin(Part::Detect, 1);
   const std::span<const cv::Point3f> tracked = tracking_ ? tracker_.positions() : std::span<const cv::Point3f>();
-  const DetectionFrame& d =
-      det.verify(faces, det.depth(), det.foreground(), det.background().ready(), *occlusion_, tracked);
+  const DetectionFrame& d = det.verify(faces, det.depth(), det.foreground(), det.background().ready(), *occlusion_,
+                                       tracked);
   if (stepping) tracker_.end_frame(d);
   count(d);
   result_.detection = d;
@@ -173,8 +172,7 @@ void PeopleFrame::publish_people() noexcept {
     p.distance_m = std::sqrt(tr.position_m.dot(tr.position_m));
     // The camera looks along the robot's heading: bearing in the floor
     // plane, + to the right (camera x).
-    p.angle_deg =
-        static_cast<float>(std::atan2(tr.position_m.x, tr.position_m.z) * (180.f / static_cast<float>(M_PI)));
+    p.angle_deg = static_cast<float>(std::atan2(tr.position_m.x, tr.position_m.z) * (180.f / static_cast<float>(M_PI)));
     p.confidence = tr.confidence;
     p.occluded_fraction = tracker_.occluded_fraction(slot);
     p.age_frames = static_cast<std::uint32_t>(std::max(tr.age_frames, 0));

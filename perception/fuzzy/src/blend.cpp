@@ -2,11 +2,11 @@
 
 namespace rapport::fuzzy {
 
-Result<DistanceBlend> DistanceBlend::from(const Engine& engine, std::string_view input,
-                                          std::string_view near_term, std::string_view far_term,
-                                          bool normalized) {
+Result<DistanceBlend> DistanceBlend::from(const Engine& engine, std::string_view input, std::string_view near_term,
+                                          std::string_view far_term, bool normalized) {
   const int i = engine.input_index(input);
-  if (i < 0) return Result<DistanceBlend>::error("engine '" + engine.name() + "' has no input '" + std::string(input) + "'");
+  if (i < 0)
+    return Result<DistanceBlend>::error("engine '" + engine.name() + "' has no input '" + std::string(input) + "'");
   const InputVariable& v = engine.inputs()[static_cast<std::size_t>(i)];
   const int n = v.term_index(near_term), f = v.term_index(far_term);
   if (n < 0 || f < 0)

@@ -164,8 +164,7 @@ double Engine::defuzzify_sampled(std::size_t o, const OutputPlan& p, Workspace& 
       else
         for (std::size_t i = first; i <= last; ++i) y[i] = std::max(y[i], s[i] * d);
     } else {
-      for (std::size_t i = first; i <= last; ++i)
-        y[i] = std::min(1.0, y[i] + detail::tnorm(p.implication, s[i], d));
+      for (std::size_t i = first; i <= last; ++i) y[i] = std::min(1.0, y[i] + detail::tnorm(p.implication, s[i], d));
     }
   }
   auto at = [&](std::size_t i) { return (i >= lo && i <= hi) ? y[i] : 0.0; };
@@ -231,8 +230,7 @@ double Engine::defuzzify_sampled(std::size_t o, const OutputPlan& p, Workspace& 
         if (detail::fl_gt(y[i], ymax)) ymax = y[i], xl = xr(i);
       return xl;
     }
-    case Defuzzifier::weighted_average:
-      break;
+    case Defuzzifier::weighted_average: break;
   }
   return kNaN;
 }
@@ -263,8 +261,7 @@ double Engine::defuzzify_exact(std::size_t o, const OutputPlan& p, Workspace& ws
     const Contribution q = contribution(c);
     for (std::uint32_t j = 0; j < q.n; ++j) {
       if (q.k[j].x > a && q.k[j].x < b) pts[np++] = q.k[j].x;
-      if (clip && j + 1 < q.n && q.k[j].x < q.k[j + 1].x &&
-          (q.k[j].y - q.degree) * (q.k[j + 1].y - q.degree) < 0.0) {
+      if (clip && j + 1 < q.n && q.k[j].x < q.k[j + 1].x && (q.k[j].y - q.degree) * (q.k[j + 1].y - q.degree) < 0.0) {
         const double xc = q.k[j].x + (q.degree - q.k[j].y) * (q.k[j + 1].x - q.k[j].x) / (q.k[j + 1].y - q.k[j].y);
         if (xc > a && xc < b) pts[np++] = xc;
       }
@@ -315,7 +312,9 @@ double Engine::defuzzify_exact(std::size_t o, const OutputPlan& p, Workspace& ws
     double yprev = maxagg ? *std::max_element(l, l + std::max<std::size_t>(k, 1)) : std::min(1.0, sl);
     if (k == 0) yprev = 0.0;
     for (std::size_t j = 0; j + 1 < ns; ++j) {
-      const double yn = j + 2 == ns ? (k == 0 ? 0.0 : maxagg ? *std::max_element(r, r + k) : std::min(1.0, sr))
+      const double yn = j + 2 == ns ? (k == 0   ? 0.0
+                                       : maxagg ? *std::max_element(r, r + k)
+                                                : std::min(1.0, sr))
                                     : value(sub[j + 1]);
       if (sub[j + 1] > sub[j]) pieces[npc++] = {sub[j], sub[j + 1], yprev, yn};
       yprev = yn;

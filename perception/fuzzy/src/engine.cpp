@@ -43,8 +43,7 @@ int find_term(const Terms& terms, std::string_view name) {
 std::atomic<std::uint64_t> g_next_id{1};
 
 Status check_range(double lo, double hi, const std::string& where) {
-  if (std::isnan(lo) || std::isnan(hi) || !(lo < hi))
-    return Status::error(where + ": RANGE needs minimum < maximum");
+  if (std::isnan(lo) || std::isnan(hi) || !(lo < hi)) return Status::error(where + ": RANGE needs minimum < maximum");
   return Status::ok();
 }
 
@@ -64,9 +63,8 @@ int Engine::output_index(std::string_view n) const noexcept {
   return -1;
 }
 
-Result<Engine> Engine::create(std::string name, std::vector<InputVariable> inputs,
-                              std::vector<OutputVariable> outputs, std::vector<RuleBlock> blocks,
-                              Integration integration) {
+Result<Engine> Engine::create(std::string name, std::vector<InputVariable> inputs, std::vector<OutputVariable> outputs,
+                              std::vector<RuleBlock> blocks, Integration integration) {
   Engine e;
   e.name_ = std::move(name);
   e.inputs_ = std::move(inputs);
@@ -208,8 +206,7 @@ Status Engine::compile() {
     OutputPlan& p = plans_[o];
     p.implication = static_cast<TNorm>(implication[o]);
     p.weighted = outputs_[o].defuzzifier == Defuzzifier::weighted_average;
-    p.merge = outputs_[o].aggregation == SNorm::maximum &&
-              outputs_[o].defuzzifier != Defuzzifier::weighted_average;
+    p.merge = outputs_[o].aggregation == SNorm::maximum && outputs_[o].defuzzifier != Defuzzifier::weighted_average;
     p.degree_offset = static_cast<std::uint32_t>(degree_count_);
     degree_count_ += outputs_[o].terms.size();
     p.act_offset = static_cast<std::uint32_t>(act_count_total_);
@@ -239,15 +236,11 @@ Status Engine::compile() {
             stored = stored || plain;
       else if (p.merge)
         merge_of[p.degree_offset + c.term].first = c.variable, merge_of[p.degree_offset + c.term].second.push_back(r);
-      else
-        list_sinks_.push_back({r, p.act_offset, c.variable, c.term});
+      else list_sinks_.push_back({r, p.act_offset, c.variable, c.term});
     }
-    if (cr.form != Form::single)
-      other_rules_.push_back(r);
-    else if (plain && !stored)
-      plain_rules_.push_back({r, cr.first.mu});
-    else if (!plain)
-      single_rules_.push_back({r, cr.first.mu, cr.first.offset, cr.first.scale, cr.weight});
+    if (cr.form != Form::single) other_rules_.push_back(r);
+    else if (plain && !stored) plain_rules_.push_back({r, cr.first.mu});
+    else if (!plain) single_rules_.push_back({r, cr.first.mu, cr.first.offset, cr.first.scale, cr.weight});
   }
   for (const auto& [slot, of] : merge_of) {
     const auto begin = static_cast<std::uint32_t>(merge_rules_.size());
@@ -264,7 +257,8 @@ Status Engine::compile() {
     }
     const auto begin = static_cast<std::uint32_t>(weighted_sinks_.size());
     weighted_sinks_.insert(weighted_sinks_.end(), weighted_of[o].begin(), weighted_of[o].end());
-    weighted_outputs_.push_back({o, begin, static_cast<std::uint32_t>(weighted_sinks_.size()), outputs_[o].default_value});
+    weighted_outputs_.push_back({o, begin, static_cast<std::uint32_t>(weighted_sinks_.size()),
+                                 outputs_[o].default_value});
   }
   sparse_firing_ = rules_.size() > kSparseRules;
   inline_sinks_.clear();
@@ -277,7 +271,9 @@ Status Engine::compile() {
     for (const Conclusion& c : conclusions_) {
       const OutputPlan& p = plans_[c.variable];
       inline_sinks_.push_back({c.variable, p.merge ? p.degree_offset + c.term : p.act_offset, c.term,
-                               static_cast<std::uint8_t>(p.weighted ? 0 : p.merge ? 1 : 2)});
+                               static_cast<std::uint8_t>(p.weighted ? 0
+                                                         : p.merge  ? 1
+                                                                    : 2)});
     }
   }
   compound_ = !single_rules_.empty() || !other_rules_.empty();
@@ -410,7 +406,6 @@ Status Engine::set_resolution(int resolution) {
   id_ = g_next_id.fetch_add(1, std::memory_order_relaxed);
   return Status::ok();
 }
-
 
 Workspace Engine::make_workspace() const {
   Workspace ws;

@@ -40,8 +40,7 @@ void Engine::compound_strengths(const double* mu, Workspace& ws) const noexcept 
     const CompiledRule& cr = rules_[r];
     double a = value(cr.first);
     switch (cr.form) {
-      case Form::single:
-        break;
+      case Form::single: break;
       case Form::conjunction_min:
         for (std::uint32_t k = cr.op_begin + 1; k < cr.op_end; ++k) a = std::min(a, value(ops[k]));
         break;
@@ -144,8 +143,7 @@ EvalStatus Engine::reject_nan(std::span<double> out, Workspace& ws) noexcept {
   return EvalStatus::rejected_nan;
 }
 
-EvalStatus Engine::evaluate(std::span<const double> in, std::span<double> out,
-                            Workspace& ws) const noexcept {
+EvalStatus Engine::evaluate(std::span<const double> in, std::span<double> out, Workspace& ws) const noexcept {
   if (in.size() != input_count_ || out.size() != output_count_ || ws.engine_id_ != id_)
     return EvalStatus::bad_arguments;
   ++ws.evaluations;
@@ -199,8 +197,7 @@ EvalStatus Engine::evaluate(std::span<const double> in, std::span<double> out,
       double s;
       if (k.mu != kNoMu)  // a fixed pattern per engine: predicted
         s = mu[k.mu], strength[k.rule] = s;
-      else
-        s = strength[k.rule];
+      else s = strength[k.rule];
       const double sf = fired_or_zero(s);
       sum += sf * k.z;
       weights += sf;

@@ -6,12 +6,9 @@
 #include "rapport/perception/fuzzy/fcl.hpp"
 
 #include <fstream>
-#include <optional>
 #include <sstream>
 
 #include "fcl_parser.hpp"
-
-#include "rapport/config/builtin_rules.hpp"
 
 namespace rapport::fuzzy {
 
@@ -47,7 +44,9 @@ void Parser::parse_function_block() {
     else if (is_kw("DEFUZZIFY")) parse_defuzzify();
     else if (is_kw("RULEBLOCK")) parse_ruleblock();
     else if (is_kw("END_FUNCTION_BLOCK")) break;
-    else fail(tok_, "expected VAR_INPUT, VAR_OUTPUT, FUZZIFY, DEFUZZIFY, RULEBLOCK or END_FUNCTION_BLOCK, found " + describe(tok_));
+    else
+      fail(tok_, "expected VAR_INPUT, VAR_OUTPUT, FUZZIFY, DEFUZZIFY, RULEBLOCK or END_FUNCTION_BLOCK, found " +
+                     describe(tok_));
   }
   end_ = tok_;
   shift();
@@ -55,8 +54,8 @@ void Parser::parse_function_block() {
 }
 
 bool Parser::is_block_keyword() const {
-  return is_kw("VAR_INPUT") || is_kw("VAR_OUTPUT") || is_kw("FUZZIFY") || is_kw("DEFUZZIFY") ||
-         is_kw("RULEBLOCK") || is_kw("END_FUNCTION_BLOCK");
+  return is_kw("VAR_INPUT") || is_kw("VAR_OUTPUT") || is_kw("FUZZIFY") || is_kw("DEFUZZIFY") || is_kw("RULEBLOCK") ||
+         is_kw("END_FUNCTION_BLOCK");
 }
 
 void Parser::parse_var_block() {
@@ -133,16 +132,21 @@ Term Parser::parse_term(const std::vector<Term>& existing) {
     Token shape = ident("a term shape, a number or points");
     std::vector<double> p;
     while (!is_sym(";")) p.push_back(number("a term parameter or ';'"));
-    struct Shape { const char* name; std::size_t n; };
-    static constexpr Shape shapes[] = {{"Triangle", 3}, {"Trapezoid", 4}, {"Ramp", 2}, {"Rectangle", 2}, {"Gaussian", 2}};
+    struct Shape {
+      const char* name;
+      std::size_t n;
+    };
+    static constexpr Shape shapes[] = {
+        {"Triangle", 3}, {"Trapezoid", 4}, {"Ramp", 2}, {"Rectangle", 2}, {"Gaussian", 2}};
     const Shape* s = nullptr;
     for (const Shape& c : shapes)
       if (iequals(shape.text, c.name)) s = &c;
-    if (!s) fail(shape, "unknown term shape '" + std::string(shape.text) +
-                            "' (expected Triangle, Trapezoid, Ramp, Rectangle, Gaussian, a number or points)");
+    if (!s)
+      fail(shape, "unknown term shape '" + std::string(shape.text) +
+                      "' (expected Triangle, Trapezoid, Ramp, Rectangle, Gaussian, a number or points)");
     if (p.size() != s->n && p.size() != s->n + 1)
-      fail(shape, std::string(s->name) + " takes " + std::to_string(s->n) + " parameters (and an optional height), found " +
-                      std::to_string(p.size()));
+      fail(shape, std::string(s->name) + " takes " + std::to_string(s->n) +
+                      " parameters (and an optional height), found " + std::to_string(p.size()));
     const double h = p.size() > s->n ? p[s->n] : 1.0;
     switch (s - shapes) {
       case 0: term = Term::triangle(name, p[0], p[1], p[2], h); break;
@@ -165,7 +169,9 @@ void Parser::parse_fuzzify() {
     if (is_kw("TERM")) {
       const Token at = tok_;
       Term t = parse_term(v.terms);
-      if (t.kind() == TermKind::singleton) fail(at, "term '" + t.name() + "': singletons are output levels (METHOD : COGS); fuzzylite reads them as constants");
+      if (t.kind() == TermKind::singleton)
+        fail(at, "term '" + t.name() +
+                     "': singletons are output levels (METHOD : COGS); fuzzylite reads them as constants");
       v.terms.push_back(std::move(t));
     } else if (is_kw("RANGE")) {
       parse_range(v.minimum, v.maximum);
@@ -211,9 +217,9 @@ void Parser::parse_defuzzify() {
       expect_sym(":", "after METHOD");
       Token m = ident("a defuzzification method");
       static constexpr std::pair<const char*, Defuzzifier> methods[] = {
-          {"COG", Defuzzifier::centroid},          {"COGS", Defuzzifier::weighted_average},
-          {"COA", Defuzzifier::bisector},          {"MM", Defuzzifier::mean_of_maximum},
-          {"MOM", Defuzzifier::mean_of_maximum},   {"LM", Defuzzifier::smallest_of_maximum},
+          {"COG", Defuzzifier::centroid},         {"COGS", Defuzzifier::weighted_average},
+          {"COA", Defuzzifier::bisector},         {"MM", Defuzzifier::mean_of_maximum},
+          {"MOM", Defuzzifier::mean_of_maximum},  {"LM", Defuzzifier::smallest_of_maximum},
           {"RM", Defuzzifier::largest_of_maximum}};
       bool found = false;
       for (const auto& [k, d] : methods)
@@ -257,21 +263,9 @@ void Parser::parse_defuzzify() {
 
 }  // namespace detail
 
-
 Result<Engine> parse_fcl(std::string_view text, std::string_view source_name, const FclOptions& options) {
   detail::Parser p(text, options);
   return p.run(source_name);
-}
-
-std::string rule_base_origin(const std::string& dir, std::string_view name) {
-  return (dir.empty() ? std::string("<built-in>") : dir) + "/" + std::string(name) + ".fcl";
-}
-
-Result<Engine> load_rule_base(const std::string& dir, std::string_view name, const FclOptions& options) {
-  if (!dir.empty()) return load_fcl(rule_base_origin(dir, name), options);
-  const std::optional<std::string_view> text = config::builtin_rule_base(name);
-  if (!text) return Result<Engine>::error(rule_base_origin(dir, name) + ": no such built-in rule base");
-  return parse_fcl(*text, rule_base_origin(dir, name), options);
 }
 
 Result<Engine> load_fcl(const std::string& path, const FclOptions& options) {

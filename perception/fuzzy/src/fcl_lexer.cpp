@@ -16,8 +16,7 @@ bool is_ident(char c) { return is_ident_start(c) || is_digit(c); }
 bool iequals(std::string_view a, std::string_view b) noexcept {
   if (a.size() != b.size()) return false;
   for (std::size_t i = 0; i < a.size(); ++i)
-    if (std::tolower(static_cast<unsigned char>(a[i])) != std::tolower(static_cast<unsigned char>(b[i])))
-      return false;
+    if (std::tolower(static_cast<unsigned char>(a[i])) != std::tolower(static_cast<unsigned char>(b[i]))) return false;
   return true;
 }
 
@@ -116,10 +115,8 @@ Token Lexer::next() {
     return t;
   }
   char buf[48];
-  if (std::isprint(static_cast<unsigned char>(c)))
-    std::snprintf(buf, sizeof buf, "unexpected character '%c'", c);
-  else
-    std::snprintf(buf, sizeof buf, "unexpected byte 0x%02x", static_cast<unsigned>(static_cast<unsigned char>(c)));
+  if (std::isprint(static_cast<unsigned char>(c))) std::snprintf(buf, sizeof buf, "unexpected character '%c'", c);
+  else std::snprintf(buf, sizeof buf, "unexpected byte 0x%02x", static_cast<unsigned>(static_cast<unsigned char>(c)));
   error_ = buf;
   t.kind = Token::Kind::error;
   return t;

@@ -56,11 +56,13 @@ class Parser {
   bool is_kw(std::string_view kw) const { return tok_.kind == Token::Kind::ident && iequals(tok_.text, kw); }
   bool is_sym(std::string_view s) const { return tok_.kind == Token::Kind::symbol && tok_.text == s; }
   void expect_sym(std::string_view s, std::string_view context) {
-    if (!is_sym(s)) fail(tok_, "expected '" + std::string(s) + "' " + std::string(context) + ", found " + describe(tok_));
+    if (!is_sym(s))
+      fail(tok_, "expected '" + std::string(s) + "' " + std::string(context) + ", found " + describe(tok_));
     shift();
   }
   void expect_kw(std::string_view kw, std::string_view context) {
-    if (!is_kw(kw)) fail(tok_, "expected " + std::string(kw) + " " + std::string(context) + ", found " + describe(tok_));
+    if (!is_kw(kw))
+      fail(tok_, "expected " + std::string(kw) + " " + std::string(context) + ", found " + describe(tok_));
     shift();
   }
   Token ident(std::string_view what) {

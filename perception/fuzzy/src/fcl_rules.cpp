@@ -21,7 +21,9 @@ void Parser::parse_ruleblock() {
       Token op = ident("MIN or PROD");
       if (iequals(op.text, "MIN")) (act ? b.implication : b.conjunction) = TNorm::minimum;
       else if (iequals(op.text, "PROD")) (act ? b.implication : b.conjunction) = TNorm::product;
-      else fail(op, "unsupported " + std::string(act ? "ACT" : "AND") + " '" + std::string(op.text) + "' (expected MIN or PROD)");
+      else
+        fail(op, "unsupported " + std::string(act ? "ACT" : "AND") + " '" + std::string(op.text) +
+                     "' (expected MIN or PROD)");
       expect_sym(";", "after the operator");
     } else if (is_kw("OR")) {
       shift();
@@ -47,7 +49,8 @@ void Parser::parse_ruleblock() {
       fail(tok_, "expected AND, OR, ACT, ACCU, RULE or END_RULEBLOCK, found " + describe(tok_));
     }
   }
-  if (b.rules.empty()) fail(tok_, "RULEBLOCK" + (b.name.empty() ? std::string() : " '" + b.name + "'") + " has no rules");
+  if (b.rules.empty())
+    fail(tok_, "RULEBLOCK" + (b.name.empty() ? std::string() : " '" + b.name + "'") + " has no rules");
   block_accu_.push_back(accu);
   blocks_.push_back(std::move(b));
   shift();
@@ -133,10 +136,11 @@ void Parser::resolve() {
     if (it == vars_.end()) fail(p.variable, "unknown variable '" + std::string(p.variable.text) + "'");
     const Declared& d = it->second;
     if (p.conclusion != d.output)
-      fail(p.variable, "'" + std::string(p.variable.text) + "' is an " + (d.output ? "output" : "input") + " variable; " +
-                           (p.conclusion ? "conclusions name outputs" : "conditions test inputs"));
+      fail(p.variable, "'" + std::string(p.variable.text) + "' is an " + (d.output ? "output" : "input") +
+                           " variable; " + (p.conclusion ? "conclusions name outputs" : "conditions test inputs"));
     const int t = d.output ? outputs_[d.index].term_index(p.term.text) : inputs_[d.index].term_index(p.term.text);
-    if (t < 0) fail(p.term, "unknown term '" + std::string(p.term.text) + "' of '" + std::string(p.variable.text) + "'");
+    if (t < 0)
+      fail(p.term, "unknown term '" + std::string(p.term.text) + "' of '" + std::string(p.variable.text) + "'");
     Rule& r = blocks_[p.block].rules[p.rule];
     if (p.conclusion) {
       r.consequent[p.slot] = {static_cast<std::uint16_t>(d.index), static_cast<std::uint16_t>(t)};
@@ -150,7 +154,8 @@ void Parser::resolve() {
   for (const PendingRef& p : pending_)
     if (p.conclusion) concluded[vars_.at(std::string(p.variable.text)).index] = true;
   for (const auto& [name, d] : vars_) {
-    if (!d.defined) fail(d.where, "'" + name + "' is declared but has no " + (d.output ? "DEFUZZIFY" : "FUZZIFY") + " block");
+    if (!d.defined)
+      fail(d.where, "'" + name + "' is declared but has no " + (d.output ? "DEFUZZIFY" : "FUZZIFY") + " block");
     if (d.output && !concluded[d.index]) fail(d.where, "output '" + name + "' is the conclusion of no rule");
   }
   if (blocks_.empty()) fail(end_, "no RULEBLOCK");

@@ -31,8 +31,7 @@ Result<LookupTable> LookupTable::build(const Engine& engine, std::span<const int
   if (d == 0 || d > kMaxInputs)
     return Result<LookupTable>::error("a lookup table takes 1 to 3 inputs, '" + engine.name() + "' has " +
                                       std::to_string(d));
-  if (points_per_axis.size() != d)
-    return Result<LookupTable>::error("expected " + std::to_string(d) + " axis sizes");
+  if (points_per_axis.size() != d) return Result<LookupTable>::error("expected " + std::to_string(d) + " axis sizes");
   LookupTable lut;
   lut.output_count_ = engine.outputs().size();
   std::size_t nodes = 1;
@@ -57,8 +56,8 @@ Result<LookupTable> LookupTable::build(const Engine& engine, std::span<const int
       // The last node is the maximum itself, not lo + (n-1) * step rounded.
       in[i] = k + 1 == a.points ? a.maximum : a.minimum + static_cast<double>(k) * a.step;
     }
-    const EvalStatus st =
-        engine.evaluate({in, d}, {lut.values_.data() + node * lut.output_count_, lut.output_count_}, ws);
+    const EvalStatus st = engine.evaluate({in, d}, {lut.values_.data() + node * lut.output_count_, lut.output_count_},
+                                          ws);
     if (st == EvalStatus::bad_arguments || st == EvalStatus::rejected_nan)
       return Result<LookupTable>::error("evaluating the engine at a grid node failed");
   }

@@ -8,9 +8,7 @@
 
 namespace rapport::fuzzy::detail {
 
-inline double tnorm(TNorm n, double a, double b) noexcept {
-  return n == TNorm::minimum ? std::min(a, b) : a * b;
-}
+inline double tnorm(TNorm n, double a, double b) noexcept { return n == TNorm::minimum ? std::min(a, b) : a * b; }
 
 inline double snorm(SNorm n, double a, double b) noexcept {
   switch (n) {

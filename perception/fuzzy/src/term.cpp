@@ -48,9 +48,7 @@ Term Term::discrete(std::string name, std::vector<Knot> points, double height) {
   return t;
 }
 
-bool Term::is_piecewise_linear() const noexcept {
-  return kind_ != TermKind::gaussian && kind_ != TermKind::singleton;
-}
+bool Term::is_piecewise_linear() const noexcept { return kind_ != TermKind::gaussian && kind_ != TermKind::singleton; }
 
 std::vector<Knot> Term::outline(int gaussian_knots) const {
   std::vector<Knot> k;
@@ -60,20 +58,14 @@ std::vector<Knot> Term::outline(int gaussian_knots) const {
     if (std::isfinite(x)) k.push_back({x, y});
   };
   switch (kind_) {
-    case TermKind::triangle:
-      add(p[0], 0.0), add(p[1], h), add(p[2], 0.0);
-      break;
-    case TermKind::trapezoid:
-      add(p[0], 0.0), add(p[1], h), add(p[2], h), add(p[3], 0.0);
-      break;
+    case TermKind::triangle: add(p[0], 0.0), add(p[1], h), add(p[2], 0.0); break;
+    case TermKind::trapezoid: add(p[0], 0.0), add(p[1], h), add(p[2], h), add(p[3], 0.0); break;
     case TermKind::ramp:
       if (p[0] == p[1]) add(p[0], 0.0);
       else if (p[0] < p[1]) add(p[0], 0.0), add(p[1], h);
       else add(p[1], h), add(p[0], 0.0);
       break;
-    case TermKind::rectangle:
-      add(p[0], 0.0), add(p[0], h), add(p[1], h), add(p[1], 0.0);
-      break;
+    case TermKind::rectangle: add(p[0], 0.0), add(p[0], h), add(p[1], h), add(p[1], 0.0); break;
     case TermKind::gaussian: {
       const int n = std::max(gaussian_knots, 3);
       const double lo = p[0] - 6.0 * p[1];
@@ -86,8 +78,7 @@ std::vector<Knot> Term::outline(int gaussian_knots) const {
       add(lo + step * n, 0.0);
       break;
     }
-    case TermKind::singleton:
-      break;
+    case TermKind::singleton: break;
     case TermKind::discrete:
       for (const Knot& q : points_) add(q.x, h * q.y);
       break;
@@ -127,9 +118,7 @@ std::string Term::to_fcl() const {
 }
 
 Status check_term(const Term& t) {
-  auto bad = [&](const std::string& why) {
-    return Status::error("term '" + t.name() + "': " + why);
-  };
+  auto bad = [&](const std::string& why) { return Status::error("term '" + t.name() + "': " + why); };
   if (!(t.height() >= 0.0 && t.height() <= 1.0)) return bad("height must be in [0, 1]");
   const auto p = t.parameters();
   for (std::size_t i = 0; i < p.size(); ++i) {
@@ -162,8 +151,7 @@ Status check_term(const Term& t) {
       break;
     }
     case TermKind::ramp:
-    case TermKind::singleton:
-      break;
+    case TermKind::singleton: break;
   }
   return Status::ok();
 }

@@ -14,8 +14,7 @@ Status SilhouetteConfig::validate() const {
   return Status::ok();
 }
 
-Status OcclusionMap::init(cv::Size size, const SilhouetteConfig& config,
-                          const hal::StereoCalibration& calib) {
+Status OcclusionMap::init(cv::Size size, const SilhouetteConfig& config, const hal::StereoCalibration& calib) {
   if (Status s = config.validate(); !s) return s;
   if (size.width <= 0 || size.height <= 0) return Status::error("occlusion map: empty image size");
   config_ = config;
@@ -58,9 +57,9 @@ Silhouette OcclusionMap::draw(std::uint8_t label, const PersonProjection& p, con
   out.label = label;
   out.depth_m = p.depth_m;
   const cv::Size size = labels_.size();
-  if (label == 0 || label > kMaxPeople || count_ >= drawn_.size() || !(p.depth_m > 0.f) ||
-      foreground.type() != CV_8UC1 || depth.type() != CV_32FC1 || foreground.size() != size ||
-      depth.size() != size || !foreground.isContinuous() || !depth.isContinuous())
+  if (label == 0 || label > kMaxLabels || count_ >= drawn_.size() || !(p.depth_m > 0.f) ||
+      foreground.type() != CV_8UC1 || depth.type() != CV_32FC1 || foreground.size() != size || depth.size() != size ||
+      !foreground.isContinuous() || !depth.isContinuous())
     return out;
   for (std::size_t i = 0; i < count_; ++i)
     if (drawn_[i].label == label) return out;
@@ -71,7 +70,8 @@ Silhouette OcclusionMap::draw(std::uint8_t label, const PersonProjection& p, con
   const cv::Rect reach = cv::Rect(cv::Point(static_cast<int>(std::floor(h.x - side)),
                                             static_cast<int>(std::floor(h.y - config_.reach_above_head_m * fy_ / z))),
                                   cv::Point(static_cast<int>(std::ceil(h.x + side)) + 1,
-                                            static_cast<int>(std::ceil(h.y + config_.reach_below_head_m * fy_ / z)) + 1)) &
+                                            static_cast<int>(std::ceil(h.y + config_.reach_below_head_m * fy_ / z)) +
+                                                1)) &
                          cv::Rect(0, 0, size.width, size.height);
   if (reach.empty()) return out;
 

@@ -16,13 +16,14 @@ constexpr int kMaxSamples = 512;
 float face_depth(const cv::Rect& face, const cv::Mat& depth) noexcept {
   if (depth.type() != CV_32FC1 || face.width <= 0 || face.height <= 0) return NAN;
   const cv::Rect img(0, 0, depth.cols, depth.rows);
-  const cv::Rect core = cv::Rect(face.x + face.width / 4, face.y + face.height / 4,
-                                 std::max(1, face.width / 2), std::max(1, face.height / 2)) & img;
+  const cv::Rect core = cv::Rect(face.x + face.width / 4, face.y + face.height / 4, std::max(1, face.width / 2),
+                                 std::max(1, face.height / 2)) &
+                        img;
   std::array<float, kMaxSamples> v;
   int n = 0;
   if (!core.empty()) {
-    const int step = std::max(1, static_cast<int>(std::ceil(std::sqrt(
-                                     static_cast<double>(core.area()) / kMaxSamples))));
+    const int step = std::max(1,
+                              static_cast<int>(std::ceil(std::sqrt(static_cast<double>(core.area()) / kMaxSamples))));
     for (int y = core.y; y < core.y + core.height; y += step) {
       const float* row = depth.ptr<float>(y);
       for (int x = core.x; x < core.x + core.width && n < kMaxSamples; x += step)
@@ -55,9 +56,8 @@ float face_depth(const cv::Rect& face, const cv::Mat& depth) noexcept {
   return NAN;
 }
 
-ProjectionMeasures measure_projection(const PersonProjection& p, float face_depth_m,
-                                      const cv::Mat& foreground, const cv::Mat& depth,
-                                      const OcclusionMap& occlusion) noexcept {
+ProjectionMeasures measure_projection(const PersonProjection& p, float face_depth_m, const cv::Mat& foreground,
+                                      const cv::Mat& depth, const OcclusionMap& occlusion) noexcept {
   ProjectionMeasures m;
   m.face_depth_m = face_depth_m;
   const cv::Mat& labels = occlusion.labels();

@@ -7,8 +7,8 @@ namespace rapport::perception {
 
 Status BodyModel::validate() const {
   auto positive = [](float v) { return std::isfinite(v) && v > 0.f && v < 3.f; };
-  if (!positive(head_width_m) || !positive(head_height_m) || !positive(torso_width_m) ||
-      !positive(torso_height_m) || !positive(head_to_torso_m))
+  if (!positive(head_width_m) || !positive(head_height_m) || !positive(torso_width_m) || !positive(torso_height_m) ||
+      !positive(head_to_torso_m))
     return Status::error("body sizes must be in (0, 3) m");
   if (!std::isfinite(face_below_head_m) || std::fabs(face_below_head_m) > head_height_m / 2 ||
       !std::isfinite(detector_box_below_head_m) || std::fabs(detector_box_below_head_m) > head_height_m / 2)

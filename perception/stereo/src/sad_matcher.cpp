@@ -40,8 +40,8 @@ inline void require_addressable(const void*, std::size_t) noexcept {}
 // Blocks of 16 outputs; the last block is moved back to end at w - 1 and
 // overlaps the one before (recomputing a pure function), so there is no
 // scalar tail. Needs w >= 18, which init() guarantees.
-void xsobel_row(const std::uint8_t* __restrict r0, const std::uint8_t* __restrict r1,
-                const std::uint8_t* __restrict r2, std::uint8_t* __restrict out, int w, int cap) noexcept {
+void xsobel_row(const std::uint8_t* __restrict r0, const std::uint8_t* __restrict r1, const std::uint8_t* __restrict r2,
+                std::uint8_t* __restrict out, int w, int cap) noexcept {
   out[0] = out[w - 1] = static_cast<std::uint8_t>(cap);
   for (int x0 = 1;; x0 += kLanes) {
     x0 = std::min(x0, w - 1 - kLanes);
@@ -61,8 +61,8 @@ void prefilter_xsobel(const cv::Mat& src, int cap, std::uint8_t* dst) noexcept {
   const int w = src.cols, h = src.rows;
   for (int y = 0; y < h; ++y)
     xsobel_row(src.ptr<std::uint8_t>(y > 0 ? y - 1 : std::min(1, h - 1)), src.ptr<std::uint8_t>(y),
-               src.ptr<std::uint8_t>(y < h - 1 ? y + 1 : std::max(h - 2, 0)),
-               dst + static_cast<std::ptrdiff_t>(y) * w, w, cap);
+               src.ptr<std::uint8_t>(y < h - 1 ? y + 1 : std::max(h - 2, 0)), dst + static_cast<std::ptrdiff_t>(y) * w,
+               w, cap);
 }
 
 const cv::Mat& mirror_into(const cv::Mat& src, cv::Mat& dst) noexcept {
@@ -85,13 +85,13 @@ RAPPORT_KERNEL inline std::uint8_t absdiff(std::uint8_t a, std::uint8_t b) noexc
 // row's out. Sums wrap modulo 2^16 in between but end in range (the
 // block_size and prefilter_cap limit of StereoConfig::validate).
 RAPPORT_KERNEL inline Cost moved(Cost sum, std::uint8_t a_in, std::uint8_t b_in, std::uint8_t a_out,
-                  std::uint8_t b_out) noexcept {
+                                 std::uint8_t b_out) noexcept {
   return static_cast<Cost>(sum + absdiff(a_in, b_in) - absdiff(a_out, b_out));
 }
 
 // The entering row of one column, for every disparity.
 RAPPORT_KERNEL void move_column(Cost* __restrict col, std::uint8_t a_in, const std::uint8_t* __restrict b_in,
-                 std::uint8_t a_out, const std::uint8_t* __restrict b_out, int ndisp) noexcept {
+                                std::uint8_t a_out, const std::uint8_t* __restrict b_out, int ndisp) noexcept {
   for (int d0 = 0; d0 < ndisp; d0 += kLanes)
     for (int k = 0; k < kLanes; ++k) {
       const int d = d0 + k;
@@ -135,9 +135,9 @@ RAPPORT_KERNEL inline Cost min_of(Cost* m) noexcept {
 // GCC's loop scalar). An argmin is kept as the max of "improved ? key : 0"
 // with a key that grows along the scan: the last improvement is the argmin.
 RAPPORT_KERNEL void slide(Cost* __restrict col_in, const Cost* __restrict col_out, Cost* __restrict window,
-           Cost* __restrict target_min, Cost* __restrict target_key, const Cost* __restrict iota,
-           const Cost* __restrict down, std::uint8_t a_in, const std::uint8_t* __restrict b_in,
-           std::uint8_t a_out, const std::uint8_t* __restrict b_out, int ndisp, Lanes& lanes) noexcept {
+                          Cost* __restrict target_min, Cost* __restrict target_key, const Cost* __restrict iota,
+                          const Cost* __restrict down, std::uint8_t a_in, const std::uint8_t* __restrict b_in,
+                          std::uint8_t a_out, const std::uint8_t* __restrict b_out, int ndisp, Lanes& lanes) noexcept {
   for (int k = 0; k < kLanes; ++k) {  // not std::fill: an instrumented call under ASan
     lanes.min[k] = lanes.second[k] = kMaxCost;
     lanes.arg[k] = 0;
@@ -346,16 +346,16 @@ void SadMatcher::match_row(int y, std::int16_t* out) noexcept {
     const int k_in = i + 2 * r, x = x0 + k_in;
     const Cost* col_out = i > 0 ? column(i - 1) : zero_col_.data();
     Lanes lanes;
-    slide(column(k_in), col_out, win, target_min_.data() + i, target_key_.data() + i, iota_.data(),
-          down_.data(), a_in[x], b_in + x, a_out[x], b_out + x, nd, lanes);
+    slide(column(k_in), col_out, win, target_min_.data() + i, target_key_.data() + i, iota_.data(), down_.data(),
+          a_in[x], b_in + x, a_out[x], b_out + x, nd, lanes);
     const auto ki = static_cast<std::size_t>(k_in);
     tex_cols_[ki] += texture_in(x);
     texture += tex_cols_[ki] - (i > 0 ? tex_cols_[static_cast<std::size_t>(i - 1)] : 0);
     const int d = texture < config_.texture_threshold ? -1 : choose(lanes, nd, config_.uniqueness_ratio);
     row_arg_[static_cast<std::size_t>(i)] = static_cast<std::int16_t>(d);
     if (d >= 0)
-      row_disp16_[static_cast<std::size_t>(i)] = static_cast<std::int16_t>(
-          (config_.min_disparity + d) * 16 + subpixel16(win[d - 1], win[d], win[d + 1]));
+      row_disp16_[static_cast<std::size_t>(i)] = static_cast<std::int16_t>((config_.min_disparity + d) * 16 +
+                                                                           subpixel16(win[d - 1], win[d], win[d + 1]));
   }
 
   // Left-right check: the target pixel this one matched must, searching back

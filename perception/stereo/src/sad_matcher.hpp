@@ -48,15 +48,15 @@ class SadMatcher {
   int col_count_ = 0;              // columns the window sums span
   std::int16_t invalid_ = 0;
 
-  cv::Mat mirror_ref_, mirror_tgt_;               // mirrored inputs (Reference::Left)
-  std::vector<std::uint8_t> pre_ref_, pre_tgt_;   // prefiltered, width_ x height_
-  std::vector<std::uint8_t> neutral_row_;         // adds nothing to any sum
-  std::vector<Cost> col_sums_;                    // col_count_ x ndisp_
-  std::vector<Cost> zero_col_;                    // leaves the first window of a row
-  std::vector<Cost> window_;                      // ndisp_: sums of the current window
-  std::vector<int> tex_cols_;                     // texture column sums
-  std::vector<Cost> target_min_, target_key_;     // per target pixel, for left-right check
-  std::vector<Cost> iota_, down_;                 // d, and ndisp_ - d: argmin keys
+  cv::Mat mirror_ref_, mirror_tgt_;              // mirrored inputs (Reference::Left)
+  std::vector<std::uint8_t> pre_ref_, pre_tgt_;  // prefiltered, width_ x height_
+  std::vector<std::uint8_t> neutral_row_;        // adds nothing to any sum
+  std::vector<Cost> col_sums_;                   // col_count_ x ndisp_
+  std::vector<Cost> zero_col_;                   // leaves the first window of a row
+  std::vector<Cost> window_;                     // ndisp_: sums of the current window
+  std::vector<int> tex_cols_;                    // texture column sums
+  std::vector<Cost> target_min_, target_key_;    // per target pixel, for left-right check
+  std::vector<Cost> iota_, down_;                // d, and ndisp_ - d: argmin keys
   std::vector<std::int16_t> row_disp16_, row_arg_;
   SpeckleFilter speckle_;
 };

@@ -74,8 +74,7 @@ Status StereoConfig::validate() const {
 StereoMatcher::StereoMatcher() : impl_(new Impl) {}
 StereoMatcher::~StereoMatcher() { delete impl_; }
 
-Status StereoMatcher::init(const StereoConfig& config, const hal::StereoCalibration& calib,
-                           Reference reference) {
+Status StereoMatcher::init(const StereoConfig& config, const hal::StereoCalibration& calib, Reference reference) {
   if (auto s = config.validate(); !s) return s;
   if (auto s = calib.validate(); !s) return s;
   config_ = config;
@@ -99,10 +98,9 @@ Status StereoMatcher::init(const StereoConfig& config, const hal::StereoCalibrat
   } else {
     const int cn = 1;
     const int p1 = 8 * cn * config.block_size * config.block_size;
-    auto sgbm = cv::StereoSGBM::create(config.min_disparity, config.num_disparities, config.block_size,
-                                       p1, 4 * p1, config.disp12_max_diff, config.prefilter_cap,
-                                       config.uniqueness_ratio, config.speckle_window,
-                                       config.speckle_range, cv::StereoSGBM::MODE_SGBM);
+    auto sgbm = cv::StereoSGBM::create(config.min_disparity, config.num_disparities, config.block_size, p1, 4 * p1,
+                                       config.disp12_max_diff, config.prefilter_cap, config.uniqueness_ratio,
+                                       config.speckle_window, config.speckle_range, cv::StereoSGBM::MODE_SGBM);
     impl_->opencv = sgbm;
   }
   gray_left_.create(size, CV_8UC1);
@@ -178,8 +176,14 @@ DisparityScore score_disparity(const cv::Mat& disparity, const cv::Mat& truth, i
       }
       ++matched;
       const float e = std::fabs(d[x] - t[x]);
-      if (e > 1.f) { ++bad1; ++bad1m; }
-      if (e > 2.f) { ++bad2; ++bad2m; }
+      if (e > 1.f) {
+        ++bad1;
+        ++bad1m;
+      }
+      if (e > 2.f) {
+        ++bad2;
+        ++bad2m;
+      }
     }
   }
   if (s.pixels) {

@@ -70,8 +70,7 @@ struct Tally {
 // masks, or both) run without per-pixel branches on the options.
 template <bool kLabels, bool kForeground, bool kKernel, typename T>
 int accumulate_row(Tally<T>& tally, const std::uint8_t* bins, const std::uint8_t* labels, std::uint8_t self,
-                   const std::uint8_t* fg, int x0, int x1, int stride, float cx, float inv_a2,
-                   float row_w) noexcept {
+                   const std::uint8_t* fg, int x0, int x1, int stride, float cx, float inv_a2, float row_w) noexcept {
   int n = 0;
   for (int x = x0; x < x1; x += stride) {
     if constexpr (kLabels) {
@@ -106,20 +105,19 @@ int accumulate_spans(ColourHistogram& h, const cv::Mat& bins, const Ellipse& e, 
   for (Span s : EllipseSpans(e, bins.size(), stride)) {
     const int x0 = (s.x0 + stride - 1) / stride * stride;  // first grid column in the span
     const float dy = static_cast<float>(s.y) - e.centre.y;
-    n += accumulate_row<kLabels, kForeground, kKernel>(
-        tally, bins.ptr<std::uint8_t>(s.y), kLabels ? labels->ptr<std::uint8_t>(s.y) : nullptr, self,
-        kForeground ? fg->ptr<std::uint8_t>(s.y) : nullptr, x0, s.x1, stride, e.centre.x, inv_a2,
-        1.f - dy * dy * inv_b2);
+    n += accumulate_row<kLabels, kForeground, kKernel>(tally, bins.ptr<std::uint8_t>(s.y),
+                                                       kLabels ? labels->ptr<std::uint8_t>(s.y) : nullptr, self,
+                                                       kForeground ? fg->ptr<std::uint8_t>(s.y) : nullptr, x0, s.x1,
+                                                       stride, e.centre.x, inv_a2, 1.f - dy * dy * inv_b2);
   }
   if (n == 0) return 0;
-  for (std::size_t u = 0; u < h.bin.size(); ++u)
-    h.bin[u] += static_cast<float>(tally.t[0][u] + tally.t[1][u]);
+  for (std::size_t u = 0; u < h.bin.size(); ++u) h.bin[u] += static_cast<float>(tally.t[0][u] + tally.t[1][u]);
   h.total += kKernel ? static_cast<float>(tally.total) : static_cast<float>(n);
   return n;
 }
 
-using SpansFn = int (*)(ColourHistogram&, const cv::Mat&, const Ellipse&, const cv::Mat*, std::uint8_t,
-                        const cv::Mat*, int) noexcept;
+using SpansFn = int (*)(ColourHistogram&, const cv::Mat&, const Ellipse&, const cv::Mat*, std::uint8_t, const cv::Mat*,
+                        int) noexcept;
 
 template <bool kKernel>
 SpansFn pick(bool labels, bool fg) noexcept {

@@ -44,7 +44,8 @@ Status CondensationConfig::validate() const {
       !nonneg(init_sigma_vel_mps))
     return Status::error("condensation: noise sigmas must be >= 0");
   if (!(velocity_decay >= 0.f && velocity_decay <= 1.f)) return Status::error("condensation: velocity_decay in [0, 1]");
-  if (!pos(max_speed_mps) || !pos(depth_clip_m)) return Status::error("condensation: max_speed_mps, depth_clip_m must be > 0");
+  if (!pos(max_speed_mps) || !pos(depth_clip_m))
+    return Status::error("condensation: max_speed_mps, depth_clip_m must be > 0");
   if (!(early_stop_head >= 0.f && early_stop_head < 1.f))
     return Status::error("condensation: early_stop_head in [0, 1)");
   if (border_samples < 8 || border_samples > kMaxBorderSamples)
@@ -52,8 +53,7 @@ Status CondensationConfig::validate() const {
   if (!pos(gradient_floor)) return Status::error("condensation: gradient_floor must be > 0");
   if (!nonneg(reseed_gate_px) || !nonneg(reseed_gate_m) || !(reseed_fraction >= 0.f && reseed_fraction <= 1.f))
     return Status::error("condensation: reseed gates >= 0, reseed_fraction in [0, 1]");
-  if (!(adapt_min_rho >= 0.f && adapt_min_rho <= 1.f))
-    return Status::error("condensation: adapt_min_rho in [0, 1]");
+  if (!(adapt_min_rho >= 0.f && adapt_min_rho <= 1.f)) return Status::error("condensation: adapt_min_rho in [0, 1]");
   if (max_samples_per_ellipse < 16) return Status::error("condensation: max_samples_per_ellipse >= 16");
   if (Status s = bins.validate(); !s) return s;
   return body.validate();
@@ -85,8 +85,7 @@ bool CondensationTracker::inputs_ok(const FrameInputs& in) const noexcept {
   if (!in.bins || !in.depth) return false;
   if (in.bins->type() != CV_8UC1 || in.bins->size() != sz) return false;
   if (in.depth->type() != CV_32FC1 || in.depth->size() != sz) return false;
-  if (config_.use_foreground &&
-      (!in.foreground || in.foreground->type() != CV_8UC1 || in.foreground->size() != sz))
+  if (config_.use_foreground && (!in.foreground || in.foreground->type() != CV_8UC1 || in.foreground->size() != sz))
     return false;
   if (in.occlusion) {
     const cv::Mat& l = in.occlusion->labels();
@@ -219,7 +218,8 @@ StepResult CondensationTracker::step(Track& track, const FrameInputs& in, std::s
   for (int j = 0; j < budget; ++j) {
     const auto i = static_cast<std::size_t>((2 * j + 1) * n / (2 * budget));
     const auto k = static_cast<std::size_t>(j);
-    cv::Point3f v = config_.velocity_decay * slot->vel[i] + config_.sigma_vel_mps * cv::Point3f(rng.gaussian(), rng.gaussian(), rng.gaussian());
+    cv::Point3f v = config_.velocity_decay * slot->vel[i] +
+                    config_.sigma_vel_mps * cv::Point3f(rng.gaussian(), rng.gaussian(), rng.gaussian());
     const float speed = std::sqrt(v.dot(v));
     if (speed > config_.max_speed_mps) v *= config_.max_speed_mps / speed;
     eval_vel_[k] = v;

@@ -5,8 +5,8 @@
 #include <cmath>
 
 #include "condensation_internal.hpp"
-#include "rapport/perception/tracking/condensation.hpp"
 #include "rapport/perception/people/person_tests.hpp"
+#include "rapport/perception/tracking/condensation.hpp"
 
 namespace rapport::perception {
 

@@ -20,7 +20,7 @@ constexpr int kDepthSamples = 64;
 // Looks up the input names and checks the single output, so a wrong FCL file
 // fails at init rather than giving silent zeros per frame.
 Status bind_engine(const fuzzy::Engine& e, std::span<const char* const> names, const char* output,
-            std::array<int, 4>& in, int& out) {
+                   std::array<int, 4>& in, int& out) {
   if (e.inputs().size() != names.size())
     return Status::error(e.name() + ": expected " + std::to_string(names.size()) + " inputs");
   for (std::size_t i = 0; i < names.size(); ++i) {
@@ -63,7 +63,8 @@ Status FlpfConfig::validate() const {
   if (!(motion_gain >= 0.f && motion_gain <= 1.f)) return Status::error("flpf: motion_gain in [0, 1]");
   if (!(beta_face_widths >= 0.f && beta_face_widths <= 4.f)) return Status::error("flpf: beta_face_widths in [0, 4]");
   if (!(shortcut_max_dz_m >= 0.f)) return Status::error("flpf: shortcut_max_dz_m >= 0");
-  if (!(silhouette_weight >= 0.f && silhouette_weight <= 1.f)) return Status::error("flpf: silhouette_weight in [0, 1]");
+  if (!(silhouette_weight >= 0.f && silhouette_weight <= 1.f))
+    return Status::error("flpf: silhouette_weight in [0, 1]");
   if (!(depth_gate_m >= 0.f)) return Status::error("flpf: depth_gate_m >= 0");
   if (Status s = bins.validate(); !s) return s;
   return body.validate();
@@ -143,8 +144,8 @@ float FlpfTracker::measure_depth(cv::Point2f head_px, float last_depth_m, const 
   // Only pixels near the last depth: someone nearer whom nobody tracks
   // would otherwise pull the depth, and then the track, onto themselves.
   const float gate = config_.depth_gate_m > 0.f ? config_.depth_gate_m : std::numeric_limits<float>::infinity();
-  const int step =
-      std::max(1, static_cast<int>(std::ceil(std::sqrt(static_cast<double>(core.area()) / kDepthSamples))));
+  const int step = std::max(1,
+                            static_cast<int>(std::ceil(std::sqrt(static_cast<double>(core.area()) / kDepthSamples))));
   std::array<float, kDepthSamples + 16> v;
   int n = 0;
   const cv::Mat* labels = in.occlusion ? &in.occlusion->labels() : nullptr;
@@ -272,8 +273,7 @@ ParticleObservation FlpfTracker::observe(const Track& track, const FrameInputs& 
 
 void FlpfTracker::start(Track& track, const cv::Rect& face, float face_depth_m, const FrameInputs& in) noexcept {
   track.active = false;
-  if (!ready_ || !inputs_ok(in) || !std::isfinite(face_depth_m) || !(face_depth_m > 0.f) || face.area() <= 0)
-    return;
+  if (!ready_ || !inputs_ok(in) || !std::isfinite(face_depth_m) || !(face_depth_m > 0.f) || face.area() <= 0) return;
   track.head_px = head_from_face(face, face_depth_m, config_.body, calib_);
   track.velocity_px = {};
   track.depth_m = face_depth_m;
@@ -312,7 +312,8 @@ void FlpfTracker::update_models(Track& track, const FrameInputs& in) noexcept {
     const int counted = accumulate(obs, *in.bins, e, labels, track.label, in.foreground, opt);
     const std::int64_t area = EllipseSpans(e, in.bins->size()).area() / (opt.stride * opt.stride);
     ColourHistogram& model = k == 0 ? track.head_model : track.torso_model;
-    if (counted > 0 && 2 * static_cast<std::int64_t>(counted) >= area && model.bhattacharyya(obs) >= config_.adapt_min_rho)
+    if (counted > 0 && 2 * static_cast<std::int64_t>(counted) >= area &&
+        model.bhattacharyya(obs) >= config_.adapt_min_rho)
       model.adapt(obs);
   }
 }
@@ -334,8 +335,8 @@ StepResult FlpfTracker::step(Track& track, const FrameInputs& in, std::span<cons
     const bool has_z = std::isfinite(z) && z > 0.f;
     const cv::Point2f h = head_from_face(face, has_z ? z : track.depth_m, config_.body, calib_);
     const auto dist = static_cast<float>(cv::norm(h - (track.head_px + track.velocity_px)));
-    const bool same_depth =
-        config_.shortcut_max_dz_m <= 0.f || !has_z || std::fabs(z - track.depth_m) <= config_.shortcut_max_dz_m;
+    const bool same_depth = config_.shortcut_max_dz_m <= 0.f || !has_z ||
+                            std::fabs(z - track.depth_m) <= config_.shortcut_max_dz_m;
     if (same_depth && (cdf < 0 || dist < cdf_dist)) {
       cdf = static_cast<int>(nf);
       cdf_dist = dist;

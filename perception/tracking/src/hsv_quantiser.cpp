@@ -54,7 +54,8 @@ Status HsvBinning::init(const HsvBins& bins) {
     value_bin_[u] = static_cast<std::uint8_t>(n_hs + vb);
     if (f >= bins.s_min && s_lo_ == 256) s_lo_ = i;
     const float sf = std::max(0.f, (f - bins.s_min) / (1.f - bins.s_min));
-    sat_bin_[u] = static_cast<std::uint8_t>(std::min(static_cast<int>(sf * static_cast<float>(bins.n_s)), bins.n_s - 1));
+    sat_bin_[u] = static_cast<std::uint8_t>(std::min(static_cast<int>(sf * static_cast<float>(bins.n_s)),
+                                                     bins.n_s - 1));
     // H is 0..179 (degrees / 2); 180 and above cannot come from cvtColor but
     // wrap to red rather than index past the last hue bin.
     const int h = i % 180;

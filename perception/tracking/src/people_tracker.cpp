@@ -112,7 +112,8 @@ TrackStep PeopleTracker::step_next(int max_particles) noexcept {
   const bool flpf = config_.method == TrackingConfig::Method::Flpf;
   out.result = flpf ? flpf_.step(t, in, faces, max_particles) : probabilistic_.step(t, in, faces, max_particles);
   const float support = flpf ? config_.support_weight : config_.probabilistic_support_weight;
-  const bool supported = out.result.shortcut || (out.result.valid && !out.result.lost && out.result.best_weight >= support);
+  const bool supported = out.result.shortcut ||
+                         (out.result.valid && !out.result.lost && out.result.best_weight >= support);
   // The trackers report a step whose weights were all zero (StepResult::lost);
   // frames without support are counted here, across steps, and only here.
   int& unsupported = unsupported_[static_cast<std::size_t>(slot)];
@@ -221,10 +222,8 @@ void PeopleTracker::end_frame(const DetectionFrame& detection) noexcept {
     }
     if (slot < 0) continue;
     Track& t = tracks_[static_cast<std::size_t>(slot)];
-    if (config_.method == TrackingConfig::Method::Flpf)
-      flpf_.start(t, f.rect, f.depth_m, in);
-    else
-      probabilistic_.start(t, f.rect, f.depth_m, in);
+    if (config_.method == TrackingConfig::Method::Flpf) flpf_.start(t, f.rect, f.depth_m, in);
+    else probabilistic_.start(t, f.rect, f.depth_m, in);
     if (!t.active) continue;
     t.id = next_id_++;
     unsupported_[static_cast<std::size_t>(slot)] = 0;

@@ -10,17 +10,17 @@
 #include <opencv2/core.hpp>
 
 #include "rapport/hal/calibration.hpp"
-#include "rapport/perception/tracking/flpf.hpp"
 #include "rapport/perception/people/projection.hpp"
+#include "rapport/perception/tracking/flpf.hpp"
 
 namespace rapport::perception::detail {
 
 struct SilhouetteHeadConfig {
-  float max_dz_m = 0.3f;          // a pixel belongs to the person within this of its depth
+  float max_dz_m = 0.3f;            // a pixel belongs to the person within this of its depth
   float search_head_widths = 1.5f;  // columns searched either side of the guess
-  float min_columns = 0.4f;       // of a head width, with the person in them
-  float max_width_heads = 1.5f;   // the head's band of columns at most this wide
-  float max_shift_heads = 0.75f;  // the head found at most this far from the guess (per axis)
+  float min_columns = 0.4f;         // of a head width, with the person in them
+  float max_width_heads = 1.5f;     // the head's band of columns at most this wide
+  float max_shift_heads = 0.75f;    // the head found at most this far from the guess (per axis)
 };
 
 // Scans the columns around `guess` (a head centre) from above the head down

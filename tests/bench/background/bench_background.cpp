@@ -85,7 +85,8 @@ void BM_BackgroundModel(benchmark::State& state) {
   }
   const cv::Mat none;
   for (int i = 0; i < kLearn; ++i)
-    if (!model.apply(f.learn_bgr[static_cast<std::size_t>(i)], with_depth ? f.learn_depth[static_cast<std::size_t>(i)] : none))
+    if (!model.apply(f.learn_bgr[static_cast<std::size_t>(i)],
+                     with_depth ? f.learn_depth[static_cast<std::size_t>(i)] : none))
       std::abort();
   std::size_t i = 0;
   const auto before = realtime::thread_allocations();

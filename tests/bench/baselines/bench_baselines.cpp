@@ -19,10 +19,10 @@
 #include <benchmark/benchmark.h>
 
 #include "baseline_frames.hpp"
-#include "rapport/perception/fuzzy/fcl.hpp"
 #include "rapport/perception/baselines/baseline_tracker.hpp"
-#include "rapport/perception/tracking/flpf.hpp"
+#include "rapport/perception/fuzzy/fcl.hpp"
 #include "rapport/perception/people/person_tests.hpp"
+#include "rapport/perception/tracking/flpf.hpp"
 #include "rapport/realtime/alloc_counter.hpp"
 
 namespace {

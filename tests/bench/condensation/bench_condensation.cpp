@@ -12,9 +12,9 @@
 #include <opencv2/imgproc.hpp>
 
 #include "rapport/perception/fuzzy/fcl.hpp"
+#include "rapport/perception/people/person_tests.hpp"
 #include "rapport/perception/tracking/condensation.hpp"
 #include "rapport/perception/tracking/flpf.hpp"
-#include "rapport/perception/people/person_tests.hpp"
 #include "rapport/realtime/alloc_counter.hpp"
 #include "tracking_frames.hpp"
 

@@ -23,8 +23,8 @@
 
 #include "rapport/daemon/config.hpp"
 #include "rapport/drivers/camera/synthetic/synthetic_source.hpp"
-#include "rapport/perception/fuzzy/fcl.hpp"
 #include "rapport/perception/detection/people_detector.hpp"
+#include "rapport/perception/fuzzy/fcl.hpp"
 #include "rapport/realtime/alloc_counter.hpp"
 
 namespace {
@@ -72,7 +72,8 @@ void report(benchmark::State& state, std::vector<double>& ms, double allocs) {
   std::sort(ms.begin(), ms.end());
   if (ms.empty()) return;
   state.counters["p50_ms"] = ms[ms.size() / 2];
-  state.counters["p99_ms"] = ms[std::min(ms.size() - 1, static_cast<std::size_t>(0.99 * static_cast<double>(ms.size())))];
+  state.counters["p99_ms"] =
+      ms[std::min(ms.size() - 1, static_cast<std::size_t>(0.99 * static_cast<double>(ms.size())))];
   state.counters["max_ms"] = ms.back();
   state.counters["allocs_per_frame"] = allocs;
 }
@@ -159,6 +160,7 @@ void BM_OpenCvSteps(benchmark::State& state) {
 BENCHMARK(BM_RapportDetection)
     ->ArgsProduct({{320, 640}, {0, 1}})
     ->ArgNames({"width", "daemon_budget"})
-    ->Unit(benchmark::kMillisecond)->MinTime(3.0);
+    ->Unit(benchmark::kMillisecond)
+    ->MinTime(3.0);
 BENCHMARK(BM_OpenCvSteps)->Arg(320)->Arg(640)->Unit(benchmark::kMillisecond)->MinTime(3.0);
 BENCHMARK_MAIN();

@@ -62,8 +62,7 @@ const Frames& frames(int width) {
   hal::StereoFrame empty, f;
   for (int i = 0; i < 8; ++i) {
     const std::uint64_t index = static_cast<std::uint64_t>(i) * 75 + 30;
-    if (world.render(index, f) != hal::GrabStatus::Ok || room.render(index, empty) != hal::GrabStatus::Ok)
-      std::abort();
+    if (world.render(index, f) != hal::GrabStatus::Ok || room.render(index, empty) != hal::GrabStatus::Ok) std::abort();
     Frame fr;
     cv::cvtColor(f.right, fr.gray, cv::COLOR_BGR2GRAY);
     fr.depth = f.truth.depth_m.clone();

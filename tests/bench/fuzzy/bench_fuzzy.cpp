@@ -184,18 +184,19 @@ int main(int argc, char** argv) {
   benchmark::Initialize(&argc, argv);
   RatioReporter reporter;
   benchmark::RunSpecifiedBenchmarks(&reporter);
-  std::printf("\n%-20s %14s %14s %14s %9s %9s\n", "system", "sampled ev/s", "exact ev/s", "fuzzylite ev/s",
-              "x sampled", "x exact");
+  std::printf("\n%-20s %14s %14s %14s %9s %9s\n", "system", "sampled ev/s", "exact ev/s", "fuzzylite ev/s", "x sampled",
+              "x exact");
   for (const auto& s : g_systems) {
-    const double ns_s = g_ns["sampled/" + s->name], ns_e = g_ns["exact/" + s->name], ns_f = g_ns["fuzzylite/" + s->name];
+    const double ns_s = g_ns["sampled/" + s->name], ns_e = g_ns["exact/" + s->name],
+                 ns_f = g_ns["fuzzylite/" + s->name];
     if (ns_s <= 0 || ns_e <= 0 || ns_f <= 0) continue;
     std::printf("%-20s %14.0f %14.0f %14.0f %8.1fx %8.1fx\n", s->name.c_str(), 1e9 / ns_s, 1e9 / ns_e, 1e9 / ns_f,
                 ns_f / ns_s, ns_f / ns_e);
   }
   std::printf("\nlut~ = LookupTable, an APPROXIMATION of the sampled engine (multilinear on a grid);\n"
               "error = |lut - sampled engine| over the benchmark inputs, all outputs\n");
-  std::printf("%-20s %7s %14s %9s %9s %11s %11s\n", "system", "points", "lut~ ev/s", "x fl", "x sampled",
-              "max error", "mean error");
+  std::printf("%-20s %7s %14s %9s %9s %11s %11s\n", "system", "points", "lut~ ev/s", "x fl", "x sampled", "max error",
+              "mean error");
   for (const auto& s : g_systems) {
     if (!s->lut) continue;
     const double ns_l = g_ns["lut~/" + s->name], ns_s = g_ns["sampled/" + s->name], ns_f = g_ns["fuzzylite/" + s->name];

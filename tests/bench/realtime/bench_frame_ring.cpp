@@ -20,11 +20,11 @@
 
 #include <algorithm>
 #include <array>
-#include <boost/lockfree/spsc_queue.hpp>
 #include <atomic>
+#include <boost/lockfree/spsc_queue.hpp>
 #include <condition_variable>
-#include <cstdlib>
 #include <cstdio>
+#include <cstdlib>
 #include <map>
 #include <memory>
 #include <mutex>
@@ -111,9 +111,13 @@ using Handle = std::uint8_t;
 struct FrameRingT {
   rt::FrameRing ring;
   explicit FrameRingT(std::uint32_t n) : ring(n, kSize, false) {}
-  StereoFrame* acquire() { return spin_until([&] { return ring.try_acquire(); }); }
+  StereoFrame* acquire() {
+    return spin_until([&] { return ring.try_acquire(); });
+  }
   void publish(StereoFrame* f) { ring.publish(f); }
-  StereoFrame* consume() { return spin_until([&] { return ring.acquire_next(); }); }
+  StereoFrame* consume() {
+    return spin_until([&] { return ring.acquire_next(); });
+  }
   void release(StereoFrame* f) { ring.release(f); }
 };
 
@@ -143,9 +147,13 @@ struct BoostT {
     return q.pop(i) ? &frames[i] : nullptr;
   }
   Handle index(const StereoFrame* f) const { return static_cast<Handle>(f - frames.data()); }
-  StereoFrame* acquire() { return spin_until([&] { return take(free); }); }
+  StereoFrame* acquire() {
+    return spin_until([&] { return take(free); });
+  }
   void publish(StereoFrame* f) { ready.push(index(f)); }
-  StereoFrame* consume() { return spin_until([&] { return take(ready); }); }
+  StereoFrame* consume() {
+    return spin_until([&] { return take(ready); });
+  }
   void release(StereoFrame* f) { free.push(index(f)); }
 };
 
@@ -335,8 +343,7 @@ class SummaryReporter : public benchmark::ConsoleReporter {
   void ReportRuns(const std::vector<Run>& runs) override {
     for (const Run& r : runs) {
       if (r.error_occurred || r.run_type == Run::RT_Aggregate) continue;
-      const std::string name =
-          r.run_name.function_name + (r.run_name.args.empty() ? "" : "/" + r.run_name.args);
+      const std::string name = r.run_name.function_name + (r.run_name.args.empty() ? "" : "/" + r.run_name.args);
       auto get = [&](const char* k) {
         auto it = r.counters.find(k);
         return it == r.counters.end() ? 0.0 : static_cast<double>(it->second);
@@ -358,8 +365,8 @@ class SummaryReporter : public benchmark::ConsoleReporter {
       if (ring.ips > 0 && boost.ips > 0 && mutex.ips > 0)
         std::printf("%-10s %2s buffers: FrameRing %7.2f M/s  boost %7.2f M/s  mutex %7.2f M/s"
                     "  -> %.2fx boost, %.2fx mutex\n",
-                    what, n.c_str(), ring.ips / 1e6, boost.ips / 1e6, mutex.ips / 1e6,
-                    ring.ips / boost.ips, ring.ips / mutex.ips);
+                    what, n.c_str(), ring.ips / 1e6, boost.ips / 1e6, mutex.ips / 1e6, ring.ips / boost.ips,
+                    ring.ips / mutex.ips);
     };
     line("throughput", "4");
     line("throughput", "16");
@@ -372,8 +379,8 @@ class SummaryReporter : public benchmark::ConsoleReporter {
     }
     const auto a = find("report/SpscQueue"), b = find("report/boost_spsc");
     if (a.ips > 0 && b.ips > 0)
-      std::printf("FrameReport push+pop, 1 thread: SpscQueue %.1f ns  boost %.1f ns  -> %.2fx boost\n",
-                  1e9 / a.ips, 1e9 / b.ips, a.ips / b.ips);
+      std::printf("FrameReport push+pop, 1 thread: SpscQueue %.1f ns  boost %.1f ns  -> %.2fx boost\n", 1e9 / a.ips,
+                  1e9 / b.ips, a.ips / b.ips);
   }
 
  private:

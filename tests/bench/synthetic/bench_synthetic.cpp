@@ -19,9 +19,9 @@ Scenario make_scenario(int width, int people) {
   for (int i = 0; i < people; ++i) {
     const double x = -1.2 + 0.8 * i, z = 1.8 + 0.7 * i;
     toml += "[[person]]\nid = " + std::to_string(i + 1) + "\nskin_tone = " + std::to_string(i % 6) +
-            "\npath = [[0.0, " + std::to_string(x) + ", " + std::to_string(z) + "], [20.0, " +
-            std::to_string(-x) + ", " + std::to_string(z + 0.5) + "], [40.0, " + std::to_string(x) + ", " +
-            std::to_string(z) + "]]\nyaw = [[0.0, -30.0], [20.0, 30.0], [40.0, -30.0]]\nmotion = [[0.0, \"nod\"]]\n" +
+            "\npath = [[0.0, " + std::to_string(x) + ", " + std::to_string(z) + "], [20.0, " + std::to_string(-x) +
+            ", " + std::to_string(z + 0.5) + "], [40.0, " + std::to_string(x) + ", " + std::to_string(z) +
+            "]]\nyaw = [[0.0, -30.0], [20.0, 30.0], [40.0, -30.0]]\nmotion = [[0.0, \"nod\"]]\n" +
             "right_arm = [[0.0, \"" + arms[i % 4] + "\"]]\n";
   }
   auto sc = parse_scenario(toml, "bench", ".");

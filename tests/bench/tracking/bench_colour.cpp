@@ -126,7 +126,8 @@ void BM_ParticleColour_OpenCV(benchmark::State& state) {
   const cv::Rect image({0, 0}, s.w.calib.image_size);
   auto box = [&](const Ellipse& e) {
     return cv::Rect(cv::Point(cvFloor(e.centre.x - e.half_axes.width), cvFloor(e.centre.y - e.half_axes.height)),
-                    cv::Point(cvCeil(e.centre.x + e.half_axes.width) + 1, cvCeil(e.centre.y + e.half_axes.height) + 1)) &
+                    cv::Point(cvCeil(e.centre.x + e.half_axes.width) + 1,
+                              cvCeil(e.centre.y + e.half_axes.height) + 1)) &
            image;
   };
   const cv::Rect bh = box(s.near.head), bt = box(s.near.torso);
@@ -157,8 +158,14 @@ void BM_ParticleColour_OpenCV(benchmark::State& state) {
 
 BENCHMARK(BM_Quantise_Ours)->ArgName("width")->Arg(320)->Arg(640)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Quantise_OpenCV)->ArgName("width")->Arg(320)->Arg(640)->Unit(benchmark::kMillisecond);
-BENCHMARK(BM_ParticleColour_Ours)->ArgNames({"width", "masks"})->ArgsProduct({{320, 640}, {0, 1}})->Unit(benchmark::kMicrosecond);
-BENCHMARK(BM_ParticleColour_OpenCV)->ArgNames({"width", "masks"})->ArgsProduct({{320, 640}, {0, 1}})->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_ParticleColour_Ours)
+    ->ArgNames({"width", "masks"})
+    ->ArgsProduct({{320, 640}, {0, 1}})
+    ->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_ParticleColour_OpenCV)
+    ->ArgNames({"width", "masks"})
+    ->ArgsProduct({{320, 640}, {0, 1}})
+    ->Unit(benchmark::kMicrosecond);
 
 }  // namespace
 

@@ -160,7 +160,8 @@ int main(int argc, char** argv) {
   CLI::App app{"Query a running rapportd over its status socket (see daemon/PROTOCOL.md)."};
   app.require_subcommand(1);
   std::string socket = rapportctl::default_socket_path();
-  app.add_option("-s,--socket", socket, "Status socket (default: $RAPPORT_STATUS_SOCKET, else /run/rapportd/status.sock)");
+  app.add_option("-s,--socket", socket,
+                 "Status socket (default: $RAPPORT_STATUS_SOCKET, else /run/rapportd/status.sock)");
 
   bool status_json = false, people_json = false, version_json = false, detections_json = false;
   auto* status = app.add_subcommand("status", "Pipeline health: frames, timings, stages, clients");
@@ -181,7 +182,7 @@ int main(int argc, char** argv) {
 
   CLI11_PARSE(app, argc, argv);
 
-  struct sigaction sa{};
+  struct sigaction sa {};
   sa.sa_handler = on_signal;  // no SA_RESTART: poll() returns EINTR and watch exits cleanly
   sigaction(SIGINT, &sa, nullptr);
   sigaction(SIGTERM, &sa, nullptr);
@@ -204,10 +205,10 @@ int main(int argc, char** argv) {
   if (version_json) {
     print(v.dump() + "\n");
   } else {
-    print(std::string("rapportctl ") + RAPPORTCTL_VERSION + "\nrapportd " + v.value(proto::key::kRelease, std::string("?")) +
-          " (protocol " + std::to_string(v.value(proto::key::kProtoMajorKey, 0)) + "." +
-              std::to_string(v.value(proto::key::kProtoMinorKey, 0)) +
-          ")\n");
+    print(std::string("rapportctl ") + RAPPORTCTL_VERSION + "\nrapportd " +
+          v.value(proto::key::kRelease, std::string("?")) + " (protocol " +
+          std::to_string(v.value(proto::key::kProtoMajorKey, 0)) + "." +
+          std::to_string(v.value(proto::key::kProtoMinorKey, 0)) + ")\n");
   }
   return 0;
 }

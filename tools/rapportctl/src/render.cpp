@@ -15,7 +15,9 @@ std::string fmt(const char* f, ...) {
   va_start(ap, f);
   const int n = std::vsnprintf(buf, sizeof buf, f, ap);
   va_end(ap);
-  return n < 0 ? std::string() : std::string(buf, static_cast<std::size_t>(n) < sizeof buf ? static_cast<std::size_t>(n) : sizeof buf - 1);
+  return n < 0 ? std::string()
+               : std::string(buf,
+                             static_cast<std::size_t>(n) < sizeof buf ? static_cast<std::size_t>(n) : sizeof buf - 1);
 }
 
 const ojson& field(const ojson& j, const char* key) {
@@ -54,9 +56,7 @@ std::string source_text(const ojson& st) {
   return s;
 }
 
-std::string stage_triple(const ojson& s) {
-  return fmt("%.3f/%.3f/%.3f", num(s, "p50"), num(s, "p99"), num(s, "max"));
-}
+std::string stage_triple(const ojson& s) { return fmt("%.3f/%.3f/%.3f", num(s, "p50"), num(s, "p99"), num(s, "max")); }
 
 }  // namespace
 
@@ -90,9 +90,8 @@ std::string render_status(const ojson& st) {
     } else {
       o += fmt("detection  %s  last frame %llu faces, %llu accepted  totals: %llu faces, %llu accepted, "
                "%llu failed FST1, %llu failed FST2\n",
-               field(det, "background_ready") == ojson(true) ? "ready" : "learning background",
-               count(det, "faces"), count(det, "accepted"), count(t, "faces"), count(t, "accepted"),
-               count(t, "fst1"), count(t, "fst2"));
+               field(det, "background_ready") == ojson(true) ? "ready" : "learning background", count(det, "faces"),
+               count(det, "accepted"), count(t, "faces"), count(t, "accepted"), count(t, "fst1"), count(t, "fst2"));
     }
   }
   return o;
@@ -100,8 +99,8 @@ std::string render_status(const ojson& st) {
 
 std::string render_detections(const ojson& d) {
   std::string o = fmt("sequence %llu  background %s  stereo density %.2f  foreground %.2f\n", count(d, "sequence"),
-                      field(d, "background_ready") == ojson(true) ? "ready" : "learning",
-                      num(d, "stereo_density"), num(d, "foreground_fraction"));
+                      field(d, "background_ready") == ojson(true) ? "ready" : "learning", num(d, "stereo_density"),
+                      num(d, "foreground_fraction"));
   const ojson& t = field(d, "timings_ms");
   o += fmt("ms: stereo %.2f  background %.2f  faces %.2f  tests %.2f\n", num(t, "stereo"), num(t, "background"),
            num(t, "faces"), num(t, "tests"));
@@ -133,8 +132,8 @@ std::string render_people(const ojson& people) {
   for (const ojson& p : people) {
     const ojson& pos = field(p, "position_m");
     const ojson& head = field(p, "head_px");
-    o += fmt("%4lld %7.2f %7.1f %20s %11s %5.2f %5.2f %6llu %8.2f %5.2f\n",
-             static_cast<long long>(num(p, "id")), num(p, "distance_m"), num(p, "angle_deg"),
+    o += fmt("%4lld %7.2f %7.1f %20s %11s %5.2f %5.2f %6llu %8.2f %5.2f\n", static_cast<long long>(num(p, "id")),
+             num(p, "distance_m"), num(p, "angle_deg"),
              fmt("%.2f,%.2f,%.2f", at(pos, 0), at(pos, 1), at(pos, 2)).c_str(),
              fmt("%.0f,%.0f", at(head, 0), at(head, 1)).c_str(), num(p, "confidence"), num(p, "occluded_fraction"),
              count(p, "age_frames"), num(p, "interest"), num(p, "human_response"));

@@ -45,20 +45,20 @@ struct DriverChoice {
 
 // [source] and its [source.NAME] tables.
 struct SourceConfig : DriverChoice {
-  SourceConfig();              // kind "synthetic", every source at its defaults
-  double retry_s = 2.0;        // reopen a failed source after this long (0 = never)
+  SourceConfig();        // kind "synthetic", every source at its defaults
+  double retry_s = 2.0;  // reopen a failed source after this long (0 = never)
 };
 
 // [link] and its [link.NAME] tables: the robot controller's link.
 struct LinkConfig : DriverChoice {
-  LinkConfig();                // kind "none": no link, no link thread
-  double retry_s = 2.0;        // reopen a failed link after this long (0 = never)
+  LinkConfig();          // kind "none": no link, no link thread
+  double retry_s = 2.0;  // reopen a failed link after this long (0 = never)
 };
 
 struct PipelineConfig {
   realtime::BudgetConfig budget;  // fps and the stage budgets
   int ring_buffers = 4;
-  int warmup_frames = 30;      // excluded from the steady-state allocation count
+  int warmup_frames = 30;  // excluded from the steady-state allocation count
 };
 
 struct ThreadRt {
@@ -73,14 +73,14 @@ struct RealtimeConfig {
 };
 
 struct StatusConfig {
-  std::string socket;          // empty: $RUNTIME_DIRECTORY/status.sock, else /run/rapportd/status.sock
+  std::string socket;  // empty: $RUNTIME_DIRECTORY/status.sock, else /run/rapportd/status.sock
   unsigned mode = 0660;
   int max_clients = 32;
 };
 
 struct RecordConfig {
-  std::string dir;             // empty: no recording
-  int buffers = 8;             // recorder ring depth; a full ring drops (counted)
+  std::string dir;  // empty: no recording
+  int buffers = 8;  // recorder ring depth; a full ring drops (counted)
 };
 
 // An empty fuzzy_dir: the rule bases of config/fuzzy compiled into the
@@ -134,7 +134,7 @@ struct Config {
   TrackingSettings tracking;
   LogLevel log_level = LogLevel::Info;
   FaultConfig fault;
-  std::int64_t max_frames = -1;       // --frames: stop after N processed frames
+  std::int64_t max_frames = -1;  // --frames: stop after N processed frames
 };
 
 // Parses and validates a TOML file. Unknown keys are errors, so a typo never

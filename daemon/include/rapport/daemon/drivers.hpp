@@ -57,7 +57,8 @@ class DriverTable {
     const std::string arg = colon == std::string::npos ? "" : spec.substr(colon + 1);
     const std::string what = "--" + std::string(section_) + " '" + spec + "': ";
     const Entry* e = find(name);
-    if (!e) return Status::error(what + "unknown " + std::string(section_) + " '" + name + "' (known: " + names() + ")");
+    if (!e)
+      return Status::error(what + "unknown " + std::string(section_) + " '" + name + "' (known: " + names() + ")");
     if (e->apply_arg) {
       std::any updated = options(std::as_const(choice), *e);
       if (Status s = e->apply_arg(updated, arg); !s) return Status::error(what + s.message());

@@ -16,8 +16,8 @@ bool enabled(LogLevel level) noexcept;
 
 void write(LogLevel level, const char* fmt, ...) noexcept __attribute__((format(printf, 2, 3)));
 
-#define RAPPORT_LOG(level, ...)                                                  \
-  do {                                                                           \
+#define RAPPORT_LOG(level, ...)                                                                    \
+  do {                                                                                             \
     if (::rapport::daemon::log::enabled(level)) ::rapport::daemon::log::write(level, __VA_ARGS__); \
   } while (0)
 #define LOG_ERROR(...) RAPPORT_LOG(::rapport::daemon::LogLevel::Error, __VA_ARGS__)

@@ -14,8 +14,7 @@
 
 namespace rapport::daemon {
 
-perception::PeopleFrameConfig people_frame_config(const DetectionSettings& detection,
-                                                  const TrackingSettings& tracking);
+perception::PeopleFrameConfig people_frame_config(const DetectionSettings& detection, const TrackingSettings& tracking);
 
 // Loads the rule bases and initialises `people` (see PeopleFrame::init).
 Status init_people(perception::PeopleFrame& people, const DetectionSettings& detection,
@@ -29,8 +28,8 @@ inline Status init_people(perception::PeopleFrame& people, const Config& c, cons
 
 // Whether the rule bases parse and the cascade is readable: configuration
 // errors, found before anything starts (and by --check-config).
-Status check_people_files(const DetectionSettings& detection, bool tracking);
+Status check_people_files(const DetectionSettings& settings, bool tracking);
 // The files those checks read, as --check-config lists them ("<built-in>/X.fcl" for compiled-in ones).
-std::vector<std::string> people_files(const DetectionSettings& detection, bool tracking);
+std::vector<std::string> people_files(const DetectionSettings& settings, bool tracking);
 
 }  // namespace rapport::daemon

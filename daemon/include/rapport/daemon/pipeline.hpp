@@ -41,7 +41,7 @@ class Pipeline {
   std::uint64_t heartbeat() const noexcept;  // advances while the pipeline loop runs
   std::uint64_t processed() const noexcept;
   std::uint64_t deadline_misses() const noexcept;
-  bool finished() const noexcept;            // --frames reached, or a finite source ended
+  bool finished() const noexcept;  // --frames reached, or a finite source ended
   hal::SourceState source_state() const noexcept;
 
   // For the status thread only (single reader each).

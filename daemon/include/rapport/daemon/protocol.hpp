@@ -33,14 +33,14 @@ inline constexpr std::string_view kError = "ERROR";
 
 namespace key {
 inline constexpr const char* kClass = "class";
-inline constexpr const char* kRelease = "release";          // VERSION
+inline constexpr const char* kRelease = "release";            // VERSION
 inline constexpr const char* kProtoMajorKey = "proto_major";  // VERSION
 inline constexpr const char* kProtoMinorKey = "proto_minor";  // VERSION
-inline constexpr const char* kMessage = "message";          // ERROR
-inline constexpr const char* kEnable = "enable";            // ?WATCH and WATCH
-inline constexpr const char* kMaxHz = "max_hz";             // ?WATCH and WATCH
-inline constexpr const char* kSequence = "sequence";        // STATUS, PEOPLE, DETECTIONS, FRAME
-inline constexpr const char* kPeople = "people";            // PEOPLE and FRAME: the array; STATUS: the count
+inline constexpr const char* kMessage = "message";            // ERROR
+inline constexpr const char* kEnable = "enable";              // ?WATCH and WATCH
+inline constexpr const char* kMaxHz = "max_hz";               // ?WATCH and WATCH
+inline constexpr const char* kSequence = "sequence";          // STATUS, PEOPLE, DETECTIONS, FRAME
+inline constexpr const char* kPeople = "people";              // PEOPLE and FRAME: the array; STATUS: the count
 }  // namespace key
 
 // The frame of a request on the wire.

@@ -36,27 +36,27 @@ struct DetectionReport {
   std::int32_t accepted = 0;
   std::array<perception::FaceReport, kMaxFaces> faces{};
   perception::DetectionTimings timings{};
-  float stereo_density = 0.f;       // matched pixels / pixels
+  float stereo_density = 0.f;  // matched pixels / pixels
   float foreground_fraction = 0.f;
 };
 
 struct StatusSnapshot {
-  std::uint64_t sequence = 0;         // last processed frame's sequence number
-  std::int64_t start_mono_ns = 0;     // daemon start, CLOCK_MONOTONIC
-  std::int64_t updated_mono_ns = 0;   // when this snapshot was written
+  std::uint64_t sequence = 0;        // last processed frame's sequence number
+  std::int64_t start_mono_ns = 0;    // daemon start, CLOCK_MONOTONIC
+  std::int64_t updated_mono_ns = 0;  // when this snapshot was written
   char source_kind[16] = {};
   hal::SourceState source_state = hal::SourceState::Closed;
-  char source_error[160] = {};        // empty unless the source failed
+  char source_error[160] = {};  // empty unless the source failed
   std::uint64_t captured = 0;
   std::uint64_t processed = 0;
-  std::uint64_t dropped = 0;          // camera found no free buffer
-  std::uint64_t skipped = 0;          // pipeline passed over an older frame
-  float fps = 0.f;                    // processed frames per second, recent
-  float budget_ms = 0.f;              // the frame budget, 1/fps
+  std::uint64_t dropped = 0;  // camera found no free buffer
+  std::uint64_t skipped = 0;  // pipeline passed over an older frame
+  float fps = 0.f;            // processed frames per second, recent
+  float budget_ms = 0.f;      // the frame budget, 1/fps
   StageStats frame{};
   std::array<StageStats, kStageCount> stages{};  // by realtime::Stage
   std::uint64_t deadline_misses = 0;
-  double allocations_per_frame = 0.0;  // pipeline thread, steady state (after warm-up)
+  double allocations_per_frame = 0.0;         // pipeline thread, steady state (after warm-up)
   double camera_allocations_per_frame = 0.0;  // camera thread's grab(), steady state
   std::uint64_t tracker_budget_cuts = 0;
   std::uint64_t reports_dropped = 0;  // FRAME reports the status thread had no room for
@@ -67,14 +67,14 @@ struct StatusSnapshot {
   bool tracking_enabled = false;
   std::uint32_t cues = 0;            // cues in the table that runs
   perception::FrameTotals totals{};  // detection, tracking and cues since start
-  DetectionReport detection{};      // of frame `sequence`
+  DetectionReport detection{};       // of frame `sequence`
 };
 
 struct FrameReport {
   std::uint64_t sequence = 0;
   std::int64_t capture_wall_ns = 0;
-  float frame_ms = 0.f;               // pipeline time for this frame
-  float latency_ms = 0.f;             // capture to end of processing
+  float frame_ms = 0.f;    // pipeline time for this frame
+  float latency_ms = 0.f;  // capture to end of processing
   hal::People people;
   DetectionReport detection{};
 };

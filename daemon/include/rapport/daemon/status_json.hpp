@@ -15,7 +15,6 @@
 
 namespace rapport::daemon {
 
-
 // Counters only the status server knows; they go into STATUS.clients.
 struct ClientCounters {
   int connected = 0;
@@ -32,8 +31,7 @@ nlohmann::ordered_json people_array_json(const hal::People& people);
 nlohmann::ordered_json version_json(std::string_view release);
 // uptime_s is measured from s.start_mono_ns to now_mono_ns (0 before the
 // pipeline published its first snapshot, i.e. while start_mono_ns == 0).
-nlohmann::ordered_json status_json(const StatusSnapshot& s, std::int64_t now_mono_ns,
-                                   const ClientCounters& clients);
+nlohmann::ordered_json status_json(const StatusSnapshot& s, std::int64_t now_mono_ns, const ClientCounters& clients);
 nlohmann::ordered_json people_json(const StatusSnapshot& s);
 nlohmann::ordered_json detections_json(const StatusSnapshot& s);
 // The detection summary of STATUS ("detection").

@@ -146,8 +146,8 @@ Status AravisSource::open() {
   if (eye.width <= 0 || eye.height <= 0) return failed("aravis: frame size must be positive");
   if (!parse_pixel_code(opts_.pixel_format, a.code))
     return failed("aravis: unsupported pixel format '" + opts_.pixel_format + "'");
-  if (is_bayer(a.code) && (opts_.layout != AravisOptions::Layout::SideBySide ||
-                           eye.width % 2 != 0 || eye.height % 2 != 0))
+  if (is_bayer(a.code) &&
+      (opts_.layout != AravisOptions::Layout::SideBySide || eye.width % 2 != 0 || eye.height % 2 != 0))
     return failed("aravis: Bayer formats need the side-by-side layout and an even frame size");
   if (opts_.buffer_count < 2) return failed("aravis: buffer_count must be at least 2");
 
@@ -168,10 +168,8 @@ Status AravisSource::open() {
   const std::string who = opts_.camera.empty() ? "the first camera found" : "'" + opts_.camera + "'";
   if (is_ipv4(opts_.camera)) {
     // Direct: GVCP to that address only, no broadcast discovery.
-    const std::string local =
-        opts_.interface_address.empty() ? route_source(opts_.camera) : opts_.interface_address;
-    if (local.empty() || !is_ipv4(local))
-      return failed("aravis: no local IPv4 address to reach " + who);
+    const std::string local = opts_.interface_address.empty() ? route_source(opts_.camera) : opts_.interface_address;
+    if (local.empty() || !is_ipv4(local)) return failed("aravis: no local IPv4 address to reach " + who);
     GInetAddress* iface = g_inet_address_new_from_string(local.c_str());
     GInetAddress* device = g_inet_address_new_from_string(opts_.camera.c_str());
     ArvDevice* dev = arv_gv_device_new(iface, device, &err);
@@ -187,7 +185,8 @@ Status AravisSource::open() {
   if (const char* id = arv_camera_get_device_id(a.camera, nullptr)) device_id_ = id;
 
   arv_camera_set_pixel_format_from_string(a.camera, opts_.pixel_format.c_str(), &err);
-  if (err != nullptr) return failed(take_error(err, "aravis: " + who + ": cannot set PixelFormat " + opts_.pixel_format));
+  if (err != nullptr)
+    return failed(take_error(err, "aravis: " + who + ": cannot set PixelFormat " + opts_.pixel_format));
   a.pixel_format = arv_camera_get_pixel_format(a.camera, &err);
   if (err != nullptr) return failed(take_error(err, "aravis: " + who + ": cannot read PixelFormat"));
 
@@ -227,8 +226,8 @@ Status AravisSource::open() {
   for (int i = 0; i < opts_.buffer_count; ++i) arv_stream_push_buffer(a.stream, arv_buffer_new(payload, nullptr));
 
   a.lost_handler = g_signal_connect_data(arv_camera_get_device(a.camera), "control-lost",
-                                         reinterpret_cast<GCallback>(&Impl::on_control_lost), &a,
-                                         nullptr, static_cast<GConnectFlags>(0));
+                                         reinterpret_cast<GCallback>(&Impl::on_control_lost), &a, nullptr,
+                                         static_cast<GConnectFlags>(0));
   {
     std::lock_guard lock(error_mutex_);
     error_.clear();
@@ -259,8 +258,7 @@ Status AravisSource::start() {
 
 void AravisSource::stop() noexcept {
   hal::SourceState expected = hal::SourceState::Running;
-  if (!state_.compare_exchange_strong(expected, hal::SourceState::Stopped, std::memory_order_acq_rel))
-    return;
+  if (!state_.compare_exchange_strong(expected, hal::SourceState::Stopped, std::memory_order_acq_rel)) return;
   Impl& a = *impl_;
   if (a.camera != nullptr && a.acquiring) arv_camera_stop_acquisition(a.camera, nullptr);
   a.acquiring = false;
@@ -295,13 +293,11 @@ hal::GrabStatus AravisSource::grab(hal::StereoFrame& out) noexcept {
   std::size_t size = 0;
   const auto* data = static_cast<const unsigned char*>(arv_buffer_get_data(b, &size));
   const int w = arv_buffer_get_image_width(b), h = arv_buffer_get_image_height(b);
-  if (arv_buffer_get_payload_type(b) != ARV_BUFFER_PAYLOAD_TYPE_IMAGE || w != region_.width ||
-      h != region_.height || arv_buffer_get_image_pixel_format(b) != a.pixel_format ||
-      data == nullptr || size < a.image_bytes) {
+  if (arv_buffer_get_payload_type(b) != ARV_BUFFER_PAYLOAD_TYPE_IMAGE || w != region_.width || h != region_.height ||
+      arv_buffer_get_image_pixel_format(b) != a.pixel_format || data == nullptr || size < a.image_bytes) {
     arv_stream_push_buffer(a.stream, b);
-    return fail("aravis: camera '" + device_id_ + "' sent a " + size_text(w, h) + " buffer of " +
-                std::to_string(size) + " bytes, configured for " +
-                size_text(region_.width, region_.height) + " " + opts_.pixel_format);
+    return fail("aravis: camera '" + device_id_ + "' sent a " + size_text(w, h) + " buffer of " + std::to_string(size) +
+                " bytes, configured for " + size_text(region_.width, region_.height) + " " + opts_.pixel_format);
   }
   try {
     unpack_stereo(data, opts_.frame_size, opts_.layout, a.code, out.left, out.right);

@@ -10,11 +10,9 @@ bool parse_pixel_code(std::string_view name, PixelCode& out) noexcept {
     PixelCode code;
   };
   static constexpr Entry kTable[] = {
-      {"Mono8", PixelCode::Mono8},       {"RGB8", PixelCode::RGB8},
-      {"RGB8Packed", PixelCode::RGB8},   {"BGR8", PixelCode::BGR8},
-      {"BGR8Packed", PixelCode::BGR8},   {"BayerRG8", PixelCode::BayerRG8},
-      {"BayerGR8", PixelCode::BayerGR8}, {"BayerGB8", PixelCode::BayerGB8},
-      {"BayerBG8", PixelCode::BayerBG8},
+      {"Mono8", PixelCode::Mono8},       {"RGB8", PixelCode::RGB8},         {"RGB8Packed", PixelCode::RGB8},
+      {"BGR8", PixelCode::BGR8},         {"BGR8Packed", PixelCode::BGR8},   {"BayerRG8", PixelCode::BayerRG8},
+      {"BayerGR8", PixelCode::BayerGR8}, {"BayerGB8", PixelCode::BayerGB8}, {"BayerBG8", PixelCode::BayerBG8},
   };
   for (const Entry& e : kTable) {
     if (e.name == name) {
@@ -25,13 +23,11 @@ bool parse_pixel_code(std::string_view name, PixelCode& out) noexcept {
   return false;
 }
 
-int bytes_per_pixel(PixelCode code) noexcept {
-  return code == PixelCode::RGB8 || code == PixelCode::BGR8 ? 3 : 1;
-}
+int bytes_per_pixel(PixelCode code) noexcept { return code == PixelCode::RGB8 || code == PixelCode::BGR8 ? 3 : 1; }
 
 bool is_bayer(PixelCode code) noexcept {
-  return code == PixelCode::BayerRG8 || code == PixelCode::BayerGR8 ||
-         code == PixelCode::BayerGB8 || code == PixelCode::BayerBG8;
+  return code == PixelCode::BayerRG8 || code == PixelCode::BayerGR8 || code == PixelCode::BayerGB8 ||
+         code == PixelCode::BayerBG8;
 }
 
 cv::Size stereo_region(cv::Size eye, AravisOptions::Layout layout) noexcept {
@@ -58,16 +54,14 @@ int conversion(PixelCode code) noexcept {
 
 void convert(const cv::Mat& src, PixelCode code, cv::Mat& dst) {
   const int c = conversion(code);
-  if (c < 0)
-    src.copyTo(dst);
-  else
-    cv::cvtColor(src, dst, c);
+  if (c < 0) src.copyTo(dst);
+  else cv::cvtColor(src, dst, c);
 }
 
 }  // namespace
 
-void unpack_stereo(const unsigned char* data, cv::Size eye, AravisOptions::Layout layout,
-                   PixelCode code, cv::Mat& left, cv::Mat& right) {
+void unpack_stereo(const unsigned char* data, cv::Size eye, AravisOptions::Layout layout, PixelCode code, cv::Mat& left,
+                   cv::Mat& right) {
   const int type = bytes_per_pixel(code) == 3 ? CV_8UC3 : CV_8UC1;
   const cv::Size region = stereo_region(eye, layout);
   const std::size_t stride = static_cast<std::size_t>(region.width) * static_cast<std::size_t>(bytes_per_pixel(code));

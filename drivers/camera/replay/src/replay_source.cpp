@@ -64,8 +64,8 @@ Status ReplaySource::start() {
   const hal::SourceState s = state();
   if (s == hal::SourceState::Running) return Status::ok();
   if (s != hal::SourceState::Open && s != hal::SourceState::Stopped)
-    return Status::error(std::string("replay '") + opts_.dir + "' cannot start while " +
-                         hal::to_string(s) + (s == hal::SourceState::Failed ? ": " + last_error() : ""));
+    return Status::error(std::string("replay '") + opts_.dir + "' cannot start while " + hal::to_string(s) +
+                         (s == hal::SourceState::Failed ? ": " + last_error() : ""));
   schedule_valid_ = false;  // resume with the next frame due immediately
   state_.store(hal::SourceState::Running, std::memory_order_release);
   return Status::ok();

@@ -24,12 +24,10 @@ namespace rapport::drivers::synthetic {
 namespace {
 
 cv::Point P(double s, double t) {  // face coordinates -> texel
-  return {static_cast<int>(std::lround((s + 1) * 0.5 * kFaceW)),
-          static_cast<int>(std::lround((1 - t) * 0.5 * kFaceH))};
+  return {static_cast<int>(std::lround((s + 1) * 0.5 * kFaceW)), static_cast<int>(std::lround((1 - t) * 0.5 * kFaceH))};
 }
 cv::Size S(double hs, double ht) {  // half extents in face units -> texels
-  return {static_cast<int>(std::lround(hs * 0.5 * kFaceW)),
-          static_cast<int>(std::lround(ht * 0.5 * kFaceH))};
+  return {static_cast<int>(std::lround(hs * 0.5 * kFaceW)), static_cast<int>(std::lround(ht * 0.5 * kFaceH))};
 }
 cv::Scalar scaled(cv::Vec3f c, double k) { return {double{c[0]} * k, double{c[1]} * k, double{c[2]} * k}; }
 
@@ -53,11 +51,11 @@ cv::Mat make_procedural_face(cv::Vec3f skin, cv::Vec3f hair, bool smile, std::ui
   };
   blob(0, -0.12, 0.98, 0.98, 0.78);  // temples and jaw turn away from the light
   blob(0, -0.12, 0.80, 0.86, 1.0);
-  blob(0, 0.36, 0.62, 0.18, 1.10);   // forehead catches the light
+  blob(0, 0.36, 0.62, 0.18, 1.10);  // forehead catches the light
   for (int side : {-1, 1}) {
-    blob(side * ex, ey + 0.01, 0.28, 0.14, 0.50);      // eye sockets
-    blob(side * 0.46, -0.27, 0.26, 0.15, 1.14);        // cheekbones
-    blob(side * 0.17, -0.22, 0.07, 0.16, 0.86);        // sides of the nose
+    blob(side * ex, ey + 0.01, 0.28, 0.14, 0.50);  // eye sockets
+    blob(side * 0.46, -0.27, 0.26, 0.15, 1.14);    // cheekbones
+    blob(side * 0.17, -0.22, 0.07, 0.16, 0.86);    // sides of the nose
   }
   blob(0, -0.02, 0.09, 0.30, 1.18);  // nose bridge and ridge
   blob(0, -0.44, 0.16, 0.05, 0.55);  // shadow under the nose
@@ -127,8 +125,7 @@ bool plausible_face(const cv::Mat& crop) {
 
 }  // namespace
 
-Result<cv::Mat> make_genki_face(const std::string& dir, bool smile, cv::Vec3f hair,
-                                std::uint64_t seed) {
+Result<cv::Mat> make_genki_face(const std::string& dir, bool smile, cv::Vec3f hair, std::uint64_t seed) {
   const std::string labels = dir + "/labels.csv";
   std::ifstream in(labels);
   if (!in) return Result<cv::Mat>::error("cannot open face labels '" + labels + "'");
@@ -138,8 +135,8 @@ Result<cv::Mat> make_genki_face(const std::string& dir, bool smile, cv::Vec3f ha
   while (std::getline(in, line)) {
     std::istringstream ss(line);
     std::string file, f_smile, f_yaw, f_pitch;
-    if (!std::getline(ss, file, ',') || !std::getline(ss, f_smile, ',') ||
-        !std::getline(ss, f_yaw, ',') || !std::getline(ss, f_pitch, ','))
+    if (!std::getline(ss, file, ',') || !std::getline(ss, f_smile, ',') || !std::getline(ss, f_yaw, ',') ||
+        !std::getline(ss, f_pitch, ','))
       continue;
     const bool s = f_smile == "1";
     const double yaw = std::atof(f_yaw.c_str()), pitch = std::atof(f_pitch.c_str());
@@ -175,16 +172,15 @@ Result<cv::Mat> make_genki_face(const std::string& dir, bool smile, cv::Vec3f ha
   // Feathered oval: the crop's corners (background, the subject's own hair)
   // fade into this head's hair instead of ending in a hard edge.
   cv::Mat mask(roi.size(), CV_32F, cv::Scalar(0));
-  cv::ellipse(mask, cv::Point(roi.width / 2, roi.height / 2), cv::Size(roi.width / 2 - 2, roi.height / 2 - 2), 0,
-              0, 360, cv::Scalar(1), cv::FILLED, cv::LINE_AA);
+  cv::ellipse(mask, cv::Point(roi.width / 2, roi.height / 2), cv::Size(roi.width / 2 - 2, roi.height / 2 - 2), 0, 0,
+              360, cv::Scalar(1), cv::FILLED, cv::LINE_AA);
   cv::GaussianBlur(mask, mask, cv::Size(0, 0), 2.0);
   cv::Mat dst = f(roi);
   for (int y = 0; y < roi.height; ++y)
     for (int x = 0; x < roi.width; ++x) {
       const float w = mask.at<float>(y, x);
       const cv::Vec3b a = resized.at<cv::Vec3b>(y, x), b = dst.at<cv::Vec3b>(y, x);
-      for (int c = 0; c < 3; ++c)
-        dst.at<cv::Vec3b>(y, x)[c] = cv::saturate_cast<uchar>(w * a[c] + (1 - w) * b[c]);
+      for (int c = 0; c < 3; ++c) dst.at<cv::Vec3b>(y, x)[c] = cv::saturate_cast<uchar>(w * a[c] + (1 - w) * b[c]);
     }
   return f;
 }

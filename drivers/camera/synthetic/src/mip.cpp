@@ -13,7 +13,8 @@ MipTexture::MipTexture(const cv::Mat& bgr) {
   while (n_ < kMaxLevels) {
     const cv::Mat& prev = levels_[static_cast<std::size_t>(n_ - 1)];
     if (prev.cols % 2 || prev.rows % 2 || prev.cols / 2 < 4 || prev.rows / 2 < 4) break;
-    cv::resize(prev, levels_[static_cast<std::size_t>(n_)], cv::Size(prev.cols / 2, prev.rows / 2), 0, 0, cv::INTER_AREA);
+    cv::resize(prev, levels_[static_cast<std::size_t>(n_)], cv::Size(prev.cols / 2, prev.rows / 2), 0, 0,
+               cv::INTER_AREA);
     ++n_;
   }
 }

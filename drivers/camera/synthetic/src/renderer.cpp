@@ -176,16 +176,16 @@ void Renderer::build_scene(double t) noexcept {
     const float hip = q.torso[1] - 0.22f;
     if (hip > 0.2f) {
       for (float side : {1.f, -1.f}) {
-        add({q.torso[0] + side * 0.09f, hip / 2, q.torso[2]}, {0.075f, hip / 2 + 0.02f, 0.085f},
-            cv::Matx33f::eye(), i, side > 0 ? Part::LegL : Part::LegR);
+        add({q.torso[0] + side * 0.09f, hip / 2, q.torso[2]}, {0.075f, hip / 2 + 0.02f, 0.085f}, cv::Matx33f::eye(), i,
+            side > 0 ? Part::LegL : Part::LegR);
       }
     }
   }
 }
 
 cv::Rect Renderer::project_bounds(const cv::Vec3f& lo, const cv::Vec3f& hi, const cv::Vec3f& o) const noexcept {
-  if (hi[2] - o[2] < 0.02f) return {};                           // wholly behind the camera
-  if (lo[2] - o[2] < 0.02f) return {0, 0, w_, h_};               // straddles it: test every pixel
+  if (hi[2] - o[2] < 0.02f) return {};              // wholly behind the camera
+  if (lo[2] - o[2] < 0.02f) return {0, 0, w_, h_};  // straddles it: test every pixel
   float umin = kInf, umax = -kInf, vmin = kInf, vmax = -kInf;
   for (int k = 0; k < 8; ++k) {
     const float x = (k & 1) ? hi[0] : lo[0], y = (k & 2) ? hi[1] : lo[1], z = (k & 4) ? hi[2] : lo[2];
@@ -221,8 +221,14 @@ void Renderer::render_view(const cv::Vec3f& o, cv::Mat& bgr, bool reference, flo
       float t = rd - o[2];
       std::uint16_t f = kBack;
       const float tx = a > 0 ? (hw - o[0]) / a : a < 0 ? (-hw - o[0]) / a : kInf;
-      if (tx < t) { t = tx; f = a > 0 ? kRightWall : kLeftWall; }
-      if (ty < t) { t = ty; f = fy; }
+      if (tx < t) {
+        t = tx;
+        f = a > 0 ? kRightWall : kLeftWall;
+      }
+      if (ty < t) {
+        t = ty;
+        f = fy;
+      }
       z[u] = t;
       id[u] = f;
     }
@@ -318,8 +324,18 @@ void Renderer::render_view(const cv::Vec3f& o, cv::Mat& bgr, bool reference, flo
         int axis = 0;
         for (int i = 0; i < 3; ++i) {
           const float dl = std::abs(p[i] - bx.lo[i]), dh = std::abs(p[i] - bx.hi[i]);
-          if (dl < best) { best = dl; axis = i; n = {}; n[i] = -1; }
-          if (dh < best) { best = dh; axis = i; n = {}; n[i] = 1; }
+          if (dl < best) {
+            best = dl;
+            axis = i;
+            n = {};
+            n[i] = -1;
+          }
+          if (dh < best) {
+            best = dh;
+            axis = i;
+            n = {};
+            n[i] = 1;
+          }
         }
         const float s = p[axis == 0 ? 2 : 0], t = p[axis == 1 ? 2 : 1];
         albedo = bx.bgr * (1 + 0.5f * detail(s, t, 0.008f, 10 + static_cast<int>(k)));

@@ -58,8 +58,7 @@ class Renderer {
  private:
   Renderer() = default;
   void build_scene(double t) noexcept;
-  void render_view(const cv::Vec3f& origin, cv::Mat& bgr, bool reference, float gain,
-                   std::uint64_t noise_key) noexcept;
+  void render_view(const cv::Vec3f& origin, cv::Mat& bgr, bool reference, float gain, std::uint64_t noise_key) noexcept;
   cv::Rect project_bounds(const cv::Vec3f& lo, const cv::Vec3f& hi, const cv::Vec3f& o) const noexcept;
   // Albedo of a room point; px_m is the pixel's size at its depth (Z / fx)
   // and a the ray's x slope (side walls are seen obliquely).
@@ -73,11 +72,11 @@ class Renderer {
   const Scenario* sc_ = nullptr;
   int w_ = 0, h_ = 0;
   float fx_ = 0, fy_ = 0, cx_ = 0, cy_ = 0, cam_h_ = 0, baseline_ = 0;
-  std::vector<float> ray_a_, ray_b_;  // ray direction (a[u], b[v], 1), world frame
-  cv::Mat zbuf_, idbuf_, maskbuf_;     // CV_32F, CV_16U, CV_8U scratch (one view at a time)
-  std::array<cv::Vec3f, 64> op_{};     // per ellipsoid: view origin in unit-sphere coords
-  cv::Mat tile_;                       // CV_8U detail tile
-  std::vector<float> noise_;           // Gaussian sensor noise table, power-of-two size
+  std::vector<float> ray_a_, ray_b_;      // ray direction (a[u], b[v], 1), world frame
+  cv::Mat zbuf_, idbuf_, maskbuf_;        // CV_32F, CV_16U, CV_8U scratch (one view at a time)
+  std::array<cv::Vec3f, 64> op_{};        // per ellipsoid: view origin in unit-sphere coords
+  cv::Mat tile_;                          // CV_8U detail tile
+  std::vector<float> noise_;              // Gaussian sensor noise table, power-of-two size
   std::vector<MipTexture> faces_;         // per person: [2i] neutral, [2i+1] smiling
   std::vector<MipTexture> poster_faces_;  // per poster (empty unless a face poster)
   cv::Vec3f light_{};

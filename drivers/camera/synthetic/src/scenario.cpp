@@ -41,8 +41,8 @@ cv::Point2d sample(const std::vector<Key<cv::Point2d>>& keys, double t, cv::Poin
   if (keys.empty()) return fallback;
   if (t <= keys.front().t) return keys.front().v;
   if (t >= keys.back().t) return keys.back().v;
-  const auto it =
-      std::upper_bound(keys.begin(), keys.end(), t, [](double x, const Key<cv::Point2d>& k) { return x < k.t; });
+  const auto it = std::upper_bound(keys.begin(), keys.end(), t,
+                                   [](double x, const Key<cv::Point2d>& k) { return x < k.t; });
   const Key<cv::Point2d>& b = *it;
   const Key<cv::Point2d>& a = *(it - 1);
   const double w = b.t > a.t ? (t - a.t) / (b.t - a.t) : 1.0;
@@ -91,8 +91,8 @@ struct Parser {
     if (!n->is_integer()) return fail(join(where, k), std::string("expected an integer, got ") + type_name(*n));
     const auto v = n->value<std::int64_t>().value_or(0);
     if (v < lo || v > hi)
-      return fail(join(where, k), "value " + std::to_string(v) + " outside [" + std::to_string(lo) + ", " +
-                                      std::to_string(hi) + "]");
+      return fail(join(where, k),
+                  "value " + std::to_string(v) + " outside [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
     out = static_cast<int>(v);
     return true;
   }
@@ -121,8 +121,7 @@ struct Parser {
     if (!n) return true;
     const std::string key = join(where, k);
     const toml::array* a = n->as_array();
-    if (!a || a->size() != count)
-      return fail(key, "expected an array of " + std::to_string(count) + " numbers");
+    if (!a || a->size() != count) return fail(key, "expected an array of " + std::to_string(count) + " numbers");
     for (std::size_t i = 0; i < count; ++i)
       if (!num((*a)[i], key + "[" + std::to_string(i) + "]", out[i], lo, hi)) return false;
     return true;
@@ -195,7 +194,8 @@ constexpr std::pair<std::string_view, hal::ArmState> kArms[] = {{"down", hal::Ar
                                                                 {"waving", hal::ArmState::Waving}};
 constexpr std::pair<std::string_view, hal::HeadMotion> kMotions[] = {
     {"none", hal::HeadMotion::None}, {"nod", hal::HeadMotion::Nod}, {"shake", hal::HeadMotion::Shake}};
-constexpr std::pair<std::string_view, Wall> kWalls[] = {{"back", Wall::Back}, {"left", Wall::Left}, {"right", Wall::Right}};
+constexpr std::pair<std::string_view, Wall> kWalls[] = {
+    {"back", Wall::Back}, {"left", Wall::Left}, {"right", Wall::Right}};
 constexpr std::pair<std::string_view, PosterKind> kPosters[] = {
     {"skin", PosterKind::Skin}, {"face", PosterKind::Face}, {"pattern", PosterKind::Pattern}};
 constexpr std::pair<std::string_view, FaceSource> kFaceSources[] = {{"procedural", FaceSource::Procedural},
@@ -209,8 +209,9 @@ const toml::table* subtable(Parser& p, const toml::table& root, std::string_view
 }
 
 bool parse_person(Parser& p, const toml::table& t, const std::string& w, PersonSpec& ps) {
-  if (!p.known(t, w, {"id", "head_height_m", "skin_tone", "hair_color", "shirt_color", "trousers_color", "path",
-                      "trajectory", "yaw", "pitch", "motion", "smile", "left_arm", "right_arm"}))
+  if (!p.known(t, w,
+               {"id", "head_height_m", "skin_tone", "hair_color", "shirt_color", "trousers_color", "path", "trajectory",
+                "yaw", "pitch", "motion", "smile", "left_arm", "right_arm"}))
     return false;
   if (!p.integer(t, w, "id", ps.id, 0, 1 << 30) || !p.num(t, w, "head_height_m", ps.head_height_m, 0.8, 2.2) ||
       !p.integer(t, w, "skin_tone", ps.skin_tone, 0, 5) || !p.color(t, w, "hair_color", ps.hair_bgr) ||
@@ -239,8 +240,7 @@ bool parse_person(Parser& p, const toml::table& t, const std::string& w, PersonS
     const toml::table* tt = n->as_table();
     if (!tt) return p.fail(tw, "expected a table");
     if (!ps.path.empty()) return p.fail(tw, "give either path or trajectory, not both");
-    if (!p.known(*tt, tw, {"file", "id", "origin", "scale", "rotate_deg", "time_offset_s", "frame_rate"}))
-      return false;
+    if (!p.known(*tt, tw, {"file", "id", "origin", "scale", "rotate_deg", "time_offset_s", "frame_rate"})) return false;
     TrajectorySpec ts;
     double origin[2] = {ts.origin_x, ts.origin_z};
     if (!tt->get("file")) return p.fail(tw + ".file", "missing");
@@ -269,7 +269,9 @@ Result<std::vector<Key<cv::Point2d>>> load_trajectory(const TrajectorySpec& spec
   using R = Result<std::vector<Key<cv::Point2d>>>;
   std::ifstream in(spec.file);
   if (!in) return R::error("cannot open trajectory file '" + spec.file + "'");
-  struct Row { double frame, x, y; };
+  struct Row {
+    double frame, x, y;
+  };
   std::vector<Row> rows;
   std::string line;
   int lineno = 0;
@@ -299,7 +301,8 @@ Result<std::vector<Key<cv::Point2d>>> load_trajectory(const TrajectorySpec& spec
     const double dx = r.x - mx, dy = r.y - my;
     const double t = (r.frame - rows.front().frame) / spec.frame_rate + spec.time_offset_s;
     if (!out.empty() && !(t > out.back().t)) continue;  // duplicate frames
-    out.push_back({t, {spec.origin_x + spec.scale * (c * dx - s * dy), spec.origin_z + spec.scale * (s * dx + c * dy)}});
+    out.push_back({t,
+                   {spec.origin_x + spec.scale * (c * dx - s * dy), spec.origin_z + spec.scale * (s * dx + c * dy)}});
   }
   return out;
 }
@@ -333,13 +336,16 @@ Result<Scenario> parse_scenario(std::string_view text, const std::string& source
     CameraSpec& c = sc.camera;
     ok = p.known(*t, "camera", {"width", "height", "focal_px", "baseline_m", "height_m", "noise_sigma"}) &&
          p.integer(*t, "camera", "width", c.width, 16, 4096) && p.integer(*t, "camera", "height", c.height, 16, 4096) &&
-         p.num(*t, "camera", "focal_px", c.focal_px, 1, 1e5) && p.num(*t, "camera", "baseline_m", c.baseline_m, 0.001, 10) &&
-         p.num(*t, "camera", "height_m", c.height_m, 0.05, 10) && p.num(*t, "camera", "noise_sigma", c.noise_sigma, 0, 50);
+         p.num(*t, "camera", "focal_px", c.focal_px, 1, 1e5) &&
+         p.num(*t, "camera", "baseline_m", c.baseline_m, 0.001, 10) &&
+         p.num(*t, "camera", "height_m", c.height_m, 0.05, 10) &&
+         p.num(*t, "camera", "noise_sigma", c.noise_sigma, 0, 50);
   }
   if (const toml::table* t = subtable(p, root, "room", ok); ok && t) {
     RoomSpec& r = sc.room;
-    ok = p.known(*t, "room", {"width_m", "depth_m", "height_m", "wall_color", "floor_color", "ceiling_color",
-                              "texture_contrast"}) &&
+    ok = p.known(*t, "room",
+                 {"width_m", "depth_m", "height_m", "wall_color", "floor_color", "ceiling_color",
+                  "texture_contrast"}) &&
          p.num(*t, "room", "width_m", r.width_m, 0.5, 100) && p.num(*t, "room", "depth_m", r.depth_m, 0.5, 100) &&
          p.num(*t, "room", "height_m", r.height_m, 0.5, 20) && p.color(*t, "room", "wall_color", r.wall_bgr) &&
          p.color(*t, "room", "floor_color", r.floor_bgr) && p.color(*t, "room", "ceiling_color", r.ceiling_bgr) &&
@@ -347,7 +353,9 @@ Result<Scenario> parse_scenario(std::string_view text, const std::string& source
     if (ok && sc.camera.height_m >= r.height_m) ok = p.fail("camera.height_m", "camera must be below the ceiling");
   }
   if (const toml::table* t = subtable(p, root, "lighting", ok); ok && t) {
-    auto gain = [&p](const toml::array& e, const std::string& k, double& v) { return p.num(e[1], k + "[1]", v, 0, 10); };
+    auto gain = [&p](const toml::array& e, const std::string& k, double& v) {
+      return p.num(e[1], k + "[1]", v, 0, 10);
+    };
     ok = p.known(*t, "lighting", {"ambient", "diffuse", "gain"}) &&
          p.num(*t, "lighting", "ambient", sc.lighting.ambient, 0, 2) &&
          p.num(*t, "lighting", "diffuse", sc.lighting.diffuse, 0, 2) &&
@@ -377,7 +385,11 @@ Result<Scenario> parse_scenario(std::string_view text, const std::string& source
     const bool r = p.known(t, w, {"center", "size", "bottom", "color"}) && p.numbers(t, w, "center", c, 2, -100, 100) &&
                    p.numbers(t, w, "size", s, 3, 0.01, 100) && p.num(t, w, "bottom", b.bottom, 0, 10) &&
                    p.color(t, w, "color", b.bgr);
-    b.x = c[0]; b.z = c[1]; b.width = s[0]; b.height = s[1]; b.depth = s[2];
+    b.x = c[0];
+    b.z = c[1];
+    b.width = s[0];
+    b.height = s[1];
+    b.depth = s[2];
     sc.furniture.push_back(b);
     return r;
   });
@@ -397,7 +409,10 @@ Result<Scenario> parse_scenario(std::string_view text, const std::string& source
       if (r && fs == FaceSource::Genki && !std::filesystem::exists(sc.faces.dir + "/labels.csv"))
         r = p.fail(w + ".face_source", "genki faces need [faces] dir with labels.csv (have '" + sc.faces.dir + "')");
     }
-    po.u = c[0]; po.y = c[1]; po.width = s[0]; po.height = s[1];
+    po.u = c[0];
+    po.y = c[1];
+    po.width = s[0];
+    po.height = s[1];
     sc.posters.push_back(po);
     return r;
   });

@@ -51,7 +51,7 @@ cv::Vec3f Renderer::shade_room(int face, const cv::Vec3f& p, float px_m, float a
   for (std::size_t i = 0; i < sc_->posters.size(); ++i) {
     const PosterSpec& po = sc_->posters[i];
     if (po.wall != wall) continue;
-    const auto pu = static_cast<float>((static_cast<double>(u) - po.u) / po.width + 0.5);  // 0..1 left to right
+    const auto pu = static_cast<float>((static_cast<double>(u) - po.u) / po.width + 0.5);   // 0..1 left to right
     const auto pv = static_cast<float>((po.y - static_cast<double>(y)) / po.height + 0.5);  // 0..1 top to bottom
     if (pu < 0 || pu >= 1 || pv < 0 || pv >= 1) continue;
     // Side walls are seen edge-on: +z runs left-to-right on the left wall.

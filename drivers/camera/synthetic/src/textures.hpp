@@ -18,9 +18,7 @@ constexpr std::uint64_t mix64(std::uint64_t x) noexcept {
   x = (x ^ (x >> 27)) * 0x94D049BB133111EBull;
   return x ^ (x >> 31);
 }
-inline double unit01(std::uint64_t h) noexcept {
-  return static_cast<double>(h >> 11) * (1.0 / 9007199254740992.0);
-}
+inline double unit01(std::uint64_t h) noexcept { return static_cast<double>(h >> 11) * (1.0 / 9007199254740992.0); }
 
 inline constexpr int kTileSize = 256;  // power of two: coordinates wrap with a mask
 
@@ -38,7 +36,6 @@ cv::Mat make_procedural_face(cv::Vec3f skin, cv::Vec3f hair, bool smile, std::ui
 
 // A GENKI-4K crop (smiling or neutral by label, near-frontal, plausibly a
 // face) composed into a face texture. The pick depends only on seed.
-Result<cv::Mat> make_genki_face(const std::string& dir, bool smile, cv::Vec3f hair,
-                                std::uint64_t seed);
+Result<cv::Mat> make_genki_face(const std::string& dir, bool smile, cv::Vec3f hair, std::uint64_t seed);
 
 }  // namespace rapport::drivers::synthetic

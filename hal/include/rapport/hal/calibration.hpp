@@ -12,7 +12,7 @@ namespace rapport::hal {
 // Maps produced once at start, used per frame with cv::remap.
 struct RectificationMaps {
   cv::Mat left_x, left_y, right_x, right_y;  // CV_16SC2 / CV_16UC1 fixed point
-  bool identity = true;                       // already-rectified source: skip remap
+  bool identity = true;                      // already-rectified source: skip remap
 };
 
 // Calibration of a stereo pair. fx, fy, cx, cy and baseline describe the
@@ -33,9 +33,7 @@ struct StereoCalibration {
   Status validate() const;
 
   // Z = f*b/d. Callers mark d <= 0 as invalid before calling.
-  double depth_from_disparity(double disparity_px) const noexcept {
-    return fx * baseline_m / disparity_px;
-  }
+  double depth_from_disparity(double disparity_px) const noexcept { return fx * baseline_m / disparity_px; }
   double disparity_from_depth(double depth_m) const noexcept { return fx * baseline_m / depth_m; }
 
   Result<RectificationMaps> rectification_maps() const;

@@ -64,15 +64,13 @@ constexpr DriverEntry<typename D::Device> driver_entry() {
   e.name = D::kName;
   e.defaults = [] { return std::any(O{}); };
   e.parse = [](OptionReader& r, std::any& o) { D::parse(r, std::any_cast<O&>(o)); };
-  if constexpr (requires(O& o, const std::string& s) { D::apply_arg(o, s); })
+  if constexpr (requires(O & o, const std::string& s) { D::apply_arg(o, s); })
     e.apply_arg = [](std::any& o, const std::string& arg) { return D::apply_arg(std::any_cast<O&>(o), arg); };
-  if constexpr (requires(O& o) { D::run_fast(o); })
+  if constexpr (requires(O & o) { D::run_fast(o); })
     e.run_fast = [](std::any& o) { D::run_fast(std::any_cast<O&>(o)); };
   e.check = [](const std::any& o) {
-    if constexpr (requires(const O& x) { D::check(x); })
-      return D::check(std::any_cast<const O&>(o));
-    else
-      return Status::ok();
+    if constexpr (requires(const O& x) { D::check(x); }) return D::check(std::any_cast<const O&>(o));
+    else return Status::ok();
   };
   if constexpr (requires(const O& o) { D::files(o); })
     e.files = [](const std::any& o) { return D::files(std::any_cast<const O&>(o)); };

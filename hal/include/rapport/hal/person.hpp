@@ -20,12 +20,12 @@ struct Person {
   std::int32_t face_rect[4] = {0, 0, 0, 0};  // x, y, w, h
   float position_m[3] = {0.f, 0.f, 0.f};     // head centre, camera frame: x right, y down, z forward
   float distance_m = 0.f;
-  float angle_deg = 0.f;                     // bearing in the floor plane, + to the right
-  float confidence = 0.f;                    // the tracker's weight of its estimate, [0, 1]
-  float occluded_fraction = 0.f;             // of the projection, hidden by nearer people
+  float angle_deg = 0.f;          // bearing in the floor plane, + to the right
+  float confidence = 0.f;         // the tracker's weight of its estimate, [0, 1]
+  float occluded_fraction = 0.f;  // of the projection, hidden by nearer people
   std::uint32_t age_frames = 0;
-  float interest = 0.f;                      // [0, 1], from the cues
-  float human_response = 0.f;                // HR, [0, 1], from the cues
+  float interest = 0.f;        // [0, 1], from the cues
+  float human_response = 0.f;  // HR, [0, 1], from the cues
 };
 
 // One frame's people, nearest first.

@@ -29,13 +29,13 @@ const char* to_string(HeadMotion m) noexcept;
 // (OpenCV convention); the robot heading is +z.
 struct PersonTruth {
   int id = 0;
-  bool in_view = false;        // head centre projects inside the image
-  cv::Point2f head_px{};       // head-centre pixel
-  cv::Rect face_rect{};        // projected face rectangle
-  cv::Vec3f head_m{};          // 3D head centre, metres
-  float distance_m = 0.f;      // |head_m|
-  float yaw_deg = 0.f;         // + turns to the person's left (camera's right)
-  float pitch_deg = 0.f;       // + looks up
+  bool in_view = false;    // head centre projects inside the image
+  cv::Point2f head_px{};   // head-centre pixel
+  cv::Rect face_rect{};    // projected face rectangle
+  cv::Vec3f head_m{};      // 3D head centre, metres
+  float distance_m = 0.f;  // |head_m|
+  float yaw_deg = 0.f;     // + turns to the person's left (camera's right)
+  float pitch_deg = 0.f;   // + looks up
   bool smile = false;
   ArmState left_arm = ArmState::Down;
   ArmState right_arm = ArmState::Down;

@@ -34,13 +34,11 @@ inline constexpr int kTrackerSlots = hal::kMaxPeople;
 static_assert(static_cast<int>(Stage::Cues) - static_cast<int>(Stage::Track0) == kTrackerSlots);
 
 // The stages' names, as STATUS shows them; indexed by Stage.
-inline constexpr std::array<const char*, kStageCount> kStageNames = {
-    "acquire", "detect", "track0", "track1", "track2", "track3", "cues", "publish"};
+inline constexpr std::array<const char*, kStageCount> kStageNames = {"acquire", "detect", "track0", "track1",
+                                                                     "track2",  "track3", "cues",   "publish"};
 
 const char* stage_name(Stage s) noexcept;
-constexpr Stage tracker_stage(int slot) noexcept {
-  return static_cast<Stage>(static_cast<int>(Stage::Track0) + slot);
-}
+constexpr Stage tracker_stage(int slot) noexcept { return static_cast<Stage>(static_cast<int>(Stage::Track0) + slot); }
 
 // The frame rate and the stage budgets: the one definition of their
 // defaults ([pipeline] in rapportd.toml reads into it).
@@ -49,11 +47,11 @@ struct BudgetConfig {
   // Per stage, in stage order. At 15 fps (a 66.7 ms frame) 60 ms are
   // allotted, the rest is slack for the stages' jitter.
   std::array<double, kStageCount> stage_budget_ms = {
-      15.0,  // acquire: pick up the frame, rectify
-      15.0,  // detect: stereo, background, faces, FST1/FST2
-      5.0, 5.0, 5.0, 5.0,  // track0..3: one tracker each (the thesis' FLPF took 22.6 ms)
-      8.0,   // cues: pose, arms, nod/shake, smile, scores
-      2.0,   // publish: link, snapshot, report
+      15.0,                 // acquire: pick up the frame, rectify
+      15.0,                 // detect: stereo, background, faces, FST1/FST2
+      5.0,  5.0, 5.0, 5.0,  // track0..3: one tracker each (the thesis' FLPF took 22.6 ms)
+      8.0,                  // cues: pose, arms, nod/shake, smile, scores
+      2.0,                  // publish: link, snapshot, report
   };
   // False if fps <= 0, a budget is negative, or the stages exceed the frame.
   bool valid() const noexcept;
@@ -75,9 +73,7 @@ class [[nodiscard]] StageTimer {
  public:
   StageTimer(BudgetScheduler& s, Stage stage) noexcept;
   ~StageTimer() { stop(); }
-  StageTimer(StageTimer&& o) noexcept : sched_(o.sched_), stage_(o.stage_), start_(o.start_) {
-    o.sched_ = nullptr;
-  }
+  StageTimer(StageTimer&& o) noexcept : sched_(o.sched_), stage_(o.stage_), start_(o.start_) { o.sched_ = nullptr; }
   StageTimer(const StageTimer&) = delete;
   StageTimer& operator=(const StageTimer&) = delete;
   StageTimer& operator=(StageTimer&&) = delete;
@@ -177,8 +173,7 @@ class BudgetScheduler {
   std::uint64_t tracker_cuts_ = 0;
 };
 
-inline StageTimer::StageTimer(BudgetScheduler& s, Stage stage) noexcept
-    : sched_(&s), stage_(stage), start_(s.now()) {}
+inline StageTimer::StageTimer(BudgetScheduler& s, Stage stage) noexcept : sched_(&s), stage_(stage), start_(s.now()) {}
 
 inline std::int64_t StageTimer::stop() noexcept {
   if (sched_ == nullptr) return 0;

@@ -117,7 +117,7 @@ class FrameRing {
 
   // Read-only after init(), so this line stays shared by both threads.
   alignas(kCacheLine) std::vector<hal::StereoFrame> frames_;  // sized once in init()
-  bool asymmetric_ = false;  // membarrier() available: see wake_consumer()
+  bool asymmetric_ = false;                                   // membarrier() available: see wake_consumer()
   // Producer only; its own lines so drops do not disturb the line above.
   alignas(kCacheLine) hal::StereoFrame scratch_;
 
@@ -134,7 +134,7 @@ class FrameRing {
   // producer on every publish, so it must not share a line with anything
   // written per frame.
   alignas(kCacheLine) std::atomic<std::uint32_t> sleeping_{0};  // consumer: 1 while it may futex_wait
-  std::atomic<std::uint32_t> wake_seq_{0};  // the futex word; producer bumps it only to wake
+  std::atomic<std::uint32_t> wake_seq_{0};                      // the futex word; producer bumps it only to wake
 };
 
 template <typename OnSkip>

@@ -46,9 +46,7 @@ class LatencyHistogram {
   std::uint64_t count() const noexcept { return count_; }
   std::int64_t max_ns() const noexcept { return max_; }
   std::int64_t min_ns() const noexcept { return count_ ? min_ : 0; }
-  double mean_ns() const noexcept {
-    return count_ ? static_cast<double>(sum_) / static_cast<double>(count_) : 0.0;
-  }
+  double mean_ns() const noexcept { return count_ ? static_cast<double>(sum_) / static_cast<double>(count_) : 0.0; }
 
   // q in [0, 1]; 0 when empty. The value of rank ceil(q * count), reported at
   // its bin's centre and clamped to the exact [min, max].

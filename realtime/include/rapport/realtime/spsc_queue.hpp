@@ -66,8 +66,7 @@ struct SpscLayout<T, Capacity, true> {
 
 template <typename T, std::size_t Capacity>
 class SpscQueue {
-  static_assert(Capacity >= 2 && (Capacity & (Capacity - 1)) == 0,
-                "Capacity must be a power of two >= 2");
+  static_assert(Capacity >= 2 && (Capacity & (Capacity - 1)) == 0, "Capacity must be a power of two >= 2");
   static_assert(std::is_default_constructible_v<T>, "slots are constructed up front");
   static_assert(std::is_nothrow_copy_assignable_v<T>, "push/pop copy by assignment and never throw");
 

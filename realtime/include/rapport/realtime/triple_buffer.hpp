@@ -42,8 +42,7 @@ class TripleBuffer {
     // acquire of it via its exchange. acquire: the slot we get back may be
     // the reader's old front; its reads of that slot (ordered by the reader's
     // release in its exchange) happen-before our next writes into it.
-    const std::uint8_t old = middle_.exchange(static_cast<std::uint8_t>(back_ | kFresh),
-                                              std::memory_order_acq_rel);
+    const std::uint8_t old = middle_.exchange(static_cast<std::uint8_t>(back_ | kFresh), std::memory_order_acq_rel);
     back_ = static_cast<std::uint8_t>(old & kIndexMask);
   }
 
@@ -86,8 +85,8 @@ class TripleBuffer {
 
   Slot slots_[3]{};
   // The reader and writer each keep their own index on their own line.
-  alignas(kCacheLine) std::uint8_t back_ = 0;     // writer only
-  alignas(kCacheLine) std::uint8_t front_ = 1;    // reader only
+  alignas(kCacheLine) std::uint8_t back_ = 0;                // writer only
+  alignas(kCacheLine) std::uint8_t front_ = 1;               // reader only
   alignas(kCacheLine) std::atomic<std::uint8_t> middle_{2};  // shared; no fresh bit yet
 };
 

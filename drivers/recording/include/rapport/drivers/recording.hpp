@@ -62,7 +62,7 @@ class RecordingWriter {
 // One line of frames.jsonl, with paths resolved against the recording dir.
 struct RecordedFrame {
   std::uint64_t sequence = 0;
-  hal::Timestamp capture{};   // as recorded
+  hal::Timestamp capture{};  // as recorded
   std::uint32_t source_id = 0;
   std::string left_path, right_path, depth_path;  // depth_path empty: no depth
 };

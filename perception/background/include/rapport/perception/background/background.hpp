@@ -31,13 +31,13 @@ struct BackgroundConfig {
   // Colour. A feature is foreground when its deviation exceeds BOTH the
   // learnt spread times `*_sigmas` and the absolute floor: the learnt spread
   // of a static scene is just sensor noise, too tight for real use.
-  float luma_sigmas = 4.0f;        // intensity deviation, in learnt sigmas
-  float luma_floor = 12.0f;        // ... and at least this many grey levels (per channel mean)
-  float luma_relative = 0.15f;     // ... plus this fraction of the expected intensity
-                                   //     (local lighting that the global gain does not explain)
-  float chroma_sigmas = 4.0f;      // chromaticity distance, in learnt sigmas
-  float chroma_floor = 0.025f;     // ... and at least this distance in (r, g)
-  float dark_intensity = 30.0f;    // mean grey level below which chromaticity is noise: luma only
+  float luma_sigmas = 4.0f;      // intensity deviation, in learnt sigmas
+  float luma_floor = 12.0f;      // ... and at least this many grey levels (per channel mean)
+  float luma_relative = 0.15f;   // ... plus this fraction of the expected intensity
+                                 //     (local lighting that the global gain does not explain)
+  float chroma_sigmas = 4.0f;    // chromaticity distance, in learnt sigmas
+  float chroma_floor = 0.025f;   // ... and at least this distance in (r, g)
+  float dark_intensity = 30.0f;  // mean grey level below which chromaticity is noise: luma only
   // Where depth matches the background, colour must differ by this factor
   // more than usual to call the pixel foreground (a flat object on a wall).
   float depth_match_colour_factor = 2.0f;
@@ -65,9 +65,9 @@ struct BackgroundConfig {
 
   // Adaptation, per frame, at pixels classified background only (foreground
   // is never absorbed, so people standing still stay foreground).
-  float adapt_rate = 0.005f;       // mean/variance update rate (~13 s at 15 fps)
-  bool track_gain = true;          // follow a global lighting gain
-  bool morphology = true;          // 3x3 open then close of the mask
+  float adapt_rate = 0.005f;  // mean/variance update rate (~13 s at 15 fps)
+  bool track_gain = true;     // follow a global lighting gain
+  bool morphology = true;     // 3x3 open then close of the mask
 
   Status validate() const;
 };
@@ -105,10 +105,10 @@ class BackgroundModel {
   // learning the variances hold Welford sums of squares and depth_valid the
   // count of valid depth samples; after it, variances and the fraction.
   struct Planes {
-    std::vector<float> s, var_s;      // intensity B+G+R, gain-normalised
-    std::vector<float> r, g, var_c;   // chromaticity; var_c = E[dr^2 + dg^2]
-    std::vector<float> z, var_z;      // depth, metres; z <= 0: none seen yet
-    std::vector<float> depth_valid;   // fraction of frames with valid depth
+    std::vector<float> s, var_s;     // intensity B+G+R, gain-normalised
+    std::vector<float> r, g, var_c;  // chromaticity; var_c = E[dr^2 + dg^2]
+    std::vector<float> z, var_z;     // depth, metres; z <= 0: none seen yet
+    std::vector<float> depth_valid;  // fraction of frames with valid depth
   };
 
   BackgroundConfig config_;
@@ -118,7 +118,7 @@ class BackgroundModel {
   double gain_ = 1.0;
   double fraction_ = 0.0;
   Planes model_;
-  std::size_t stride_ = 0;                     // plane row length, padded
+  std::size_t stride_ = 0;                    // plane row length, padded
   std::vector<float> row_s_, row_r_, row_g_;  // one row's features
   std::vector<float> row_z_;                  // one row's depth (zeros: colour only)
   std::vector<std::uint8_t> row_out_;

@@ -40,9 +40,9 @@ struct BaselineInputs {
 };
 
 struct BaselineEstimate {
-  bool ok = false;          // false: no estimate this frame (lost, bad input, not started); the rest is the last one
-  cv::Rect face_rect{};     // the tracker's own rectangle (not clipped to the image)
-  cv::Point2f head_px{};    // head-ellipse centre, comparable with PersonTruth::head_px
+  bool ok = false;        // false: no estimate this frame (lost, bad input, not started); the rest is the last one
+  cv::Rect face_rect{};   // the tracker's own rectangle (not clipped to the image)
+  cv::Point2f head_px{};  // head-ellipse centre, comparable with PersonTruth::head_px
 };
 
 struct NummiaroConfig {

@@ -27,8 +27,8 @@
 #include "rapport/hal/calibration.hpp"
 #include "rapport/hal/person.hpp"
 #include "rapport/hal/status.hpp"
-#include "rapport/perception/people/occlusion_map.hpp"
 #include "rapport/perception/detection/detection_frame.hpp"
+#include "rapport/perception/people/occlusion_map.hpp"
 #include "rapport/perception/people/projection.hpp"
 #include "rapport/perception/tracking/track.hpp"
 
@@ -53,7 +53,7 @@ struct CueFrame {
   const cv::Mat* depth = nullptr;       // metres, CV_32FC1, NaN unknown
   const cv::Mat* foreground = nullptr;  // CV_8UC1
   const OcclusionMap* occlusion = nullptr;
-  std::span<const FaceReport> faces;    // this frame's candidates, nearest first
+  std::span<const FaceReport> faces;  // this frame's candidates, nearest first
 };
 
 // One reported person. `slot` indexes the cue's per-person state: stable

@@ -43,14 +43,14 @@ inline const char* to_string(FaceOutcome o) noexcept {
 struct FaceReport {
   cv::Rect rect{};
   int neighbours = 0;
-  float depth_m = 0.f;          // Z(DF), NaN for NoDepth
-  cv::Point2f head_px{};        // head-ellipse centre
-  cv::Point3f position_m{};     // head centre, camera frame
+  float depth_m = 0.f;       // Z(DF), NaN for NoDepth
+  cv::Point2f head_px{};     // head-ellipse centre
+  cv::Point3f position_m{};  // head centre, camera frame
   PersonProjection projection{};
   ProjectionMeasures measures{};
   TestVerdict verdict{};
   FaceOutcome outcome = FaceOutcome::NoDepth;
-  std::uint8_t label = 0;       // occlusion-map label when Accepted
+  std::uint8_t label = 0;  // occlusion-map label when Accepted
 };
 
 struct DetectionTimings {

@@ -14,12 +14,12 @@
 
 #include <opencv2/core.hpp>
 
-#include "rapport/perception/fuzzy/engine.hpp"
 #include "rapport/hal/calibration.hpp"
 #include "rapport/hal/status.hpp"
 #include "rapport/perception/background/background.hpp"
 #include "rapport/perception/detection/detection_frame.hpp"
 #include "rapport/perception/faces/face_detector.hpp"
+#include "rapport/perception/fuzzy/engine.hpp"
 #include "rapport/perception/people/occlusion_map.hpp"
 #include "rapport/perception/people/person_tests.hpp"
 #include "rapport/perception/people/projection.hpp"

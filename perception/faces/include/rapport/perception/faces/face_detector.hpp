@@ -25,8 +25,8 @@ struct FaceDetectorConfig {
   // but lets more faces fall between levels (rapport-eval detect on
   // tests/scenarios/detect_*.toml scores the trade).
   float scale_factor = 1.1f;
-  int min_neighbours = 3;         // grouping, as in detectMultiScale: a face needs MORE than this many raw hits
-  float min_distance_m = 0.5f;    // working range; with face_width_m and f it bounds face sizes in px
+  int min_neighbours = 3;       // grouping, as in detectMultiScale: a face needs MORE than this many raw hits
+  float min_distance_m = 0.5f;  // working range; with face_width_m and f it bounds face sizes in px
   float max_distance_m = 5.0f;
   // Metric width of a detection window on a face: the mean width of
   // frontalface_default's rects on synthetic GENKI faces at 0.8-2 m, which
@@ -39,9 +39,10 @@ struct FaceDetectorConfig {
   // (rapport-eval detect); FaceWidth.MeasuredOnSyntheticFaces checks that it
   // covers three standard deviations of the measured width.
   float width_tolerance = 0.25f;
-  bool depth_gate = true;         // needs a depth image; windows whose centre depth is unknown: see below
-  bool search_unknown_depth = false; // evaluate windows whose depth is unknown (slower)
-  bool upscale_small_faces = true;   // faces smaller than the cascade window (far people) are searched in a 2x upscaled image, only where depth says a far face could be
+  bool depth_gate = true;             // needs a depth image; windows whose centre depth is unknown: see below
+  bool search_unknown_depth = false;  // evaluate windows whose depth is unknown (slower)
+  bool upscale_small_faces =
+      true;  // faces smaller than the cascade window (far people) are searched in a 2x upscaled image, only where depth says a far face could be
   int max_candidates = 16;
   // Height gate (with depth): a face centre lies between these heights above
   // the floor -- sitting to tall standing -- for a level camera mounted
@@ -67,9 +68,9 @@ struct FaceDetectorConfig {
 };
 
 struct FaceCandidate {
-  cv::Rect rect;               // in input-image pixels
-  int neighbours = 0;          // raw detections grouped into it
-  float depth_m = NAN;         // depth at the rect centre (NaN: no depth image or unknown there)
+  cv::Rect rect;        // in input-image pixels
+  int neighbours = 0;   // raw detections grouped into it
+  float depth_m = NAN;  // depth at the rect centre (NaN: no depth image or unknown there)
 };
 
 // Of the last detect() call.
@@ -95,8 +96,7 @@ class FaceDetector {
   // Loads the cascade, preallocates every buffer for images of `image_size`.
   // principal_y_px: the optical centre's row, for the height gate (NaN: the
   // image centre).
-  Status init(const FaceDetectorConfig& config, cv::Size image_size, double focal_px,
-              double principal_y_px = NAN);
+  Status init(const FaceDetectorConfig& config, cv::Size image_size, double focal_px, double principal_y_px = NAN);
   // gray: CV_8UC1 reference image of image_size. depth: CV_32F metres (NaN unknown) or empty = no depth gate.
   // foreground: CV_8UC1 (non-zero = foreground) or empty = no foreground gate (window centre must be foreground when given).
   // No heap allocation after the first call. Returns candidates sorted by size (largest first), at most max_candidates.

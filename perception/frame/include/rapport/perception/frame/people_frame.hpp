@@ -24,12 +24,12 @@
 
 #include "rapport/hal/calibration.hpp"
 #include "rapport/hal/person.hpp"
-#include "rapport/hal/stereo_frame.hpp"
 #include "rapport/hal/status.hpp"
+#include "rapport/hal/stereo_frame.hpp"
 #include "rapport/perception/cues/cue.hpp"
 #include "rapport/perception/detection/detection_frame.hpp"
-#include "rapport/perception/frame/frame_budget.hpp"
 #include "rapport/perception/detection/people_detector.hpp"
+#include "rapport/perception/frame/frame_budget.hpp"
 #include "rapport/perception/tracking/people_tracker.hpp"
 
 namespace rapport::perception {
@@ -37,7 +37,7 @@ namespace rapport::perception {
 struct PeopleFrameConfig {
   bool detection = true;  // off: run() does nothing and reports nobody
   DetectionConfig detector;
-  bool tracking = true;   // off: faces are tested, nobody is followed
+  bool tracking = true;  // off: faces are tested, nobody is followed
   TrackingConfig tracker;
 };
 
@@ -51,9 +51,9 @@ Result<PeopleRuleBases> load_people_rule_bases(const std::string& dir);
 
 // Since init().
 struct FrameTotals {
-  std::uint64_t frames = 0;  // frames detection ran on
-  std::uint64_t faces = 0;   // candidates reported
-  std::uint64_t errors = 0;  // frames whose images did not fit
+  std::uint64_t frames = 0;                                 // frames detection ran on
+  std::uint64_t faces = 0;                                  // candidates reported
+  std::uint64_t errors = 0;                                 // frames whose images did not fit
   std::array<std::uint64_t, kFaceOutcomeCount> outcomes{};  // by FaceOutcome
   TrackingTotals tracking{};
   std::uint64_t particle_cuts = 0;  // tracker steps given fewer particles than configured
@@ -62,9 +62,9 @@ struct FrameTotals {
 };
 
 struct FrameResult {
-  bool detected = false;    // depth, foreground and faces were computed
+  bool detected = false;     // depth, foreground and faces were computed
   DetectionFrame detection;  // faces (views into the detector), valid until the next run()
-  hal::People people;       // reported, nearest first
+  hal::People people;        // reported, nearest first
 };
 
 class PeopleFrame {
@@ -80,9 +80,8 @@ class PeopleFrame {
   // `cues` (the production table, or a test's). Allocates everything.
   // `rules` are needed when detection is on.
   Status init(const PeopleFrameConfig& config, const hal::StereoCalibration& calib,
-              std::optional<PeopleRuleBases> rules,
-              std::span<const cues::CueEntry> cues, const cues::CueSetup& cue_setup,
-              PeopleDetector* shared = nullptr);
+              std::optional<PeopleRuleBases> rules, std::span<const cues::CueEntry> cues,
+              const cues::CueSetup& cue_setup, PeopleDetector* shared = nullptr);
 
   // The whole frame, rectified (left and right CV_8UC3).
   const FrameResult& run(const hal::StereoFrame& frame, FrameBudget& budget) noexcept;
@@ -119,7 +118,7 @@ class PeopleFrame {
   std::array<std::unique_ptr<cues::Cue>, kMaxCues> cues_;
   std::size_t cue_count_ = 0;
   std::array<std::int64_t, kMaxCues> cue_cost_ns_{};  // recent cost of one person, per cue
-  std::array<int, hal::kMaxPeople> slot_ids_{};      // the track id each cue slot last saw
+  std::array<int, hal::kMaxPeople> slot_ids_{};       // the track id each cue slot last saw
   std::array<int, hal::kMaxPeople> reported_slots_{};
   FrameResult result_{};
   FrameTotals totals_{};

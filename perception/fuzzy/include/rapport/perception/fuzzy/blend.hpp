@@ -37,9 +37,8 @@ inline double max_defined(double a, double b) noexcept {
 // term set, so the FCL file stays the single definition of "close"/"far".
 class DistanceBlend {
  public:
-  static Result<DistanceBlend> from(const Engine& engine, std::string_view input,
-                                    std::string_view near_term, std::string_view far_term,
-                                    bool normalized = false);
+  static Result<DistanceBlend> from(const Engine& engine, std::string_view input, std::string_view near_term,
+                                    std::string_view far_term, bool normalized = false);
   // mu_near(d) * near_value + mu_far(d) * far_value (or normalised).
   double operator()(double distance, double near_value, double far_value) const noexcept {
     const double mn = near_.membership(distance), mf = far_.membership(distance);

@@ -12,8 +12,8 @@
 #include <string_view>
 #include <vector>
 
-#include "rapport/perception/fuzzy/term.hpp"
 #include "rapport/hal/status.hpp"
+#include "rapport/perception/fuzzy/term.hpp"
 
 namespace rapport::fuzzy {
 
@@ -129,15 +129,13 @@ class Workspace {
 class Engine {
  public:
   // Validates and compiles; rejects the whole engine on any inconsistency.
-  static Result<Engine> create(std::string name, std::vector<InputVariable> inputs,
-                               std::vector<OutputVariable> outputs, std::vector<RuleBlock> blocks,
-                               Integration integration = Integration::sampled);
+  static Result<Engine> create(std::string name, std::vector<InputVariable> inputs, std::vector<OutputVariable> outputs,
+                               std::vector<RuleBlock> blocks, Integration integration = Integration::sampled);
 
   Workspace make_workspace() const;
 
   // inputs in input-variable order, outputs in output-variable order.
-  EvalStatus evaluate(std::span<const double> inputs, std::span<double> outputs,
-                      Workspace& ws) const noexcept;
+  EvalStatus evaluate(std::span<const double> inputs, std::span<double> outputs, Workspace& ws) const noexcept;
 
   // Reconfiguration (allocates; not for the hot path). Workspaces made before
   // a resolution change are refused (bad_arguments) until remade.
@@ -160,7 +158,7 @@ class Engine {
  private:
   struct CompiledOp {
     RuleOp::Kind kind;
-    std::uint32_t mu;  // index into the workspace membership array
+    std::uint32_t mu;      // index into the workspace membership array
     double offset, scale;  // value = offset + scale * mu: NOT is 1 - mu
   };
   // Nearly every rule is one proposition or a pure AND / pure OR: those are
@@ -192,12 +190,12 @@ class Engine {
     std::uint32_t degree_offset = 0;  // per-term degrees (merge mode)
     std::uint32_t act_offset = 0;     // per-rule activations (list mode)
     std::uint32_t act_capacity = 0;
-    bool merge = true;  // max aggregation: one degree per term is exact
+    bool merge = true;      // max aggregation: one degree per term is exact
     bool weighted = false;  // COGS
     TNorm implication = TNorm::minimum;
     // Sampled mode: x_i = min + (i + 0.5) dx and each term sampled there.
-    std::uint32_t sample_offset = 0;  // into sample_x_
-    std::uint32_t table_offset = 0;   // into samples_ (terms x resolution)
+    std::uint32_t sample_offset = 0;                         // into sample_x_
+    std::uint32_t table_offset = 0;                          // into samples_ (terms x resolution)
     std::vector<std::uint32_t> support_first, support_last;  // nonzero samples per term
     // Exact mode: each term's outline clipped to the range.
     std::vector<std::uint32_t> knot_begin, knot_end;
@@ -226,7 +224,7 @@ class Engine {
   std::vector<std::uint32_t> mu_offset_;  // per input
   std::vector<InputPlan> input_plans_;
   std::vector<double> breakpoints_, coefs_;
-  std::vector<Term> flat_terms_;          // input terms, in mu order
+  std::vector<Term> flat_terms_;  // input terms, in mu order
   std::vector<CompiledOp> ops_;
   std::vector<CompiledRule> rules_;
   std::vector<Conclusion> conclusions_;

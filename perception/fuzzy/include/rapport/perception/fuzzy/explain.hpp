@@ -21,7 +21,7 @@ struct RuleExplanation {
 struct OutputExplanation {
   std::string name;
   double value = kNaN;
-  bool used_default = false;                       // no rule concluded on it
+  bool used_default = false;                                // no rule concluded on it
   std::vector<std::pair<std::string, double>> activations;  // term, degree
   // The aggregated fuzzy set sampled at the output's resolution (x_i, mu_i);
   // for COGS outputs the fired singletons (z, summed weight).

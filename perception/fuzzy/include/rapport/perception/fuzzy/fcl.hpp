@@ -9,8 +9,8 @@
 #include <string>
 #include <string_view>
 
-#include "rapport/perception/fuzzy/engine.hpp"
 #include "rapport/hal/status.hpp"
+#include "rapport/perception/fuzzy/engine.hpp"
 
 namespace rapport::fuzzy {
 
@@ -19,8 +19,7 @@ struct FclOptions {
   int resolution = 100;  // samples per integral output (fuzzylite's default)
 };
 
-Result<Engine> parse_fcl(std::string_view text, std::string_view source_name = "<fcl>",
-                         const FclOptions& options = {});
+Result<Engine> parse_fcl(std::string_view text, std::string_view source_name = "<fcl>", const FclOptions& options = {});
 Result<Engine> load_fcl(const std::string& path, const FclOptions& options = {});
 
 // Rule base `name` ("FST1"): dir/NAME.fcl, or with an empty `dir` the

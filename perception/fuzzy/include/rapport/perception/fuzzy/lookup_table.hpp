@@ -12,8 +12,8 @@
 #include <span>
 #include <vector>
 
-#include "rapport/perception/fuzzy/engine.hpp"
 #include "rapport/hal/status.hpp"
+#include "rapport/perception/fuzzy/engine.hpp"
 
 namespace rapport::fuzzy {
 

@@ -106,21 +106,23 @@ inline double Term::membership(double x) const noexcept {
       else if (p[0] < p[1]) mu = x <= p[0] ? 0.0 : x >= p[1] ? 1.0 : (x - p[0]) / (p[1] - p[0]);
       else mu = x >= p[0] ? 0.0 : x <= p[1] ? 1.0 : (p[0] - x) / (p[0] - p[1]);
       break;
-    case TermKind::rectangle:
-      mu = (x >= p[0] && x <= p[1]) ? 1.0 : 0.0;
-      break;
+    case TermKind::rectangle: mu = (x >= p[0] && x <= p[1]) ? 1.0 : 0.0; break;
     case TermKind::gaussian: {
       const double d = x - p[0];
       mu = std::exp(-(d * d) / (2.0 * p[1] * p[1]));
       break;
     }
-    case TermKind::singleton:
-      mu = x == p[0] ? 1.0 : 0.0;
-      break;
+    case TermKind::singleton: mu = x == p[0] ? 1.0 : 0.0; break;
     case TermKind::discrete: {
       const std::size_t n = points_.size();
-      if (x <= points_[0].x) { mu = points_[0].y; break; }
-      if (x >= points_[n - 1].x) { mu = points_[n - 1].y; break; }
+      if (x <= points_[0].x) {
+        mu = points_[0].y;
+        break;
+      }
+      if (x >= points_[n - 1].x) {
+        mu = points_[n - 1].y;
+        break;
+      }
       std::size_t i = 1;
       while (points_[i].x <= x) ++i;  // first knot right of x (exists: x < last)
       const Knot& a = points_[i - 1];

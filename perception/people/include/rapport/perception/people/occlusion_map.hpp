@@ -39,7 +39,9 @@ struct Silhouette {
 
 class OcclusionMap {
  public:
-  static constexpr int kMaxPeople = 16;
+  // Silhouettes one frame can hold: the tracked people and the new faces
+  // accepted after them (labels 1..kMaxLabels).
+  static constexpr int kMaxLabels = 16;
 
   Status init(cv::Size size, const SilhouetteConfig& config, const hal::StereoCalibration& calib);
   // Starts a frame: nobody drawn. Clears only what the last frame touched.
@@ -52,7 +54,7 @@ class OcclusionMap {
   // Draws a person: seeds with every foreground pixel of the projection whose
   // depth fits, grows 8-connected over foreground pixels of fitting depth
   // that nobody has claimed yet. Bounded by the reach box. `label` must be in
-  // 1..kMaxPeople and unused this frame; returns the silhouette (pixels = 0 if
+  // 1..kMaxLabels and unused this frame; returns the silhouette (pixels = 0 if
   // nothing fitted or the label is invalid).
   Silhouette draw(std::uint8_t label, const PersonProjection& p, const cv::Mat& foreground,
                   const cv::Mat& depth) noexcept;
@@ -68,7 +70,7 @@ class OcclusionMap {
   cv::Mat labels_;
   std::vector<std::int32_t> queue_;  // sized w*h at init: the fill never allocates
   cv::Rect dirty_{};
-  std::array<Silhouette, kMaxPeople> drawn_{};
+  std::array<Silhouette, kMaxLabels> drawn_{};
   std::size_t count_ = 0;
 };
 

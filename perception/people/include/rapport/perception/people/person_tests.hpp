@@ -10,8 +10,8 @@
 
 #include <opencv2/core.hpp>
 
-#include "rapport/perception/fuzzy/engine.hpp"
 #include "rapport/hal/status.hpp"
+#include "rapport/perception/fuzzy/engine.hpp"
 #include "rapport/perception/people/occlusion_map.hpp"
 #include "rapport/perception/people/projection.hpp"
 
@@ -19,11 +19,11 @@ namespace rapport::perception {
 
 // What the tests read from RP_ri(DF) / RP_di(DF) (the same pixels here).
 struct ProjectionMeasures {
-  std::int32_t pixels = 0;           // in-image pixels of the head and torso ellipses
-  float foreground_ratio = 0.f;      // FST1 ForegroundPixels
-  float stereo_ratio = 0.f;          // FST1 StereoPixels
-  float non_occluded_ratio = 0.f;    // FST1 NonOccludedPixels
-  float face_depth_m = NAN;          // FST2 Depth: Z(DF)
+  std::int32_t pixels = 0;         // in-image pixels of the head and torso ellipses
+  float foreground_ratio = 0.f;    // FST1 ForegroundPixels
+  float stereo_ratio = 0.f;        // FST1 StereoPixels
+  float non_occluded_ratio = 0.f;  // FST1 NonOccludedPixels
+  float face_depth_m = NAN;        // FST2 Depth: Z(DF)
   // Eq. 3.11 and the spread, over the foreground pixels with a depth that no
   // nearer person hides: the distance image the thesis reads is
   // background-subtracted (its Fig. 3.4e), the background around a person is
@@ -40,9 +40,8 @@ struct ProjectionMeasures {
 // nothing nearby matched.
 float face_depth(const cv::Rect& face, const cv::Mat& depth) noexcept;
 
-ProjectionMeasures measure_projection(const PersonProjection& p, float face_depth_m,
-                                      const cv::Mat& foreground, const cv::Mat& depth,
-                                      const OcclusionMap& occlusion) noexcept;
+ProjectionMeasures measure_projection(const PersonProjection& p, float face_depth_m, const cv::Mat& foreground,
+                                      const cv::Mat& depth, const OcclusionMap& occlusion) noexcept;
 
 struct TestVerdict {
   float visible_person = 0.f;  // FST1 output

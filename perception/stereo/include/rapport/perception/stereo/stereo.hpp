@@ -22,13 +22,13 @@ struct StereoConfig {
   int num_disparities = 80;  // multiple of 16; 80 px at f=400, b=0.12 reaches 0.6 m
   int block_size = 9;        // odd; SAD window (BM, Sad) or matched block (SGBM)
   int min_disparity = 0;
-  int uniqueness_ratio = 10;     // % margin of the best cost over the second best
-  int texture_threshold = 10;    // BM, Sad: reject windows with less texture than this
-  int speckle_window = 100;      // remove disparity islands smaller than this (0 = off)
-  int speckle_range = 2;         // ... whose disparities vary by at most this
-                                 // (px; cv::StereoBM reads it as 1/16 px)
-  int prefilter_cap = 31;        // x-Sobel clipped to +-cap (BM, Sad)
-  int disp12_max_diff = 1;       // left-right consistency, px (-1 = off)
+  int uniqueness_ratio = 10;   // % margin of the best cost over the second best
+  int texture_threshold = 10;  // BM, Sad: reject windows with less texture than this
+  int speckle_window = 100;    // remove disparity islands smaller than this (0 = off)
+  int speckle_range = 2;       // ... whose disparities vary by at most this
+                               // (px; cv::StereoBM reads it as 1/16 px)
+  int prefilter_cap = 31;      // x-Sobel clipped to +-cap (BM, Sad)
+  int disp12_max_diff = 1;     // left-right consistency, px (-1 = off)
 
   // Sad keeps window sums in int16: block_size^2 * 2 * prefilter_cap < 32767
   // (e.g. block 15 with cap 63, block 21 with cap 31).
@@ -54,8 +54,7 @@ class StereoMatcher {
   StereoMatcher(const StereoMatcher&) = delete;
   StereoMatcher& operator=(const StereoMatcher&) = delete;
 
-  Status init(const StereoConfig& config, const hal::StereoCalibration& calib,
-              Reference reference = Reference::Right);
+  Status init(const StereoConfig& config, const hal::StereoCalibration& calib, Reference reference = Reference::Right);
 
   // left, right: rectified CV_8UC3 (BGR) or CV_8UC1 images of the calibrated size.
   Status compute(const cv::Mat& left, const cv::Mat& right);
@@ -83,11 +82,11 @@ class StereoMatcher {
 
 // Bad-pixel rates against a ground-truth disparity (0 = unknown in truth).
 struct DisparityScore {
-  double bad1 = 0.0;      // |d - gt| > 1 px, unmatched counted as bad
-  double bad2 = 0.0;      // |d - gt| > 2 px, unmatched counted as bad
+  double bad1 = 0.0;          // |d - gt| > 1 px, unmatched counted as bad
+  double bad2 = 0.0;          // |d - gt| > 2 px, unmatched counted as bad
   double bad1_matched = 0.0;  // the same over matched pixels only
   double bad2_matched = 0.0;
-  double density = 0.0;   // matched / truth pixels
+  double density = 0.0;  // matched / truth pixels
   std::int64_t pixels = 0;
 };
 DisparityScore score_disparity(const cv::Mat& disparity, const cv::Mat& truth_disparity, int border = 0);

@@ -142,7 +142,6 @@ struct AccumulateOptions {
 // skip that test. Returns the pixels counted, or -1 (nothing added) when an
 // image's type or size does not match. h.count should be the layout's size.
 int accumulate(ColourHistogram& h, const cv::Mat& bins, const Ellipse& e, const cv::Mat* labels,
-               std::uint8_t self_label, const cv::Mat* foreground,
-               const AccumulateOptions& options = {}) noexcept;
+               std::uint8_t self_label, const cv::Mat* foreground, const AccumulateOptions& options = {}) noexcept;
 
 }  // namespace rapport::perception

@@ -26,10 +26,10 @@
 
 #include "rapport/hal/calibration.hpp"
 #include "rapport/hal/status.hpp"
+#include "rapport/perception/people/projection.hpp"
 #include "rapport/perception/tracking/colour_model.hpp"
 #include "rapport/perception/tracking/flpf.hpp"  // FrameInputs, StepResult
 #include "rapport/perception/tracking/particle_rng.hpp"
-#include "rapport/perception/people/projection.hpp"
 #include "rapport/perception/tracking/track.hpp"
 
 namespace rapport::perception {
@@ -102,17 +102,17 @@ struct CondensationConfig {
 // Pixel counts are of the sampled grid times stride^2, i.e. image pixels.
 struct CondensationObservation {
   cv::Point2f head_px{};
-  float face_depth_m = 0.f;                  // of the hypothesis: Z - head_depth_m / 2
-  float surface_depth_m = 0.f;               // what mu_z should read: Z - 0.8 head_depth_m / 2
-  float head_rho = 0.f, torso_rho = 0.f;     // Bhattacharyya vs the track's models
+  float face_depth_m = 0.f;                     // of the hypothesis: Z - head_depth_m / 2
+  float surface_depth_m = 0.f;                  // what mu_z should read: Z - 0.8 head_depth_m / 2
+  float head_rho = 0.f, torso_rho = 0.f;        // Bhattacharyya vs the track's models
   float head_mu_z_m = NAN, torso_mu_z_m = NAN;  // Eq. 3.5; NaN without stereo
-  int head_pixels = 0, head_stereo = 0;      // non-occluded, and of those with stereo
+  int head_pixels = 0, head_stereo = 0;         // non-occluded, and of those with stereo
   int torso_pixels = 0, torso_stereo = 0;
-  float fitting = 1.f;                       // Eq. 3.8: 0 = the border lies on edges
+  float fitting = 1.f;  // Eq. 3.8: 0 = the border lies on edges
   float head_term = 0.f, torso_term = 0.f, gradient_term = 0.f;
-  float weight = 0.f;                        // head_term * torso_term * gradient_term
-  float log_weight = -INFINITY;              // its log, which step() weighs by
-  bool early_stopped = false;                // torso and gradient not computed
+  float weight = 0.f;            // head_term * torso_term * gradient_term
+  float log_weight = -INFINITY;  // its log, which step() weighs by
+  bool early_stopped = false;    // torso and gradient not computed
 };
 
 class CondensationTracker {
@@ -146,8 +146,8 @@ class CondensationTracker {
 
   // The terms of a head-centre hypothesis (camera frame, metres) for `track`
   // with depth confidences lambda_h, lambda_t; for tests and diagnostics.
-  CondensationObservation observe(const Track& track, const FrameInputs& in, cv::Point3f head_m,
-                                  float lambda_h = 1.f, float lambda_t = 1.f) noexcept;
+  CondensationObservation observe(const Track& track, const FrameInputs& in, cv::Point3f head_m, float lambda_h = 1.f,
+                                  float lambda_t = 1.f) noexcept;
 
   const CondensationConfig& config() const noexcept { return config_; }
   // The set of `label` after the last step (resampled, so equal weights).
@@ -178,8 +178,8 @@ class CondensationTracker {
   cv::Point2f project(cv::Point3f head_m) const noexcept;
   float face_depth_of(cv::Point3f head_m) const noexcept { return head_m.z - 0.5f * config_.body.head_depth_m; }
   int stride_for(const Ellipse& e) const noexcept;
-  EllipseStats measure(const Ellipse& e, const ColourHistogram& model, ColourHistogram& obs,
-                       const FrameInputs& in, std::uint8_t self, float surface_m) const noexcept;
+  EllipseStats measure(const Ellipse& e, const ColourHistogram& model, ColourHistogram& obs, const FrameInputs& in,
+                       std::uint8_t self, float surface_m) const noexcept;
   float fitting(const Ellipse& e, const FrameInputs& in, std::uint8_t self) const noexcept;
   // The measurements of a hypothesis; the terms need lambda, so finish() adds them.
   CondensationObservation measure_hypothesis(const Track& track, const FrameInputs& in, cv::Point3f head_m,
@@ -200,8 +200,8 @@ class CondensationTracker {
   std::array<cv::Point3f, CondensationConfig::kMaxParticles> eval_pos_{}, eval_vel_{};
   std::array<CondensationObservation, CondensationConfig::kMaxParticles> obs_{};
   std::array<double, CondensationConfig::kMaxParticles> rel_{};  // weights relative to the best
-  EllipseStats est_head_{}, est_torso_{};  // of the last measure_hypothesis, for the model update
-  bool gradients_ = false;                 // this frame's step() has gradients
+  EllipseStats est_head_{}, est_torso_{};                        // of the last measure_hypothesis, for the model update
+  bool gradients_ = false;                                       // this frame's step() has gradients
   float lambda_h_ = 0.f, lambda_t_ = 0.f;
   bool ready_ = false;
 };

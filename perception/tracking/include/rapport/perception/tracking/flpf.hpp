@@ -23,22 +23,22 @@
 
 #include <opencv2/core.hpp>
 
-#include "rapport/perception/fuzzy/engine.hpp"
 #include "rapport/hal/calibration.hpp"
 #include "rapport/hal/status.hpp"
+#include "rapport/perception/fuzzy/engine.hpp"
+#include "rapport/perception/people/occlusion_map.hpp"
+#include "rapport/perception/people/projection.hpp"
 #include "rapport/perception/tracking/colour_model.hpp"
 #include "rapport/perception/tracking/flpf_rule_bases.hpp"
-#include "rapport/perception/people/occlusion_map.hpp"
 #include "rapport/perception/tracking/particle_rng.hpp"
-#include "rapport/perception/people/projection.hpp"
 #include "rapport/perception/tracking/track.hpp"
 
 namespace rapport::perception {
 
 struct FlpfConfig {
   static constexpr int kMaxParticles = 256;
-  int particles = 50;      // J (thesis: 50)
-  float sigma_px = 30.f;   // propagation noise N(0, sigma) in x and y (thesis: 30 px)
+  int particles = 50;     // J (thesis: 50)
+  float sigma_px = 30.f;  // propagation noise N(0, sigma) in x and y (thesis: 30 px)
   // Short-cut (Fig. 3.8 step 1): the closest detected face is taken when its
   // head is within beta of the last head and its own weight pi_0 > gamma.
   // 15 px is about half a face width at 2.3 m (f = 400 px): far enough for a
@@ -112,11 +112,11 @@ struct FrameInputs {
 };
 
 struct StepResult {
-  bool valid = false;       // inputs usable and the track active; otherwise the track is untouched
-  bool shortcut = false;    // the closest detected face was taken (no particles drawn)
-  bool lost = false;        // every weight was 0: position kept
-  int evaluated = 0;        // particles weighed (pi_0 is not one of them)
-  float pi0 = -1.f;         // the closest face's weight when the short-cut was tried
+  bool valid = false;     // inputs usable and the track active; otherwise the track is untouched
+  bool shortcut = false;  // the closest detected face was taken (no particles drawn)
+  bool lost = false;      // every weight was 0: position kept
+  int evaluated = 0;      // particles weighed (pi_0 is not one of them)
+  float pi0 = -1.f;       // the closest face's weight when the short-cut was tried
   float best_weight = 0.f;
   float mean_weight = 0.f;
 };
@@ -162,8 +162,7 @@ class FlpfTracker {
   static constexpr int kMaxFaces = 32;
   using Rng = ParticleRng;
   bool inputs_ok(const FrameInputs& in) const noexcept;
-  float measure_depth(cv::Point2f head_px, float last_depth_m, const FrameInputs& in,
-                      std::uint8_t self) const noexcept;
+  float measure_depth(cv::Point2f head_px, float last_depth_m, const FrameInputs& in, std::uint8_t self) const noexcept;
   cv::Point2f face_centre(cv::Point2f head_px, float depth_m) const noexcept;
   int stride_for(const Ellipse& e) const noexcept;
   void update_models(Track& track, const FrameInputs& in) noexcept;

@@ -4,8 +4,8 @@
 
 #include <string>
 
-#include "rapport/perception/fuzzy/engine.hpp"
 #include "rapport/hal/status.hpp"
+#include "rapport/perception/fuzzy/engine.hpp"
 
 namespace rapport::perception {
 

@@ -25,15 +25,15 @@
 
 #include <opencv2/core.hpp>
 
-#include "rapport/perception/fuzzy/engine.hpp"
 #include "rapport/hal/calibration.hpp"
 #include "rapport/hal/person.hpp"
 #include "rapport/hal/status.hpp"
+#include "rapport/perception/detection/detection_frame.hpp"
+#include "rapport/perception/fuzzy/engine.hpp"
+#include "rapport/perception/people/occlusion_map.hpp"
 #include "rapport/perception/tracking/colour_model.hpp"
 #include "rapport/perception/tracking/condensation.hpp"
 #include "rapport/perception/tracking/flpf.hpp"
-#include "rapport/perception/people/occlusion_map.hpp"
-#include "rapport/perception/detection/detection_frame.hpp"
 #include "rapport/perception/tracking/track.hpp"
 
 namespace rapport::perception {
@@ -71,7 +71,7 @@ struct TrackingConfig {
 
 // One track's step this frame, for the caller's accounting.
 struct TrackStep {
-  int slot = -1;            // index into tracks(); -1: nothing left to step
+  int slot = -1;  // index into tracks(); -1: nothing left to step
   int id = 0;
   StepResult result{};
   float occluded_fraction = 0.f;  // of its projection, by the people drawn before it

@@ -20,10 +20,10 @@ struct Track {
   cv::Point2f velocity_px{};   // the FLPF's expected motion of head_px next frame (damped)
   cv::Rect face_rect{};        // the last detection's, or its size scaled by the depth ratio
   ColourHistogram head_model, torso_model;
-  float confidence = 0.f;      // the estimate's weight (best particle or pi_0), [0, 1]
-  int age_frames = 0;          // steps since start
-  int lost_frames = 0;         // consecutive frames without support (PeopleTracker's life cycle writes it)
-  std::uint8_t label = 0;      // occlusion-map label, 1..kFirstNewLabel-1
+  float confidence = 0.f;  // the estimate's weight (best particle or pi_0), [0, 1]
+  int age_frames = 0;      // steps since start
+  int lost_frames = 0;     // consecutive frames without support (PeopleTracker's life cycle writes it)
+  std::uint8_t label = 0;  // occlusion-map label, 1..kFirstNewLabel-1
 };
 
 }  // namespace rapport::perception

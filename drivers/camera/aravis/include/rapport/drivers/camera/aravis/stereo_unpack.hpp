@@ -24,7 +24,7 @@ cv::Size stereo_region(cv::Size eye, AravisOptions::Layout layout) noexcept;
 // `data` is a stereo_region()-sized image, rows packed (stride = width * bpp).
 // `left`/`right` are created as eye-sized CV_8UC3 (a no-op once allocated).
 // Only wraps `data` in Mat headers, so no copy beyond the conversion itself.
-void unpack_stereo(const unsigned char* data, cv::Size eye, AravisOptions::Layout layout,
-                   PixelCode code, cv::Mat& left, cv::Mat& right);
+void unpack_stereo(const unsigned char* data, cv::Size eye, AravisOptions::Layout layout, PixelCode code, cv::Mat& left,
+                   cv::Mat& right);
 
 }  // namespace rapport::drivers

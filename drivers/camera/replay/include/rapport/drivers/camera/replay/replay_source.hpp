@@ -59,8 +59,8 @@ class ReplaySource final : public hal::FrameSource {
   std::string last_error() const override;
 
   // Camera-thread accessors.
-  std::size_t position() const noexcept { return next_; }  // next recorded index
-  std::uint64_t loops() const noexcept { return loops_; }   // completed passes
+  std::size_t position() const noexcept { return next_; }       // next recorded index
+  std::uint64_t loops() const noexcept { return loops_; }       // completed passes
   std::uint64_t late_frames() const noexcept { return late_; }  // schedule re-anchored
   const RecordingReader* recording() const noexcept { return reader_ ? &*reader_ : nullptr; }
 

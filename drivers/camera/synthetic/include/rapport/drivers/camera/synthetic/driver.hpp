@@ -14,8 +14,8 @@ namespace rapport::drivers::synthetic {
 struct SyntheticDriver {
   using Device = hal::FrameSource;
   struct Options {
-    std::string scenario;      // scenario TOML; empty = the compiled-in default
-    SyntheticOptions source;   // pace and seed
+    std::string scenario;     // scenario TOML; empty = the compiled-in default
+    SyntheticOptions source;  // pace and seed
   };
   static constexpr std::string_view kName = "synthetic";
 

@@ -54,8 +54,8 @@ enum class FaceSource : std::uint8_t { Procedural, Genki };
 
 struct PosterSpec {  // flat, zero-thickness rectangle on a wall
   Wall wall = Wall::Back;
-  double u = 0;       // centre along the wall: x for the back wall, z for side walls
-  double y = 1.5;     // centre height
+  double u = 0;    // centre along the wall: x for the back wall, z for side walls
+  double y = 1.5;  // centre height
   double width = 0.6, height = 0.8;
   PosterKind kind = PosterKind::Pattern;
   int skin_tone = 1;  // Skin and Face posters
@@ -89,7 +89,7 @@ struct PersonSpec {
   double head_height_m = 1.62;  // head centre above the floor
   int skin_tone = 1;            // 0 (light) .. 5 (dark)
   cv::Vec3f hair_bgr{30, 40, 55}, shirt_bgr{150, 70, 40}, trousers_bgr{60, 50, 45};
-  std::vector<Key<cv::Point2d>> path;  // (x, z) floor position, linear
+  std::vector<Key<cv::Point2d>> path;        // (x, z) floor position, linear
   std::optional<TrajectorySpec> trajectory;  // when set, `path` was loaded from it
   std::vector<Key<double>> yaw_deg, pitch_deg;
   std::vector<Key<hal::HeadMotion>> motion;
@@ -103,7 +103,7 @@ struct Scenario {
   double fps = 15.0;
   double duration_s = 60.0;  // frames = round(duration * fps) unless `frames` given
   int frames = 0;
-  bool loop = true;          // wrap scenario time; the source never ends
+  bool loop = true;  // wrap scenario time; the source never ends
   std::uint64_t seed = 1;
   CameraSpec camera;
   RoomSpec room;
@@ -132,15 +132,15 @@ Result<std::vector<Key<cv::Point2d>>> load_trajectory(const TrajectorySpec& spec
 
 // Schedule evaluation (binary search; no allocation).
 double sample(const std::vector<Key<double>>& keys, double t, double fallback) noexcept;
-cv::Point2d sample(const std::vector<Key<cv::Point2d>>& keys, double t,
-                   cv::Point2d fallback) noexcept;
+cv::Point2d sample(const std::vector<Key<cv::Point2d>>& keys, double t, cv::Point2d fallback) noexcept;
 template <typename T>
 T sample_step(const std::vector<Key<T>>& keys, double t, T fallback) noexcept {
   if (keys.empty()) return fallback;
   std::size_t lo = 0, hi = keys.size();
   while (hi - lo > 1) {  // last key with keys[i].t <= t
     const std::size_t mid = (lo + hi) / 2;
-    if (keys[mid].t <= t) lo = mid; else hi = mid;
+    if (keys[mid].t <= t) lo = mid;
+    else hi = mid;
   }
   return keys[lo].v;
 }
