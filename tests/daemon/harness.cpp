@@ -8,6 +8,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <cstdio>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -153,7 +154,7 @@ NotifyListener::NotifyListener(const std::string& path) : path_(path) {
   addr.sun_family = AF_UNIX;
   std::snprintf(addr.sun_path, sizeof addr.sun_path, "%s", path.c_str());
   unlink(path.c_str());
-  bind(fd_, reinterpret_cast<sockaddr*>(&addr), sizeof addr);
+  if (bind(fd_, reinterpret_cast<sockaddr*>(&addr), sizeof addr) != 0) ::perror("notify listener: bind");
 }
 
 NotifyListener::~NotifyListener() {

@@ -157,6 +157,7 @@ TEST(Rapportd, DetectionsOnTheStatusSocketAndInTheDebugLog) {
   const std::string sock = dir + "/status.sock";
   // In real time: a sanitizer build then skips frames rather than running
   // the scenario ahead of the background model.
+  // NOLINTNEXTLINE(bugprone-suspicious-missing-comma): the path is one literal, joined
   Daemon d(rapportd({"--scenario", RAPPORT_SOURCE_DIR "/tests/scenarios/daemon_people.toml", "--frames", "300",
                      "--status-socket", sock, "--log-level", "debug"}));
   StatusClient c;

@@ -72,7 +72,10 @@ cv::Mat compose(cv::Size size, const std::vector<cv::Mat>& faces, cv::RNG& rng) 
   rng.fill(noise, cv::RNG::UNIFORM, 0, 256);
   cv::GaussianBlur(noise, img, {0, 0}, 2.0);
   cv::Mat grad(size, CV_8U);
-  for (int y = 0; y < size.height; ++y) grad.row(y).setTo(60 + 120 * y / size.height);
+  for (int y = 0; y < size.height; ++y) {
+    const int level = 60 + 120 * y / size.height;  // integer steps, as 8-bit rows
+    grad.row(y).setTo(level);
+  }
   cv::addWeighted(img, 0.6, grad, 0.5, 0, img);
   std::vector<cv::Rect> used;
   for (const cv::Mat& f : faces) {

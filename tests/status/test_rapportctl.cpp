@@ -13,8 +13,6 @@
 
 #include "status_test_util.hpp"
 
-extern char** environ;
-
 using namespace status_test;
 using namespace rapport::daemon;
 

@@ -60,7 +60,8 @@ TEST(Bhattacharyya, IdenticalIsOneDisjointIsZeroSymmetricBounded) {
   ColourHistogram lo(kBins), hi(kBins);
   for (int u = 0; u < kBins / 2; ++u) lo.bin[static_cast<std::size_t>(u)] = 1.f + static_cast<float>(u);
   for (int u = kBins / 2; u < kBins; ++u) hi.bin[static_cast<std::size_t>(u)] = 2.f;
-  lo.total = (kBins / 2) * (kBins / 2 + 1) / 2.f;
+  const int half = kBins / 2;
+  lo.total = static_cast<float>(half * (half + 1)) / 2.f;
   hi.total = kBins;
   EXPECT_EQ(lo.bhattacharyya(hi), 0.f);
   for (int i = 0; i < 200; ++i) {

@@ -37,7 +37,7 @@ double plain_lut_agreement(const cv::Mat& bgr, const cv::Mat& reference, const H
   std::size_t same = 0;
   for (int y = 0; y < bgr.rows; ++y)
     for (int x = 0; x < bgr.cols; ++x) {
-      const cv::Vec3b p = bgr.at<cv::Vec3b>(y, x);
+      const cv::Vec3b& p = bgr.at<cv::Vec3b>(y, x);
       const int c = binning.from_bgr((p[0] & ~7) + 4, (p[1] & ~7) + 4, (p[2] & ~7) + 4);
       same += c == reference.at<std::uint8_t>(y, x);
     }

@@ -33,7 +33,7 @@ class OpenCvTracker final : public BaselineTracker {
     try {
       cv::Ptr<cv::Tracker> t = factory_();
       t->init(*in.bgr, face);
-      tracker_ = std::move(t);
+      tracker_ = t;
     } catch (const cv::Exception& e) {
       return Status::error(std::string(name_) + ": " + e.what());
     }
