@@ -22,6 +22,7 @@ option(RAPPORT_BUILD_BENCHMARKS "Build the benchmarks (tests/bench)" ON)
 include(cmake/RapportWarnings.cmake)
 include(cmake/RapportSubdirs.cmake)
 include(cmake/RapportDrivers.cmake)
+include(cmake/RapportCues.cmake)
 include(cmake/RapportSanitizers.cmake)
 
 find_package(OpenCV 4.6 REQUIRED COMPONENTS core imgproc imgcodecs calib3d objdetect video tracking)

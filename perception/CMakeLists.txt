@@ -13,3 +13,5 @@ if(RAPPORT_SANITIZE STREQUAL "tsan")
 endif()
 rapport_optimise_hot_loops()
 rapport_add_component_subdirectories()
+# Every cue folder has registered its library by now.
+rapport_link_cues(rapport_cues)

@@ -174,9 +174,12 @@ fi
 
 # the installed daemon and config
 check "daemon: rapportd --version is $v1" sh -c "/usr/sbin/rapportd --version | grep -qx 'rapportd ${v1%%+*}'"
+# It reads the packaged (editable) rule bases, not the compiled-in copies.
 out=$(runuser -u rapportd -- /usr/sbin/rapportd --check-config 2>&1) \
-  && [ "$out" = "/etc/rapportd/rapportd.toml: configuration OK (source synthetic, link none)" ] \
-  && pass "daemon: installed rapportd --check-config on /etc/rapportd/rapportd.toml (as rapportd)" \
+  && [ "$(printf '%s\n' "$out" | head -n 1)" = "/etc/rapportd/rapportd.toml: configuration OK (source synthetic, link none)" ] \
+  && printf '%s\n' "$out" | grep -qx '  reads /etc/rapportd/fuzzy/FST1.fcl' \
+  && ! printf '%s\n' "$out" | grep -q 'reads <built-in>/FST1.fcl' \
+  && pass "daemon: installed rapportd --check-config on /etc/rapportd/rapportd.toml (as rapportd), reading /etc/rapportd/fuzzy" \
   || fail "daemon: installed rapportd --check-config on /etc/rapportd/rapportd.toml" "$out"
 # The shipped calibration through the daemon's own reader (hal/src/calibration.cpp).
 cat >"$work/calib.cpp" <<'EOF'

@@ -4,15 +4,11 @@
 #include <ctime>
 #include <exception>
 
+#include "rapport/hal/clock.hpp"
+
 namespace rapport::drivers {
 
 namespace {
-
-std::int64_t mono_now() noexcept {
-  timespec ts{};
-  clock_gettime(CLOCK_MONOTONIC, &ts);
-  return static_cast<std::int64_t>(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec;
-}
 
 void sleep_until(std::int64_t t_ns) noexcept {
   timespec ts{};
@@ -101,7 +97,7 @@ hal::GrabStatus ReplaySource::wait_until_due() noexcept {
   const RecordedFrame& f = reader_->frame(next_);
   const std::int64_t offset = f.capture.mono_ns - reader_->frame(0).capture.mono_ns +
                               static_cast<std::int64_t>(loops_) * loop_period_ns_;
-  std::int64_t now = mono_now();
+  std::int64_t now = hal::mono_ns();
   if (!schedule_valid_) {
     schedule_base_ns_ = now - offset;
     schedule_valid_ = true;

@@ -3,17 +3,12 @@
 #include <cerrno>
 #include <ctime>
 
+#include "rapport/hal/clock.hpp"
 #include "renderer.hpp"
 
 namespace rapport::drivers::synthetic {
 
-namespace {
-std::int64_t mono_ns() noexcept {
-  timespec ts{};
-  clock_gettime(CLOCK_MONOTONIC, &ts);
-  return static_cast<std::int64_t>(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec;
-}
-}  // namespace
+using hal::mono_ns;
 
 SyntheticSource::SyntheticSource(Scenario scenario, SyntheticOptions options)
     : scenario_(std::move(scenario)),
