@@ -86,8 +86,8 @@ Result<Config> parse_config(std::string_view text, const std::string& origin) {
 
   Config c;
   c.origin = origin;
-  const std::set<std::string> sections = {"source", "link",   "pipeline",  "realtime", "status",
-                                          "log",    "record", "detection", "body",     "tracking"};
+  const std::set<std::string> sections = {"source", "link",      "pipeline", "realtime", "status", "log",
+                                          "record", "detection", "body",     "tracking", "cues"};
   for (const auto& [k, v] : root) {
     if (!sections.count(std::string(k.str()))) {
       std::ostringstream m;
@@ -152,6 +152,7 @@ Result<Config> parse_config(std::string_view text, const std::string& origin) {
   }
   if (err.empty()) err = detail::read_detection(root, origin, c);
   if (err.empty()) err = detail::read_tracking(root, origin, c);
+  if (err.empty()) err = detail::read_cues(root, origin, c);
   if (!err.empty()) return Result<Config>::error(err);
   if (auto v = validate(c); !v) return Result<Config>::error(origin + ": " + v.message());
   return c;

@@ -1,4 +1,4 @@
-// [detection], [body] and [tracking] of rapportd.toml.
+// [detection], [body], [tracking] and [cues] of rapportd.toml.
 #include <filesystem>
 
 #include "config_section.hpp"
@@ -104,6 +104,14 @@ std::string read_tracking(const toml::table& root, const std::string& origin, Co
     err = origin + ": [tracking] enabled = true needs [detection] enabled = true (tracks start on detected faces)";
   if (!c.detection.enabled) c.tracking.enabled = false;
   return err;
+}
+
+std::string read_cues(const toml::table& root, const std::string& origin, Config& c) {
+  Section s(root, "cues", origin);
+  std::string dir;
+  s.get("models_dir", dir);
+  if (!dir.empty()) c.cues.models_dir = resolve(origin, dir);
+  return s.finish();
 }
 
 }  // namespace rapport::daemon::detail

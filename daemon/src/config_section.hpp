@@ -118,5 +118,6 @@ class Section final : public hal::OptionReader {
 std::string read_detection(const toml::table& root, const std::string& origin, Config& c);
 // [tracking]; after read_detection (it takes [body] from there).
 std::string read_tracking(const toml::table& root, const std::string& origin, Config& c);
+std::string read_cues(const toml::table& root, const std::string& origin, Config& c);
 
 }  // namespace rapport::daemon::detail

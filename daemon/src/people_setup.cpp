@@ -19,8 +19,8 @@ perc::PeopleFrameConfig people_frame_config(const DetectionSettings& detection, 
 }
 
 Status init_people(perc::PeopleFrame& people, const DetectionSettings& detection, const TrackingSettings& tracking,
-                   const hal::StereoCalibration& calib, std::span<const perc::cues::CueEntry> cues, double fps,
-                   perc::PeopleDetector* shared) {
+                   const CueSettings& cue_settings, const hal::StereoCalibration& calib,
+                   std::span<const perc::cues::CueEntry> cues, double fps, perc::PeopleDetector* shared) {
   const perc::PeopleFrameConfig pc = people_frame_config(detection, tracking);
   std::optional<perc::PeopleRuleBases> rules;
   if (pc.detection) {
@@ -33,6 +33,7 @@ Status init_people(perc::PeopleFrame& people, const DetectionSettings& detection
   setup.body = detection.perception.body;
   setup.fps = fps;
   setup.fuzzy_dir = detection.fuzzy_dir;
+  setup.models_dir = cue_settings.models_dir;
   // Its messages name the part ("detection: ...", "tracking: ...", "cue X: ...").
   return people.init(pc, calib, std::move(rules), cues, setup, shared);
 }

@@ -70,6 +70,16 @@ ojson person_json(const hal::Person& p) {
   j["confidence"] = rounded(p.confidence, 1000.0);
   j["occluded_fraction"] = rounded(p.occluded_fraction, 1000.0);
   j["age_frames"] = p.age_frames;
+  static constexpr const char* kPose[] = {"A", "B", "C"};
+  if (p.head_pose >= 0 && p.head_pose < 3) j["head_pose"] = kPose[p.head_pose];
+  else j["head_pose"] = nullptr;
+  j["head_pose_prob"] = {rounded(p.head_pose_prob[0], 1000.0), rounded(p.head_pose_prob[1], 1000.0),
+                         rounded(p.head_pose_prob[2], 1000.0)};
+  j["yaw_deg"] = rounded(p.yaw_deg, 10.0);
+  j["pitch_deg"] = rounded(p.pitch_deg, 10.0);
+  j["smile"] = rounded(p.smile, 1000.0);
+  j["average_frontal_face"] = rounded(p.average_frontal_face, 1000.0);
+  j["average_smile"] = rounded(p.average_smile, 1000.0);
   j["interest"] = rounded(p.interest, 1000.0);
   j["human_response"] = rounded(p.human_response, 1000.0);
   return j;

@@ -5,6 +5,7 @@
 #include <array>
 #include <atomic>
 #include <chrono>
+#include <cmath>
 #include <thread>
 
 #include <gtest/gtest.h>
@@ -14,6 +15,7 @@
 #include "rapport/drivers/camera/synthetic/driver.hpp"
 #include "rapport/hal/clock.hpp"
 #include "rapport/perception/cues/cue.hpp"
+#include "rapport/perception/cues/cue_table.hpp"
 
 namespace {
 
@@ -70,6 +72,22 @@ class SlowCue final : public cues::Cue {
   void report(int, hal::Person& out) const noexcept override { out.human_response = 0.5f; }
 };
 
+// Cheap, but one run in the middle takes longer than the whole stage.
+class SpikyCue final : public cues::Cue {
+ public:
+  Status init(const cues::CueSetup&) override { return Status::ok(); }
+  void start(int) noexcept override {}
+  void process(const cues::CueFrame&, const cues::CuePerson&) noexcept override {
+    if (++g_seen.processed == 60) {
+      const std::int64_t until = hal::mono_ns() + 20'000'000;
+      while (hal::mono_ns() < until) {
+      }
+    }
+  }
+  void report(int, hal::Person&) const noexcept override {}
+};
+
+constexpr cues::CueEntry kSpiky[] = {{"spiky", &cues::make_cue<SpikyCue>}};
 constexpr cues::CueEntry kCounting[] = {{"counting", &cues::make_cue<CountingCue>}};
 constexpr cues::CueEntry kSlow[] = {{"slow", &cues::make_cue<SlowCue>}};
 
@@ -121,20 +139,52 @@ TEST(CuesStage, ACueInTheTableRunsPerPersonNearestFirst) {
   EXPECT_EQ(s.allocations_per_frame, 0.0);
 }
 
+TEST(CuesStage, OneSlowRunDoesNotSkipACheapCue) {
+  g_seen.processed = 0;
+  const daemon::StatusSnapshot s = run(two_people_config(220), kSpiky);
+  ASSERT_EQ(s.people.count, 2);
+  EXPECT_GT(g_seen.processed.load(), 100);
+  EXPECT_LE(s.totals.cue_skips, 2u);
+}
+
+// The cues rapport ships (the real table: head pose and smile) fill the
+// published people, within budget and without allocating per frame.
+TEST(CuesStage, TheFaceCuesFillThePeople) {
+  const daemon::StatusSnapshot s = run(two_people_config(220), cues::cue_table());
+  ASSERT_EQ(s.people.count, 2);
+  EXPECT_EQ(s.totals.cue_skips, 0u);
+  EXPECT_GT(s.totals.cue_runs, 300u);
+  for (const hal::Person& p : s.people.view()) {
+    ASSERT_GE(p.head_pose, 0) << p.id;
+    ASSERT_LE(p.head_pose, 2) << p.id;
+    EXPECT_NEAR(p.head_pose_prob[0] + p.head_pose_prob[1] + p.head_pose_prob[2], 1.f, 1e-4f);
+    EXPECT_GE(p.head_pose_prob[p.head_pose],
+              std::max(p.head_pose_prob[0], std::max(p.head_pose_prob[1], p.head_pose_prob[2])) - 1e-6f);
+    EXPECT_GE(p.smile, 0.f);
+    EXPECT_LE(p.smile, 1.f);
+    EXPECT_GE(p.average_frontal_face, 0.f);
+    EXPECT_LE(p.average_frontal_face, 1.f);
+    EXPECT_LE(p.average_smile, p.average_frontal_face + 1e-6f);  // a smile is only counted on a found face
+    EXPECT_LT(std::fabs(p.yaw_deg), 90.f);
+  }
+  EXPECT_EQ(s.allocations_per_frame, 0.0);
+}
+
 TEST(CuesStage, ACueThatCannotFinishIsSkippedAndCountedNotWaitedFor) {
   g_seen.processed = 0;
   const daemon::StatusSnapshot s = run(two_people_config(220), kSlow);
   ASSERT_EQ(s.people.count, 2);
   // It ran until its cost was known, then only when it could fit: never,
-  // since it costs more than the whole stage.
+  // since it costs more than the whole stage, but for a rare retry (its
+  // estimate eases while it is skipped, for cues that were slow for a while).
   EXPECT_GE(g_seen.processed.load(), 1);
-  EXPECT_LE(g_seen.processed.load(), 2);
+  EXPECT_LE(g_seen.processed.load(), 12);
   EXPECT_EQ(static_cast<int>(s.totals.cue_runs), g_seen.processed.load());
-  EXPECT_GT(s.totals.cue_skips, 100u);
+  EXPECT_GT(s.totals.cue_skips, 10u * s.totals.cue_runs);
   // Skipped, it still reports what it has.
   for (const hal::Person& p : s.people.view()) EXPECT_FLOAT_EQ(p.human_response, 0.5f);
   const auto cues = static_cast<std::size_t>(realtime::Stage::Cues);
-  EXPECT_LE(s.stages[cues].overruns, 2u);
+  EXPECT_LE(s.stages[cues].overruns, s.totals.cue_runs);
   EXPECT_EQ(s.processed, 220u);
 }
 

@@ -187,6 +187,9 @@ def check_complete(got, final, sequences):
         raise Failure("%d tracker steps were cut short by their time budget: the result then depends on "
                       "the machine's speed (raise [pipeline] tracker_ms in the configuration)" %
                       status["tracker_budget_cuts"])
+    if status["cues"]["skips"]:
+        raise Failure("%d cue runs were skipped for lack of time in the Cues stage: the result then depends on "
+                      "the machine's speed (raise [pipeline] cues_ms in the configuration)" % status["cues"]["skips"])
 
 
 def normalise(got, final):

@@ -75,7 +75,8 @@ Result<std::unique_ptr<perc::PeopleFrame>> make_people(const syn::Scenario& sc, 
   perc::FaceDetectorConfig& faces = d.perception.faces;
   if (faces.camera_height_m > 0.f) faces.camera_height_m = static_cast<float>(sc.camera.height_m);
   auto people = std::make_unique<perc::PeopleFrame>();
-  if (Status s = daemon::init_people(*people, d, tracking, calib, {}, sc.fps, shared); !s) return R::error(s.message());
+  if (Status s = daemon::init_people(*people, d, tracking, {}, calib, {}, sc.fps, shared); !s)
+    return R::error(s.message());
   return R(std::move(people));
 }
 

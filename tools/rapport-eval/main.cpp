@@ -4,6 +4,7 @@
 //                [--config rapportd.toml] [--fuzzy-dir DIR] [--explain]
 //   rapport-eval track SCENARIO... [--tracker flpf|pf|nummiaro|camshift|csrt|kcf]
 //                [--seeds N] [--json] [--frames N] [--seed S] [--config] [--fuzzy-dir] [--trace K]
+//   rapport-eval faces --task pose|smile --set genki|cmu|smiles DIR... [--model DIR] [--json]
 #include <cstdio>
 #include <filesystem>
 #include <string>
@@ -12,6 +13,7 @@
 #include <CLI/CLI.hpp>
 
 #include "detect_eval.hpp"
+#include "faces_eval.hpp"
 #include "rapport/daemon/config.hpp"
 #include "track_eval.hpp"
 
@@ -123,6 +125,22 @@ int run_detect(const std::vector<std::string>& scenarios, const std::string& con
   return 0;
 }
 
+int run_faces(const eval::FacesOptions& opt, bool json) {
+  auto r = eval::evaluate_faces(opt);
+  if (!r) {
+    std::fprintf(stderr, "rapport-eval: %s\n", r.message().c_str());
+    return 1;
+  }
+  if (json) {
+    auto j = r.value().to_json();
+    if (!r.value().model_note.empty()) j["note"] = r.value().model_note;
+    std::printf("%s\n", j.dump(1).c_str());
+  } else {
+    eval::print_faces(opt, r.value());
+  }
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -161,7 +179,27 @@ int main(int argc, char** argv) {
   int trace = -1;
   track->add_option("--trace", trace, "print, per frame, the faces, the truth and seed K's tracks on stderr")
       ->check(CLI::NonNegativeNumber);
+  std::string task = "smile", set = "genki", models_dir;
+  std::vector<std::string> face_dirs;
+  CLI::App* faces = app.add_subcommand("faces", "head pose or smile on labelled face sets: accuracy, confusion, MAE");
+  faces->add_option("--task", task, "pose or smile")->check(CLI::IsMember({"pose", "smile"}));
+  faces->add_option("--set", set, "layout: genki, cmu or smiles")->check(CLI::IsMember({"genki", "cmu", "smiles"}));
+  faces->add_option("dirs", face_dirs, "face set directories")->required()->check(CLI::ExistingDirectory);
+  faces->add_option("--model", models_dir, "models directory holding pose/ and smile/ (default: the built-in models)")
+      ->check(CLI::ExistingDirectory);
+  faces->add_flag("--json", json, "one JSON object instead of the table");
+  std::string dump_dir;
+  faces->add_option("--dump", dump_dir, "write every face crop to this directory (PNG)")->check(CLI::ExistingDirectory);
   CLI11_PARSE(app, argc, argv);
+  if (*faces) {
+    eval::FacesOptions opt;
+    rapport::perception::learning::parse_face_task(task, opt.task);
+    rapport::tools::parse_face_set(set, opt.set);
+    opt.dirs = face_dirs;
+    opt.models_dir = models_dir;
+    opt.dump_dir = dump_dir;
+    return run_faces(opt, json);
+  }
   if (*detect) return run_detect(scenarios, config, fuzzy_dir, frames, seed, json, explain);
   if (*track) {
     eval::TrackOptions opt;

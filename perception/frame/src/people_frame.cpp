@@ -211,13 +211,17 @@ void PeopleFrame::run_cues(const hal::StereoFrame& frame, FrameBudget& budget) n
       if (budget.remaining_ns() < cost) {
         budget.note_cut();
         ++totals_.cue_skips;
+        // A skipped cue's estimate eases, so that a cue that was slow for a
+        // while is tried again now and then rather than never.
+        cost -= cost / 32;
       } else {
         const std::int64_t t0 = budget.now_ns();
         cues_[c]->process(cf, person);
         const std::int64_t ns = budget.now_ns() - t0;
-        // Quick to rise, slow to fall: one slow frame makes the next
-        // estimates cautious.
-        cost = ns > cost ? ns : cost - (cost - ns) / 8;
+        // Quick to rise, slow to fall, so a cue that has become slow is
+        // soon skipped; but one run at most doubles the estimate, so a
+        // single spike (the thread preempted) does not skip a cheap cue.
+        cost = ns > cost ? (cost > 0 ? std::min(ns, 2 * cost) : ns) : cost - (cost - ns) / 8;
         ++totals_.cue_runs;
       }
       cues_[c]->report(slot, *person.out);

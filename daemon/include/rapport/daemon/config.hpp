@@ -122,6 +122,14 @@ struct FaultConfig {
   std::int64_t stall_pipeline_after = -1;  // test only: stall the pipeline after N frames
 };
 
+// [cues]: the per-person cues (thesis chapters 4-5).
+struct CueSettings {
+  // The trained models (rapport-train's directories: pose/, smile/).
+  // Relative paths in a file resolve against its folder; "" is the models of
+  // config/models compiled into the binary.
+  std::string models_dir;
+};
+
 struct Config {
   std::string origin = "<built-in>";  // the file it came from, for messages
   SourceConfig source;
@@ -132,6 +140,7 @@ struct Config {
   RecordConfig record;
   DetectionSettings detection;
   TrackingSettings tracking;
+  CueSettings cues;
   LogLevel log_level = LogLevel::Info;
   FaultConfig fault;
   std::int64_t max_frames = -1;  // --frames: stop after N processed frames

@@ -18,12 +18,12 @@ perception::PeopleFrameConfig people_frame_config(const DetectionSettings& detec
 
 // Loads the rule bases and initialises `people` (see PeopleFrame::init).
 Status init_people(perception::PeopleFrame& people, const DetectionSettings& detection,
-                   const TrackingSettings& tracking, const hal::StereoCalibration& calib,
-                   std::span<const perception::cues::CueEntry> cues, double fps,
+                   const TrackingSettings& tracking, const CueSettings& cue_settings,
+                   const hal::StereoCalibration& calib, std::span<const perception::cues::CueEntry> cues, double fps,
                    perception::PeopleDetector* shared = nullptr);
 inline Status init_people(perception::PeopleFrame& people, const Config& c, const hal::StereoCalibration& calib,
                           std::span<const perception::cues::CueEntry> cues) {
-  return init_people(people, c.detection, c.tracking, calib, cues, c.pipeline.budget.fps);
+  return init_people(people, c.detection, c.tracking, c.cues, calib, cues, c.pipeline.budget.fps);
 }
 
 // Whether the rule bases parse and the cascade is readable: configuration

@@ -15,8 +15,9 @@ namespace rapport::protocol {
 //   1.1  ?DETECTIONS; and STATUS.detection
 //   1.2  tracked people in PEOPLE and FRAME, STATUS.tracking
 //   1.3  STATUS.cues
+//   1.4  the face cues in PEOPLE and FRAME (head_pose, yaw_deg, smile, ...)
 inline constexpr int kProtoMajor = 1;
-inline constexpr int kProtoMinor = 3;
+inline constexpr int kProtoMinor = 4;
 
 // The "class" of every object the daemon sends. A request "?NAME;" (or
 // "?NAME=JSON;") is answered by the object of class NAME; FRAME and ERROR

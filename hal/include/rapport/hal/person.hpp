@@ -24,8 +24,17 @@ struct Person {
   float confidence = 0.f;         // the tracker's weight of its estimate, [0, 1]
   float occluded_fraction = 0.f;  // of the projection, hidden by nearer people
   std::uint32_t age_frames = 0;
-  float interest = 0.f;        // [0, 1], from the cues
-  float human_response = 0.f;  // HR, [0, 1], from the cues
+  // Face cues (thesis Sec. 4.1.1 and 5.1.1). head_pose: -1 not seen, else
+  // 0 A (frontal), 1 B (slightly turned), 2 C (turned away).
+  std::int8_t head_pose = -1;
+  float head_pose_prob[3] = {0.f, 0.f, 0.f};  // A, B, C
+  float yaw_deg = 0.f;                        // + the person's left (camera's right)
+  float pitch_deg = 0.f;                      // + up
+  float smile = 0.f;                          // P(smiling), [0, 1]
+  float average_frontal_face = 0.f;           // Eq. 5.2: a frontal face found, over 10 frames
+  float average_smile = 0.f;                  // Eq. 5.6: a smile seen, over 10 frames
+  float interest = 0.f;                       // [0, 1], from the cues
+  float human_response = 0.f;                 // HR, [0, 1], from the cues
 };
 
 // One frame's people, nearest first.

@@ -1,0 +1,164 @@
+// The face cues' per-face work beside its peer: rapport's allocation-free
+// evaluator of the shipped libsvm models next to libsvm's own
+// svm_predict_probability / svm_predict on the same feature vectors, and
+// the whole per-face path (crop, PCA, SVMs) for head pose + smile together,
+// with allocations per iteration. Faces are GENKI crops when ../shared is
+// present, else random 64x64 images (same cost: the work does not depend on
+// the pixels). One thread.
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <random>
+#include <string>
+#include <vector>
+
+#include <benchmark/benchmark.h>
+#include <opencv2/imgcodecs.hpp>
+#include <svm.h>
+
+#include "rapport/perception/learning/builtin_models.hpp"
+#include "rapport/realtime/alloc_counter.hpp"
+
+namespace {
+
+namespace lrn = rapport::perception::learning;
+
+const lrn::FaceModel& model(const char* name) {
+  static std::vector<std::pair<std::string, lrn::FaceModel>> cache;
+  for (auto& [n, m] : cache)
+    if (n == name) return m;
+  auto m = lrn::load_face_model("", name);
+  if (!m) {
+    std::fprintf(stderr, "%s\n", m.message().c_str());
+    std::abort();
+  }
+  cache.emplace_back(name, std::move(m.value()));
+  return cache.back().second;
+}
+
+// 64 faces, 64x64 grey.
+const std::vector<cv::Mat>& faces() {
+  static std::vector<cv::Mat> out;
+  if (!out.empty()) return out;
+  const std::string dir = RAPPORT_SOURCE_DIR "/../shared/data/faces/genki4k";
+  std::ifstream labels(dir + "/labels.csv");
+  std::string line;
+  std::getline(labels, line);
+  while (out.size() < 64 && std::getline(labels, line)) {
+    cv::Mat m = cv::imread(dir + "/images/" + line.substr(0, line.find(',')), cv::IMREAD_GRAYSCALE);
+    if (!m.empty()) out.push_back(m);
+  }
+  std::mt19937 rng(1);
+  while (out.size() < 64) {
+    cv::Mat m(64, 64, CV_8UC1);
+    cv::randu(m, 0, 256);
+    out.push_back(m);
+  }
+  return out;
+}
+
+const cv::Rect2f kFace{64.f / 12.f, 0.f, 64.f * 10.f / 12.f, 64.f};
+
+// The PCA features of every face under `m`.
+std::vector<std::vector<double>> features(const lrn::FaceModel& m) {
+  lrn::FaceCropper c;
+  if (!c.init(m.crop(), 64)) std::abort();
+  std::vector<float> crop(static_cast<std::size_t>(m.crop().values()));
+  std::vector<double> scratch(crop.size());
+  std::vector<std::vector<double>> out;
+  for (const cv::Mat& f : faces()) {
+    if (!c.crop(f, kFace, crop)) std::abort();
+    std::vector<double> v(static_cast<std::size_t>(m.pca().components()));
+    m.pca().project(crop, scratch, v);
+    out.push_back(std::move(v));
+  }
+  return out;
+}
+
+// libsvm reads the same file the evaluator was built from.
+svm_model* libsvm_model(const char* name) {
+  const std::string path = std::string(RAPPORT_SOURCE_DIR "/config/models/") + name + "/class.model";
+  svm_model* m = svm_load_model(path.c_str());
+  if (!m) std::abort();
+  return m;
+}
+
+void report_allocations(benchmark::State& state, std::uint64_t allocations) {
+  state.counters["allocs/iter"] = benchmark::Counter(static_cast<double>(allocations) /
+                                                     static_cast<double>(state.iterations()));
+}
+
+void BM_Classifier_Rapport(benchmark::State& state, const char* name) {
+  const lrn::FaceModel& m = model(name);
+  const auto f = features(m);
+  std::vector<double> prob(3);
+  std::size_t i = 0;
+  rapport::realtime::AllocationScope scope;
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(m.classifier().predict_probability(f[i++ % f.size()], prob));
+  }
+  report_allocations(state, scope.count());
+  state.counters["support_vectors"] = m.classifier().support_vectors();
+}
+
+void BM_Classifier_Libsvm(benchmark::State& state, const char* name) {
+  const lrn::FaceModel& m = model(name);
+  const auto f = features(m);
+  svm_model* lm = libsvm_model(name);
+  std::vector<std::vector<svm_node>> nodes;
+  for (const auto& v : f) {
+    std::vector<svm_node> n;
+    for (std::size_t j = 0; j < v.size(); ++j) n.push_back({static_cast<int>(j + 1), v[j]});
+    n.push_back({-1, 0.0});
+    nodes.push_back(std::move(n));
+  }
+  std::vector<double> prob(3);
+  std::size_t i = 0;
+  rapport::realtime::AllocationScope scope;
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(svm_predict_probability(lm, nodes[i++ % nodes.size()].data(), prob.data()));
+  }
+  report_allocations(state, scope.count());
+  svm_free_and_destroy_model(&lm);
+}
+
+// Crop, PCA and every SVM of both cues: what the Cues stage spends per face.
+void BM_PoseAndSmilePerFace(benchmark::State& state) {
+  const lrn::FaceModel& pose = model("pose");
+  const lrn::FaceModel& smile = model("smile");
+  lrn::FaceCropper cp, cs;
+  if (!cp.init(pose.crop(), 64) || !cs.init(smile.crop(), 64)) std::abort();
+  std::vector<float> crop(static_cast<std::size_t>(std::max(pose.crop().values(), smile.crop().values())));
+  lrn::FaceResult r;
+  std::size_t i = 0;
+  // Each iteration's time, for the p99 the target is stated in.
+  std::vector<double> us(1u << 18);
+  std::size_t timed = 0;
+  rapport::realtime::AllocationScope scope;
+  for (auto _ : state) {
+    const auto t0 = std::chrono::steady_clock::now();
+    const cv::Mat& f = faces()[i++ % faces().size()];
+    cp.crop(f, kFace, crop);
+    pose.classify(crop, r);
+    cs.crop(f, kFace, crop);
+    smile.classify(crop, r);
+    benchmark::DoNotOptimize(r);
+    us[timed++ % us.size()] = std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count();
+  }
+  report_allocations(state, scope.count());
+  us.resize(std::min(timed, us.size()));
+  std::sort(us.begin(), us.end());
+  if (!us.empty()) state.counters["p99_us"] = us[us.size() * 99 / 100];
+}
+
+BENCHMARK_CAPTURE(BM_Classifier_Rapport, smile, "smile");
+BENCHMARK_CAPTURE(BM_Classifier_Libsvm, smile, "smile");
+BENCHMARK_CAPTURE(BM_Classifier_Rapport, pose, "pose");
+BENCHMARK_CAPTURE(BM_Classifier_Libsvm, pose, "pose");
+BENCHMARK(BM_PoseAndSmilePerFace);
+
+}  // namespace
+
+BENCHMARK_MAIN();
