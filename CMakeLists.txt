@@ -25,7 +25,7 @@ include(cmake/RapportDrivers.cmake)
 include(cmake/RapportCues.cmake)
 include(cmake/RapportSanitizers.cmake)
 
-find_package(OpenCV 4.6 REQUIRED COMPONENTS core imgproc imgcodecs calib3d objdetect video tracking)
+find_package(OpenCV 4.6 REQUIRED COMPONENTS core imgproc imgcodecs calib3d objdetect video tracking dnn)
 find_package(Threads REQUIRED)
 find_package(tomlplusplus REQUIRED)
 find_package(nlohmann_json REQUIRED)

@@ -1,8 +1,8 @@
-// The face cues' per-face work beside its peer: rapport's allocation-free
+// The face cues' per-face work beside its peers: rapport's allocation-free
 // evaluator of the shipped libsvm models next to libsvm's own
-// svm_predict_probability / svm_predict on the same feature vectors, and
-// the whole per-face path (crop, PCA, SVMs) for head pose + smile together,
-// with allocations per iteration. Faces are GENKI crops when ../shared is
+// svm_predict_probability on the same feature vectors; the whole per-face
+// path (crop, PCA, SVMs) for head pose + smile together; and the face-cue
+// CNN's forward pass beside OpenCV's DNN module; allocations per iteration. Faces are GENKI crops when ../shared is
 // present, else random 64x64 images (same cost: the work does not depend on
 // the pixels). One thread.
 #include <algorithm>
@@ -18,6 +18,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <svm.h>
 
+#include "cnn_peer.hpp"
 #include "rapport/perception/learning/builtin_models.hpp"
 #include "rapport/realtime/alloc_counter.hpp"
 
@@ -152,6 +153,48 @@ void BM_PoseAndSmilePerFace(benchmark::State& state) {
   std::sort(us.begin(), us.end());
   if (!us.empty()) state.counters["p99_us"] = us[us.size() * 99 / 100];
 }
+
+// The stronger method's network (random weights: the cost does not depend
+// on them) beside OpenCV's DNN module running the same layers.
+rapport::perception::learning::Cnn face_net(int hw) {
+  auto n = rapport::perception::learning::Cnn::assemble(
+      1, hw, hw, rapport::test::face_net_layers({8, 16, 32, 64}, hw, 64, 7, false, 1));
+  if (!n) std::abort();
+  return std::move(n.value());
+}
+
+void BM_Cnn_Rapport(benchmark::State& state) {
+  const int hw = static_cast<int>(state.range(0));
+  const auto net = face_net(hw);
+  std::vector<float> in(static_cast<std::size_t>(hw * hw), 0.5f), out(7);
+  rapport::realtime::AllocationScope scope;
+  for (auto _ : state) {
+    net.forward(in, out);
+    benchmark::DoNotOptimize(out.data());
+  }
+  report_allocations(state, scope.count());
+  state.counters["MACs"] = static_cast<double>(net.multiply_adds());
+}
+
+void BM_Cnn_OpenCvDnn(benchmark::State& state) {
+  const int hw = static_cast<int>(state.range(0));
+  const auto net = face_net(hw);
+  cv::dnn::Net dnn = rapport::test::opencv_net(net);
+  std::vector<float> in(static_cast<std::size_t>(hw * hw), 0.5f);
+  const int shape[] = {1, 1, hw, hw};
+  const cv::Mat blob(4, shape, CV_32F, in.data());
+  dnn.setInput(blob);
+  dnn.forward();  // the first pass allocates the layers' buffers
+  rapport::realtime::AllocationScope scope;
+  for (auto _ : state) {
+    dnn.setInput(blob);
+    benchmark::DoNotOptimize(dnn.forward());
+  }
+  report_allocations(state, scope.count());
+}
+
+BENCHMARK(BM_Cnn_Rapport)->Arg(32)->Arg(40);
+BENCHMARK(BM_Cnn_OpenCvDnn)->Arg(32)->Arg(40);
 
 BENCHMARK_CAPTURE(BM_Classifier_Rapport, smile, "smile");
 BENCHMARK_CAPTURE(BM_Classifier_Libsvm, smile, "smile");
