@@ -31,7 +31,9 @@ tools::FaceSample drawn_face(std::mt19937& rng, int i) {
   cv::Mat m(64, 64, CV_8UC1);
   cv::randu(m, 40, 90);
   const int dx = static_cast<int>(std::lround(s.yaw_deg * 0.4)), dy = static_cast<int>(std::lround(-s.pitch_deg * 0.4));
-  cv::ellipse(m, {32 + dx / 2, 34 + dy / 2}, {22, 28}, 0, 0, 360, cv::Scalar(150), -1);
+  // Each face its own skin and head size, so that no two are duplicates.
+  std::uniform_int_distribution<int> skin(110, 190), size(-3, 3);
+  cv::ellipse(m, {32 + dx / 2, 34 + dy / 2}, {22 + size(rng), 28 + size(rng)}, 0, 0, 360, cv::Scalar(skin(rng)), -1);
   cv::rectangle(m, cv::Rect(18 + dx, 22 + dy, 28, 5), cv::Scalar(230), -1);
   cv::ellipse(m, {32 + dx, 46 + dy}, {10, s.smile ? 6 : 1}, 0, 0, 180, cv::Scalar(20), 2);
   cv::GaussianBlur(m, m, {3, 3}, 0.8);
@@ -106,8 +108,9 @@ TEST(FaceModel, TrainsSavesLoadsAndClassifiesAsTrained) {
     const lrn::FaceManifest& man = model.value().manifest();
     EXPECT_EQ(man.samples, 240);
     EXPECT_EQ(report.grid.size(), 2u);
+    EXPECT_LE(report.duplicates, 12);
     if (task == lrn::FaceTask::Smile) {
-      EXPECT_GE(man.cv_accuracy, 0.9);
+      EXPECT_GE(man.cv_accuracy, 0.8);  // chance is 0.5
     } else {
       EXPECT_TRUE(model.value().has_angles());
       EXPECT_GE(man.cv_accuracy, 0.6);  // three bins of noisy drawn angles
@@ -143,7 +146,7 @@ TEST(FaceModel, TrainsSavesLoadsAndClassifiesAsTrained) {
       const int truth = task == lrn::FaceTask::Smile ? f.smile : lrn::pose_class(f.yaw_deg, f.pitch_deg);
       right += b.label == truth ? 1 : 0;
     }
-    EXPECT_GE(right, task == lrn::FaceTask::Smile ? 54 : 33) << lrn::to_string(task);
+    EXPECT_GE(right, task == lrn::FaceTask::Smile ? 48 : 33) << lrn::to_string(task);
   }
 }
 

@@ -10,6 +10,7 @@
 #pragma once
 
 #include <cmath>
+#include <limits>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -29,18 +30,21 @@ struct FaceSample {
   // Where the face (brow to chin) is, when the layout says: the crop sets'
   // images are faces. Empty (width 0) when it must be placed.
   cv::Rect2f face{};
-  int smile = -1;                         // 1 smiling, 0 not, -1 unknown
-  double yaw_deg = NAN, pitch_deg = NAN;  // + yaw = the person's left, + pitch = up
-  int frontal = -1;                       // 1 frontal, 0 turned, -1 unknown
-  std::string subject;                    // who, where the layout says (cross-validation groups)
+  int smile = -1;  // 1 smiling, 0 not, -1 unknown
+  double yaw_deg = std::numeric_limits<double>::quiet_NaN(),
+         pitch_deg = std::numeric_limits<double>::quiet_NaN();  // + yaw = the person's left, + pitch = up
+  int frontal = -1;                                             // 1 frontal, 0 turned, -1 unknown
+  std::string subject;                                          // who, where the layout says (cross-validation groups)
 };
 
 struct FaceSetOptions {
   // The brow-to-chin face inside a crop set's square image, as fractions of
-  // its side: x, y, width, height. GENKI's crops run from the brow or
-  // forehead to the chin and span the cheeks: the full height and the
-  // central width at the crop's 40:48 aspect.
-  cv::Rect2f crop_face{1.f / 12.f, 0.f, 10.f / 12.f, 1.f};
+  // its side: x, y, width, height. GENKI's crops are the frontal Haar
+  // cascade's box widened by 2.4% (measured on the set); the body model puts
+  // the brow-to-chin face (0.17 x 0.21 m) 0.017 m below that box's centre
+  // (0.196 m wide), so in the crop it spans 0.847 x 1.046 of the side, its
+  // centre 0.085 of the side below the crop's.
+  cv::Rect2f crop_face{0.0765f, 0.0617f, 0.847f, 1.046f};
 };
 
 // Reads every image of a set (decoded, grey). An unreadable image or a bad

@@ -275,12 +275,12 @@ ojson to_json(const DetectCounts& c) {
   j["poster_rejection"] = num(ratio(c.poster_raw - c.poster_accepted, c.poster_raw));
   j["accepted"] = sum(c.accepted);
   j["raw_detections"] = sum(c.raw);
-  j["stage_ms_p50"] = num(percentile(c.stage_ms, 0.50));
-  j["stage_ms_p99"] = num(percentile(c.stage_ms, 0.99));
-  j["stage_ms_p99_parts"] = {{"stereo", num(percentile(c.stereo_ms, 0.99))},
-                             {"background", num(percentile(c.background_ms, 0.99))},
-                             {"faces", num(percentile(c.faces_ms, 0.99))},
-                             {"tests", num(percentile(c.tests_ms, 0.99))}};
+  j["stage_ms_p50"] = num(static_cast<double>(percentile(c.stage_ms, 0.50)));
+  j["stage_ms_p99"] = num(static_cast<double>(percentile(c.stage_ms, 0.99)));
+  j["stage_ms_p99_parts"] = {{"stereo", num(static_cast<double>(percentile(c.stereo_ms, 0.99)))},
+                             {"background", num(static_cast<double>(percentile(c.background_ms, 0.99)))},
+                             {"faces", num(static_cast<double>(percentile(c.faces_ms, 0.99)))},
+                             {"tests", num(static_cast<double>(percentile(c.tests_ms, 0.99)))}};
   return j;
 }
 

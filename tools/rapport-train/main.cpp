@@ -93,6 +93,7 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "rapport-train: %s\n", model.message().c_str());
     return 1;
   }
+  std::printf("%d faces repeat another; each group stays in one fold\n", report.duplicates);
   std::printf("%-8s %-10s %-9s %-9s %-9s\n", "C", "gamma", "accuracy", "yaw_mae", "pitch_mae");
   for (const tools::GridPoint& g : report.grid)
     std::printf("%-8g %-10.5g %-9.4f %-9.3f %-9.3f\n", g.c, g.gamma, g.accuracy, g.yaw_mae, g.pitch_mae);

@@ -1,5 +1,6 @@
 #include "train.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -9,6 +10,7 @@
 #include <random>
 #include <sstream>
 
+#include <opencv2/imgproc.hpp>
 #include <svm.h>
 #include <unistd.h>
 
@@ -89,15 +91,47 @@ Result<std::string> model_text(const svm_model* m) {
   return s.str();
 }
 
-// A permutation of 0..n-1 from the seed, the same on every platform.
-std::vector<int> folds_of(int n, int k, unsigned seed) {
-  std::vector<int> order(static_cast<std::size_t>(n));
-  for (int i = 0; i < n; ++i) order[static_cast<std::size_t>(i)] = i;
+// Groups of the same face: GENKI-4K holds identical and near-identical
+// images (some with different pose labels), and a face in both a training
+// and a test fold would flatter the cross-validation. Near-identical: the
+// 16x16 area-averaged images correlate above 0.985.
+std::vector<int> duplicate_groups(const std::vector<FaceSample>& samples) {
+  const auto n = static_cast<Eigen::Index>(samples.size());
+  Eigen::MatrixXd small(n, 256);
+  for (Eigen::Index i = 0; i < n; ++i) {
+    cv::Mat s;
+    cv::resize(samples[static_cast<std::size_t>(i)].gray, s, {16, 16}, 0, 0, cv::INTER_AREA);
+    for (int k = 0; k < 256; ++k) small(i, k) = s.data[k];
+    small.row(i).array() -= small.row(i).mean();
+    small.row(i) /= small.row(i).norm() + 1e-9;
+  }
+  const Eigen::MatrixXd corr = small * small.transpose();
+  std::vector<int> parent(static_cast<std::size_t>(n));
+  for (Eigen::Index i = 0; i < n; ++i) parent[static_cast<std::size_t>(i)] = static_cast<int>(i);
+  const auto find = [&](int i) {
+    while (parent[static_cast<std::size_t>(i)] != i) i = parent[static_cast<std::size_t>(i)] = parent[static_cast<std::size_t>(parent[static_cast<std::size_t>(i)])];
+    return i;
+  };
+  for (Eigen::Index i = 0; i < n; ++i)
+    for (Eigen::Index j = i + 1; j < n; ++j)
+      if (corr(i, j) > 0.985) parent[static_cast<std::size_t>(find(static_cast<int>(i)))] = find(static_cast<int>(j));
+  std::vector<int> group(static_cast<std::size_t>(n));
+  for (Eigen::Index i = 0; i < n; ++i) group[static_cast<std::size_t>(i)] = find(static_cast<int>(i));
+  return group;
+}
+
+// Each sample's fold: the groups shuffled from the seed (the same on every
+// platform) and dealt round-robin, so that a group stays in one fold.
+std::vector<int> folds_of(const std::vector<int>& group, int k, unsigned seed) {
+  std::vector<int> roots;
+  for (std::size_t i = 0; i < group.size(); ++i)
+    if (group[i] == static_cast<int>(i)) roots.push_back(static_cast<int>(i));
   std::mt19937 rng(seed);
-  for (int i = n - 1; i > 0; --i)
-    std::swap(order[static_cast<std::size_t>(i)], order[rng() % static_cast<unsigned>(i + 1)]);
-  std::vector<int> fold(static_cast<std::size_t>(n));
-  for (int i = 0; i < n; ++i) fold[static_cast<std::size_t>(order[static_cast<std::size_t>(i)])] = i % k;
+  for (std::size_t i = roots.size() - 1; i > 0; --i) std::swap(roots[i], roots[rng() % static_cast<unsigned>(i + 1)]);
+  std::vector<int> fold_of_root(group.size(), 0);
+  for (std::size_t i = 0; i < roots.size(); ++i) fold_of_root[static_cast<std::size_t>(roots[i])] = static_cast<int>(i % static_cast<std::size_t>(k));
+  std::vector<int> fold(group.size());
+  for (std::size_t i = 0; i < group.size(); ++i) fold[i] = fold_of_root[static_cast<std::size_t>(group[i])];
   return fold;
 }
 
@@ -151,7 +185,10 @@ Result<lrn::FaceModel> train_face_model(const std::vector<FaceSample>& samples, 
   const int total = static_cast<int>(n);
   if (total < 4 * opt.folds)
     return R::error("too few faces (" + std::to_string(total) + ") for " + std::to_string(opt.folds) + " folds");
-  const std::vector<int> fold = folds_of(total, opt.folds, opt.seed);
+  const std::vector<int> group = duplicate_groups(samples);
+  report.duplicates = 0;
+  for (std::size_t i = 0; i < group.size(); ++i) report.duplicates += group[i] != static_cast<int>(i) ? 1 : 0;
+  const std::vector<int> fold = folds_of(group, opt.folds, opt.seed);
   const bool angles = pose && opt.angles;
   // Cross-validation: per fold, PCA on the training part, then every grid point.
   report.grid.clear();

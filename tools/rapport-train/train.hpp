@@ -1,5 +1,6 @@
 // rapport-train's work, apart from its command line so that tests run it:
-// crops, k-fold cross-validation of PCA + SVM over a grid of C and gamma,
+// crops, k-fold cross-validation of PCA + SVM over a grid of C and gamma
+// (duplicate faces kept in one fold),
 // and the final model on every sample, all from one seed.
 #pragma once
 
@@ -41,6 +42,7 @@ struct GridPoint {
 };
 
 struct TrainReport {
+  int duplicates = 0;  // faces that repeat another (kept in its fold)
   std::vector<GridPoint> grid;
   GridPoint best_class, best_yaw, best_pitch;
 };

@@ -18,10 +18,10 @@ manifest:
    samples: 3200
    C: 1.
    gamma: 2.0000000000000000e-02
-   cv_accuracy: 6.2531249999999994e-01
+   cv_accuracy: 6.1593749999999992e-01
    yaw_C: 16.
    yaw_gamma: 1.0000000000000000e-02
    pitch_C: 4.
    pitch_gamma: 2.0000000000000000e-02
-   cv_yaw_mae_deg: 5.9501864833009783e+00
-   cv_pitch_mae_deg: 4.7102606490182222e+00
+   cv_yaw_mae_deg: 6.0356294840129197e+00
+   cv_pitch_mae_deg: 4.7193968359948943e+00

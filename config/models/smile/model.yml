@@ -17,5 +17,5 @@ manifest:
    folds: 5
    samples: 3200
    C: 4.
-   gamma: 1.0000000000000000e-02
-   cv_accuracy: 8.6031250000000015e-01
+   gamma: 2.0000000000000000e-02
+   cv_accuracy: 8.4750000000000003e-01

@@ -8,6 +8,7 @@
 
 #include <cmath>
 #include <cstdint>
+#include <limits>
 #include <memory>
 #include <span>
 #include <string>
@@ -96,7 +97,8 @@ class FaceDetector {
   // Loads the cascade, preallocates every buffer for images of `image_size`.
   // principal_y_px: the optical centre's row, for the height gate (NaN: the
   // image centre).
-  Status init(const FaceDetectorConfig& config, cv::Size image_size, double focal_px, double principal_y_px = NAN);
+  Status init(const FaceDetectorConfig& config, cv::Size image_size, double focal_px,
+              double principal_y_px = std::numeric_limits<double>::quiet_NaN());
   // gray: CV_8UC1 reference image of image_size. depth: CV_32F metres (NaN unknown) or empty = no depth gate.
   // foreground: CV_8UC1 (non-zero = foreground) or empty = no foreground gate (window centre must be foreground when given).
   // No heap allocation after the first call. Returns candidates sorted by size (largest first), at most max_candidates.
