@@ -109,7 +109,8 @@ std::vector<int> duplicate_groups(const std::vector<FaceSample>& samples) {
   std::vector<int> parent(static_cast<std::size_t>(n));
   for (Eigen::Index i = 0; i < n; ++i) parent[static_cast<std::size_t>(i)] = static_cast<int>(i);
   const auto find = [&](int i) {
-    while (parent[static_cast<std::size_t>(i)] != i) i = parent[static_cast<std::size_t>(i)] = parent[static_cast<std::size_t>(parent[static_cast<std::size_t>(i)])];
+    while (parent[static_cast<std::size_t>(i)] != i)
+      i = parent[static_cast<std::size_t>(i)] = parent[static_cast<std::size_t>(parent[static_cast<std::size_t>(i)])];
     return i;
   };
   for (Eigen::Index i = 0; i < n; ++i)
@@ -129,7 +130,8 @@ std::vector<int> folds_of(const std::vector<int>& group, int k, unsigned seed) {
   std::mt19937 rng(seed);
   for (std::size_t i = roots.size() - 1; i > 0; --i) std::swap(roots[i], roots[rng() % static_cast<unsigned>(i + 1)]);
   std::vector<int> fold_of_root(group.size(), 0);
-  for (std::size_t i = 0; i < roots.size(); ++i) fold_of_root[static_cast<std::size_t>(roots[i])] = static_cast<int>(i % static_cast<std::size_t>(k));
+  for (std::size_t i = 0; i < roots.size(); ++i)
+    fold_of_root[static_cast<std::size_t>(roots[i])] = static_cast<int>(i % static_cast<std::size_t>(k));
   std::vector<int> fold(group.size());
   for (std::size_t i = 0; i < group.size(); ++i) fold[i] = fold_of_root[static_cast<std::size_t>(group[i])];
   return fold;

@@ -68,7 +68,7 @@ const Frames& frames(int width) {
     fr.depth = f.truth.depth_m.clone();
     cv::Mat diff;
     cv::absdiff(f.truth.depth_m, empty.truth.depth_m, diff);
-    fr.fg = diff > 0.05f;
+    fr.fg = diff > 0.05;
     out.frames.push_back(fr);
   }
   cache.emplace_back(width, std::move(out));
@@ -94,7 +94,8 @@ void BM_OpenCVDetectMultiScale(benchmark::State& state) {
   // width tolerance -- the smallest our native levels search, so both search
   // the same windows when ours is ungated.
   const FaceDetectorConfig cfg;
-  const double fw = cfg.face_width_m, tol = cfg.width_tolerance, zmax = cfg.max_distance_m;
+  const auto fw = static_cast<double>(cfg.face_width_m), tol = static_cast<double>(cfg.width_tolerance),
+             zmax = static_cast<double>(cfg.max_distance_m);
   const int min_size = cvRound(fw * (1.0 - tol) * fs.focal / zmax);
   std::vector<cv::Rect> out;
   double faces = 0;
