@@ -51,7 +51,7 @@ TEST_P(CnnParity, MatchesOpenCvDnn) {
     const cv::Mat ref = net.forward().reshape(1, 1);
     ASSERT_EQ(ref.total(), 7u);
     for (int o = 0; o < 7; ++o) {
-      const double r = ref.at<float>(0, o);
+      const auto r = static_cast<double>(ref.at<float>(0, o));
       worst = std::max(worst,
                        std::fabs(static_cast<double>(ours[static_cast<std::size_t>(o)]) - r) / (1.0 + std::fabs(r)));
     }
