@@ -1,21 +1,11 @@
 #include "rapport/perception/head_pose/head_pose_cue.hpp"
 
-#include "rapport/perception/learning/builtin_models.hpp"
-
 namespace rapport::perception::head_pose {
 
 Status HeadPoseCue::init(const cues::CueSetup& setup) {
   setup_ = setup;
-  auto m = learning::load_face_model(setup.models_dir, kModel);
-  if (!m) return m.status();
-  if (m.value().task() != learning::FaceTask::Pose) return Status::error(std::string(kModel) + ": not a pose model");
-  model_.emplace(std::move(m.value()));
-  if (Status s = cropper_.init(model_->crop(), setup.calib.image_size.width); !s) return s;
-  crop_.assign(static_cast<std::size_t>(model_->crop().values()), 0.f);
-  // One classification now touches every support vector, so the first
-  // person's is not slowed by page faults.
-  learning::FaceResult warm;
-  model_->classify(crop_, warm);
+  if (Status s = classifier_.init(setup.models_dir, kModel, learning::FaceTask::Pose, setup.calib.image_size.width); !s)
+    return s;
   for (int s = 0; s < hal::kMaxPeople; ++s) start(s);
   return Status::ok();
 }
@@ -31,8 +21,7 @@ void HeadPoseCue::process(const cues::CueFrame& frame, const cues::CuePerson& pe
   State& s = state_[static_cast<std::size_t>(person.slot)];
   const cues::FaceRegion face = cues::face_region(frame, person, setup_.body, setup_.calib);
   s.frontal.push(face.found ? 1.f : 0.f);
-  s.seen = frame.gray && cropper_.crop(*frame.gray, face.rect, crop_);
-  if (s.seen) model_->classify(crop_, s.result);
+  s.seen = frame.gray && classifier_.classify(*frame.gray, face.rect, s.result);
 }
 
 void HeadPoseCue::report(int slot, hal::Person& out) const noexcept {

@@ -6,12 +6,10 @@
 #pragma once
 
 #include <array>
-#include <optional>
-#include <vector>
 
 #include "rapport/perception/cues/cue.hpp"
 #include "rapport/perception/cues/face_region.hpp"
-#include "rapport/perception/learning/face_model.hpp"
+#include "rapport/perception/learning/builtin_models.hpp"
 
 namespace rapport::perception::head_pose {
 
@@ -32,9 +30,7 @@ class HeadPoseCue final : public cues::Cue {
     cues::WindowAverage<cues::kFaceWindowFrames> frontal;
   };
   cues::CueSetup setup_;
-  std::optional<learning::FaceModel> model_;
-  learning::FaceCropper cropper_;
-  std::vector<float> crop_;
+  learning::FaceClassifier classifier_;
   std::array<State, hal::kMaxPeople> state_{};
 };
 

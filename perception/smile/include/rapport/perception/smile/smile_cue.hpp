@@ -5,12 +5,10 @@
 #pragma once
 
 #include <array>
-#include <optional>
-#include <vector>
 
 #include "rapport/perception/cues/cue.hpp"
 #include "rapport/perception/cues/face_region.hpp"
-#include "rapport/perception/learning/face_model.hpp"
+#include "rapport/perception/learning/builtin_models.hpp"
 
 namespace rapport::perception::smile {
 
@@ -29,9 +27,7 @@ class SmileCue final : public cues::Cue {
     cues::WindowAverage<cues::kFaceWindowFrames> seen;
   };
   cues::CueSetup setup_;
-  std::optional<learning::FaceModel> model_;
-  learning::FaceCropper cropper_;
-  std::vector<float> crop_;
+  learning::FaceClassifier classifier_;
   std::array<State, hal::kMaxPeople> state_{};
 };
 
