@@ -53,7 +53,7 @@ endif()
 
 # Trained models, when the tree has them.
 if(IS_DIRECTORY ${_cfg}/models)
-  install(DIRECTORY ${_cfg}/models/ DESTINATION ${RAPPORT_PKGDATADIR}/models)
+  install(DIRECTORY ${_cfg}/models/ DESTINATION ${RAPPORT_PKGDATADIR}/models PATTERN reference.yml EXCLUDE)
 endif()
 
 # Synthetic-world scenarios (the built-in default, as an editable example).

@@ -2,6 +2,7 @@
 #include <filesystem>
 
 #include "config_section.hpp"
+#include "rapport/perception/learning/face_estimator.hpp"
 
 namespace rapport::daemon::detail {
 
@@ -111,6 +112,9 @@ std::string read_cues(const toml::table& root, const std::string& origin, Config
   std::string dir;
   s.get("models_dir", dir);
   if (!dir.empty()) c.cues.models_dir = resolve(origin, dir);
+  perception::learning::FaceMethod method{};
+  if (s.get("face_method", c.cues.face_method) && !perception::learning::parse_face_method(c.cues.face_method, method))
+    s.fail("face_method", "must be \"cnn\" or \"pca_svm\"");
   return s.finish();
 }
 

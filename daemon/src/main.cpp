@@ -116,7 +116,7 @@ int run(const Cli& cli) {
     LOG_ERROR("%s: %s", config.origin.c_str(), link.message().c_str());
     return EX_CONFIG;
   }
-  if (auto s = check_people_files(config.detection, config.tracking.enabled); !s) {
+  if (auto s = check_people_files(config.detection, config.tracking.enabled, config.cues); !s) {
     LOG_ERROR("%s: %s", config.origin.c_str(), s.message().c_str());
     return EX_CONFIG;
   }
@@ -126,7 +126,7 @@ int run(const Cli& cli) {
     // Every file start-up reads, so an operator sees which copy is used.
     if (config.origin.front() != '<') std::printf("  reads %s\n", config.origin.c_str());
     for (const std::string& f : source_table().files(config.source)) std::printf("  reads %s\n", f.c_str());
-    for (const std::string& f : people_files(config.detection, config.tracking.enabled))
+    for (const std::string& f : people_files(config.detection, config.tracking.enabled, config.cues))
       std::printf("  reads %s\n", f.c_str());
     return 0;
   }

@@ -3,6 +3,8 @@
 #include <cstdio>
 
 #include "rapport/perception/fuzzy/fcl.hpp"
+#include "rapport/perception/learning/builtin_models.hpp"
+#include "rapport/perception/learning/face_estimator.hpp"
 #include "rapport/perception/tracking/flpf_rule_bases.hpp"
 
 namespace rapport::daemon {
@@ -34,6 +36,7 @@ Status init_people(perc::PeopleFrame& people, const DetectionSettings& detection
   setup.fps = fps;
   setup.fuzzy_dir = detection.fuzzy_dir;
   setup.models_dir = cue_settings.models_dir;
+  setup.face_method = cue_settings.face_method;
   // Its messages name the part ("detection: ...", "tracking: ...", "cue X: ...").
   return people.init(pc, calib, std::move(rules), cues, setup, shared);
 }
@@ -43,17 +46,21 @@ constexpr const char* kDetectionRules[] = {"FST1", "FST2"};
 constexpr const char* kTrackingRules[] = {"FSRI", "FSFI", "FSC", "FSPPDI", "FSTI"};
 }  // namespace
 
-std::vector<std::string> people_files(const DetectionSettings& settings, bool tracking) {
+std::vector<std::string> people_files(const DetectionSettings& settings, bool tracking, const CueSettings& cues) {
   std::vector<std::string> out;
   if (!settings.enabled) return out;
   for (const char* n : kDetectionRules) out.push_back(fuzzy::rule_base_origin(settings.fuzzy_dir, n));
   if (tracking)
     for (const char* n : kTrackingRules) out.push_back(fuzzy::rule_base_origin(settings.fuzzy_dir, n));
   out.push_back(settings.perception.faces.cascade_path);
+  perc::learning::FaceMethod method{};
+  if (tracking && perc::learning::parse_face_method(cues.face_method, method))
+    for (const std::string& m : perc::learning::face_method_models(method))
+      out.push_back(perc::learning::face_model_origin(cues.models_dir, m));
   return out;
 }
 
-Status check_people_files(const DetectionSettings& settings, bool tracking) {
+Status check_people_files(const DetectionSettings& settings, bool tracking, const CueSettings& cues) {
   if (!settings.enabled) return Status::ok();
   for (const char* name : kDetectionRules)
     if (auto e = fuzzy::load_rule_base(settings.fuzzy_dir, name); !e)
@@ -66,6 +73,13 @@ Status check_people_files(const DetectionSettings& settings, bool tracking) {
   } else {
     return Status::error("[detection] cascade: cannot read '" + settings.perception.faces.cascade_path +
                          "' (Debian package opencv-data)");
+  }
+  // The cues run on tracked people; loading their models checks them whole.
+  perc::learning::FaceMethod method{};
+  if (tracking && perc::learning::parse_face_method(cues.face_method, method)) {
+    perc::learning::FaceEstimator estimator;
+    if (Status s = estimator.init(cues.models_dir, method, 1); !s)
+      return Status::error("[cues] models_dir: " + s.message());
   }
   return Status::ok();
 }

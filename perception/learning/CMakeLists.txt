@@ -2,7 +2,7 @@
 # PCA, and an allocation-free evaluator of libsvm models, with the model
 # directory that rapport-train writes and the cues load.
 add_library(rapport_learning src/pca.cpp src/svm.cpp src/svm_predict.cpp src/face_crop.cpp src/face_model.cpp
-  src/builtin_models.cpp src/cnn.cpp)
+  src/builtin_models.cpp src/cnn.cpp src/cnn_face_model.cpp src/face_estimator.cpp)
 target_include_directories(rapport_learning PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(rapport_learning PUBLIC rapport_hal Eigen3::Eigen opencv_core PRIVATE opencv_imgproc rapport_builtin_models)
 # The kernel and projection loops vectorise at -O3.

@@ -56,6 +56,7 @@ TEST(Config, ShippedDefaultFileMatchesBuiltInDefaults) {
   EXPECT_EQ(c.status.max_clients, d.status.max_clients);
   EXPECT_EQ(c.log_level, d.log_level);
   EXPECT_EQ(c.record.buffers, d.record.buffers);
+  EXPECT_EQ(c.cues.face_method, d.cues.face_method);
   // [detection] and [body], except fuzzy_dir: the file names its own folder.
   const auto& cp = c.detection.perception;
   const auto& dp = d.detection.perception;
@@ -192,6 +193,14 @@ TEST(Config, ReplayNeedsADirectory) {
   EXPECT_NE(e.find("[source.replay] dir: required"), std::string::npos) << e;
   // Only the chosen driver's requirements count.
   parse_ok("[source]\nkind = \"synthetic\"\n[source.replay]\nloop = true\n");
+}
+
+TEST(Config, CuesFaceMethod) {
+  EXPECT_EQ(parse_ok("").cues.face_method, "cnn");
+  EXPECT_EQ(parse_ok("[cues]\nface_method = \"pca_svm\"\n").cues.face_method, "pca_svm");
+  const std::string e = parse_err("[cues]\nface_method = \"hog\"\n");
+  EXPECT_NE(e.find("test.toml:2:"), std::string::npos) << e;
+  EXPECT_NE(e.find("face_method: must be \"cnn\" or \"pca_svm\""), std::string::npos) << e;
 }
 
 TEST(Config, EachDriverReadsItsOwnTable) {

@@ -6,6 +6,7 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <string>
 #include <thread>
 
 #include <gtest/gtest.h>
@@ -147,13 +148,23 @@ TEST(CuesStage, OneSlowRunDoesNotSkipACheapCue) {
   EXPECT_LE(s.totals.cue_skips, 2u);
 }
 
-// The cues rapport ships (the real table: head pose and smile) fill the
-// published people, within budget and without allocating per frame.
-TEST(CuesStage, TheFaceCuesFillThePeople) {
-  const daemon::StatusSnapshot s = run(two_people_config(220), cues::cue_table());
+// The cues rapport ships (the real table: the face cue) fill the
+// published people, within budget and without allocating per frame, by
+// either face method.
+class ShippedCues : public ::testing::TestWithParam<const char*> {};
+
+TEST_P(ShippedCues, FillThePeople) {
+  daemon::Config c = two_people_config(220);
+  c.cues.face_method = GetParam();
+  // What the cues publish is under test here, not the budget (the tests
+  // above are): a roomy Cues stage, so that a loaded test machine, where a
+  // face takes several times its benchmark cost, does not skip them.
+  c.pipeline.budget.fps = 10.0;
+  c.pipeline.budget.stage_budget_ms[static_cast<std::size_t>(realtime::Stage::Cues)] = 40.0;
+  const daemon::StatusSnapshot s = run(c, cues::cue_table());
   ASSERT_EQ(s.people.count, 2);
-  EXPECT_EQ(s.totals.cue_skips, 0u);
-  EXPECT_GT(s.totals.cue_runs, 300u);
+  EXPECT_LE(s.totals.cue_skips * 50, s.totals.cue_runs);
+  EXPECT_GT(s.totals.cue_runs, 150u);  // one face cue, two people over most of 220 frames
   for (const hal::Person& p : s.people.view()) {
     ASSERT_GE(p.head_pose, 0) << p.id;
     ASSERT_LE(p.head_pose, 2) << p.id;
@@ -169,6 +180,9 @@ TEST(CuesStage, TheFaceCuesFillThePeople) {
   }
   EXPECT_EQ(s.allocations_per_frame, 0.0);
 }
+
+INSTANTIATE_TEST_SUITE_P(FaceMethods, ShippedCues, ::testing::Values("cnn", "pca_svm"),
+                         [](const ::testing::TestParamInfo<const char*>& p) { return std::string(p.param); });
 
 TEST(CuesStage, ACueThatCannotFinishIsSkippedAndCountedNotWaitedFor) {
   g_seen.processed = 0;

@@ -9,6 +9,7 @@
 #include <opencv2/core.hpp>
 
 #include "cnn_peer.hpp"
+#include "rapport/perception/learning/builtin_models.hpp"
 #include "rapport/realtime/alloc_counter.hpp"
 
 namespace {
@@ -128,6 +129,39 @@ TEST(CnnFile, RoundTripAndLocatedErrors) {
   bad = rapport::test::face_net_layers({8}, 8, 4, 2, false, 1);
   bad[0].weights[3] = NAN;
   EXPECT_FALSE(Cnn::assemble(1, 8, 8, bad));
+}
+
+// The shipped face-cue network gives what its trainer (PyTorch) gave on the
+// inputs the trainer stored beside it.
+TEST(ShippedCnn, MatchesItsTrainer) {
+  const std::string dir = RAPPORT_SOURCE_DIR "/config/models/face-cnn";
+  auto folder = rapport::perception::learning::CnnFaceModel::load(dir);
+  ASSERT_TRUE(folder) << folder.message();
+  auto builtin = rapport::perception::learning::load_cnn_face_model("", "face-cnn");
+  ASSERT_TRUE(builtin) << builtin.message();
+  cv::FileStorage fs(dir + "/reference.yml", cv::FileStorage::READ);
+  ASSERT_TRUE(fs.isOpened());
+  cv::Mat in, out;
+  fs["inputs"] >> in;
+  fs["outputs"] >> out;
+  const int count = static_cast<int>(fs["count"]);
+  const rapport::perception::learning::Cnn& net = builtin.value().net();
+  const int n_in = net.input_height() * net.input_width();
+  ASSERT_EQ(in.total(), static_cast<std::size_t>(count * n_in));
+  ASSERT_EQ(out.total(), static_cast<std::size_t>(count * 7));
+  double worst = 0;
+  std::vector<float> got(7);
+  for (int k = 0; k < count; ++k) {
+    net.forward(std::span<const float>(in.ptr<float>() + k * n_in, static_cast<std::size_t>(n_in)), got);
+    for (int o = 0; o < 7; ++o) {
+      const auto r = static_cast<double>(out.ptr<float>()[k * 7 + o]);
+      worst = std::max(worst,
+                       std::fabs(static_cast<double>(got[static_cast<std::size_t>(o)]) - r) / (1.0 + std::fabs(r)));
+    }
+  }
+  EXPECT_LT(worst, 1e-4);
+  EXPECT_EQ(builtin.value().command(), folder.value().command());
+  std::printf("[ face-cnn ] %d reference faces, worst relative difference %.3g\n", count, worst);
 }
 
 }  // namespace

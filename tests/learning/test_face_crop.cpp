@@ -60,6 +60,26 @@ TEST(FaceCrop, NonIntegerScalesStayCloseToInterArea) {
   }
 }
 
+TEST(FaceCrop, AnisotropicScaleAndShift) {
+  const cv::Mat img = textured(320, 240);
+  lrn::FaceCropper c;
+  lrn::CropSpec spec;
+  spec.normalisation = lrn::Normalisation::None;
+  spec.scale_x = 2.f;
+  spec.shift_y = 0.25f;
+  ASSERT_TRUE(c.init(spec, 320));
+  std::vector<float> out(40 * 48);
+  // Face (100, 50, 40, 48): the crop spans x 80..160 and, a quarter of the
+  // face lower, y 62..110.
+  ASSERT_TRUE(c.crop(img, cv::Rect2f(100, 50, 40, 48), out));
+  cv::Mat ref;
+  cv::resize(img(cv::Rect(80, 62, 80, 48)), ref, {40, 48}, 0, 0, cv::INTER_AREA);
+  double worst = 0;
+  for (int i = 0; i < 40 * 48; ++i)
+    worst = std::max(worst, std::fabs(static_cast<double>(out[static_cast<std::size_t>(i)]) * 255.0 - ref.data[i]));
+  EXPECT_LE(worst, 1.0);
+}
+
 TEST(FaceCrop, Normalisations) {
   const cv::Mat img = textured(320, 240);
   std::vector<float> out(40 * 48);
@@ -75,7 +95,10 @@ TEST(FaceCrop, Normalisations) {
   mean /= static_cast<double>(out.size());
   for (float v : out) sq += (static_cast<double>(v) - mean) * (static_cast<double>(v) - mean);
   EXPECT_NEAR(mean, 0.0, 1e-5);
-  EXPECT_NEAR(std::sqrt(sq / static_cast<double>(out.size())), 1.0, 1e-4);
+  // Divided by sd + 1 grey level: a little under unit variance.
+  const double sd = std::sqrt(sq / static_cast<double>(out.size()));
+  EXPECT_LT(sd, 1.0);
+  EXPECT_GT(sd, 0.9);
   // A flat face has no contrast to standardise: zeros, not NaN.
   const cv::Mat flat(240, 320, CV_8UC1, cv::Scalar(90));
   ASSERT_TRUE(st.crop(flat, cv::Rect2f(50, 40, 80, 96), out));
@@ -103,7 +126,7 @@ TEST(FaceCrop, BorderAndRejection) {
   bad.width = 2;
   EXPECT_FALSE(bad.validate());
   bad = {};
-  bad.scale = 0.f;
+  bad.scale_y = 0.f;
   EXPECT_FALSE(bad.validate());
 }
 

@@ -6,6 +6,7 @@
 
 #include "rapport/daemon/people_setup.hpp"
 #include "rapport/drivers/camera/synthetic/synthetic_source.hpp"
+#include "rapport/perception/cues/cue_table.hpp"
 
 namespace rapport::eval {
 
@@ -68,14 +69,18 @@ void DetectCounts::add(const DetectCounts& o) {
 Result<std::unique_ptr<perc::PeopleFrame>> make_people(const syn::Scenario& sc, const hal::StereoCalibration& calib,
                                                        const daemon::DetectionSettings& detection,
                                                        const daemon::TrackingSettings& tracking,
-                                                       perc::PeopleDetector* shared) {
+                                                       perc::PeopleDetector* shared, const daemon::CueSettings* cues) {
   using R = Result<std::unique_ptr<perc::PeopleFrame>>;
   // The scenario knows the camera's mount height; a robot's config would.
   daemon::DetectionSettings d = detection;
   perc::FaceDetectorConfig& faces = d.perception.faces;
   if (faces.camera_height_m > 0.f) faces.camera_height_m = static_cast<float>(sc.camera.height_m);
   auto people = std::make_unique<perc::PeopleFrame>();
-  if (Status s = daemon::init_people(*people, d, tracking, {}, calib, {}, sc.fps, shared); !s)
+  // The cues only when asked for: the detection and tracking scores do not need them.
+  const auto table = cues ? perc::cues::cue_table() : std::span<const perc::cues::CueEntry>{};
+  if (Status s = daemon::init_people(*people, d, tracking, cues ? *cues : daemon::CueSettings{}, calib, table, sc.fps,
+                                     shared);
+      !s)
     return R::error(s.message());
   return R(std::move(people));
 }

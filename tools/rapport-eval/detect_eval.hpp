@@ -44,13 +44,12 @@ struct DetectCounts {
 float percentile(std::vector<float> v, double q);
 
 // The frame's perception as the daemon builds it from the settings, with
-// the scenario's camera height for the height gate; no cues. `shared`: see
-// PeopleFrame::init.
-Result<std::unique_ptr<perception::PeopleFrame>> make_people(const drivers::synthetic::Scenario& sc,
-                                                             const hal::StereoCalibration& calib,
-                                                             const daemon::DetectionSettings& detection,
-                                                             const daemon::TrackingSettings& tracking,
-                                                             perception::PeopleDetector* shared = nullptr);
+// the scenario's camera height for the height gate; the production cue
+// table with `cues`, else no cues. `shared`: see PeopleFrame::init.
+Result<std::unique_ptr<perception::PeopleFrame>> make_people(
+    const drivers::synthetic::Scenario& sc, const hal::StereoCalibration& calib,
+    const daemon::DetectionSettings& detection, const daemon::TrackingSettings& tracking,
+    perception::PeopleDetector* shared = nullptr, const daemon::CueSettings* cues = nullptr);
 
 Result<DetectCounts> evaluate_detect(const std::string& scenario, const DetectOptions& options);
 

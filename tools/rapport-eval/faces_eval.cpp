@@ -2,11 +2,12 @@
 
 #include <cmath>
 #include <cstdio>
+#include <optional>
 
 #include <opencv2/imgcodecs.hpp>
 
 #include "rapport/perception/faces/face_detector.hpp"
-#include "rapport/perception/learning/builtin_models.hpp"
+#include "rapport/perception/learning/face_estimator.hpp"
 #include "rapport/perception/people/projection.hpp"
 
 namespace rapport::eval {
@@ -96,25 +97,18 @@ nlohmann::ordered_json FacesScore::to_json() const {
 
 Result<FacesScore> evaluate_faces(const FacesOptions& opt) {
   using R = Result<FacesScore>;
-  const char* name = opt.task == lrn::FaceTask::Pose ? "pose" : "smile";
-  auto model = lrn::load_face_model(opt.models_dir, name);
-  if (!model) return model.status();
-  if (model.value().task() != opt.task)
-    return R::error(lrn::face_model_origin(opt.models_dir, name) + ": not a " + name + " model");
-  const lrn::FaceModel& m = model.value();
+  const char* name = lrn::to_string(opt.task);
+  lrn::FaceEstimator estimator;
+  int estimator_width = 0;
   FacesScore s;
   s.classes = lrn::class_count(opt.task);
   FacePlacer placer;
-  lrn::FaceCropper cropper;
-  int cropper_width = 0;
-  std::vector<float> crop(static_cast<std::size_t>(m.crop().values()));
   for (const std::string& dir : opt.dirs) {
     auto samples = tools::read_face_set(opt.set, dir, {});
     if (!samples) return samples.status();
-    if (opt.set == tools::FaceSetKind::Genki && m.manifest().data.rfind("genki:", 0) == 0)
-      s.model_note = "the model was trained on GENKI: scores on it are training-set figures; its " +
-                     std::to_string(m.manifest().folds) + "-fold cross-validated accuracy is " +
-                     std::to_string(m.manifest().cv_accuracy);
+    if (opt.set == tools::FaceSetKind::Genki)
+      s.model_note = "the shipped models were trained on GENKI: scores on it are training-set figures; model.yml "
+                     "has the cross-validated ones";
     for (const tools::FaceSample& f : samples.value()) {
       int truth = -1;
       if (opt.task == lrn::FaceTask::Smile) {
@@ -132,11 +126,14 @@ Result<FacesScore> evaluate_faces(const FacesOptions& opt) {
           if (Status st = placer.init(f.gray.size()); !st) return st;
         face = placer.place(f.gray);
       }
-      if (cropper_width < f.gray.cols) {
-        cropper_width = f.gray.cols;
-        if (Status st = cropper.init(m.crop(), cropper_width); !st) return st;
+      if (estimator_width == 0 || estimator_width < f.gray.cols) {
+        const Status st = estimator_width == 0 ? estimator.init(opt.models_dir, opt.method, f.gray.cols)
+                                               : estimator.widen(f.gray.cols);
+        if (!st) return st;
+        estimator_width = f.gray.cols;
       }
-      const bool placed = face.width > 0 && cropper.crop(f.gray, face, crop);
+      lrn::FaceEstimate e;
+      const bool placed = face.width > 0 && estimator.estimate(f.gray, face, e);
       auto& row = s.confusion[static_cast<std::size_t>(truth)];
       const bool frontal_truth = truth == 0;
       const bool labelled_frontal = opt.task == lrn::FaceTask::Pose;
@@ -146,18 +143,18 @@ Result<FacesScore> evaluate_faces(const FacesOptions& opt) {
         if (labelled_frontal) ++s.frontal_n;  // an unplaced face counts as wrong
         continue;
       }
-      lrn::FaceResult r;
-      m.classify(crop, r);
+      lrn::FaceResult r = e.pose;
+      if (opt.task == lrn::FaceTask::Smile) r.label = e.smiling ? 1 : 0;
       if (!opt.dump_dir.empty())
         cv::imwrite(opt.dump_dir + "/" + std::to_string(s.n) + "_t" + std::to_string(truth) + "_p" +
                         std::to_string(r.label) + ".png",
-                    cropper.last_crop());
+                    estimator.last_crop());
       ++row[static_cast<std::size_t>(r.label)];
       if (labelled_frontal) {
         ++s.frontal_n;
         s.frontal_right += (r.label == 0) == frontal_truth ? 1 : 0;
       }
-      if (m.has_angles() && !std::isnan(f.yaw_deg)) {
+      if (estimator.has_angles() && opt.task == lrn::FaceTask::Pose && !std::isnan(f.yaw_deg)) {
         s.yaw_abs_sum += std::fabs(r.yaw_deg - f.yaw_deg);
         s.pitch_abs_sum += std::fabs(r.pitch_deg - f.pitch_deg);
         ++s.angle_n;

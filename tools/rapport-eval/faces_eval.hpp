@@ -10,7 +10,7 @@
 
 #include "face_sets.hpp"
 #include "rapport/hal/status.hpp"
-#include "rapport/perception/learning/face_model.hpp"
+#include "rapport/perception/learning/face_estimator.hpp"
 
 namespace rapport::eval {
 
@@ -19,7 +19,8 @@ struct FacesOptions {
   tools::FaceSetKind set = tools::FaceSetKind::Genki;
   std::vector<std::string> dirs;
   std::string models_dir;  // "" the built-in models
-  std::string dump_dir;    // when set, every crop is written there as a PNG
+  perception::learning::FaceMethod method = perception::learning::FaceMethod::Cnn;
+  std::string dump_dir;  // when set, every crop is written there as a PNG
 };
 
 struct FacesScore {

@@ -4,7 +4,10 @@
 //                [--config rapportd.toml] [--fuzzy-dir DIR] [--explain]
 //   rapport-eval track SCENARIO... [--tracker flpf|pf|nummiaro|camshift|csrt|kcf]
 //                [--seeds N] [--json] [--frames N] [--seed S] [--config] [--fuzzy-dir] [--trace K]
-//   rapport-eval faces --task pose|smile --set genki|cmu|smiles DIR... [--model DIR] [--json]
+//   rapport-eval cues SCENARIO... [--json] [--frames N] [--seed S] [--config]
+//                [--method cnn|pca_svm] [--model DIR]
+//   rapport-eval faces --task pose|smile --set genki|cmu|smiles DIR... [--method pca_svm|cnn]
+//                [--model DIR] [--json] [--dump DIR]
 #include <cstdio>
 #include <filesystem>
 #include <string>
@@ -12,6 +15,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include "cues_eval.hpp"
 #include "detect_eval.hpp"
 #include "faces_eval.hpp"
 #include "rapport/daemon/config.hpp"
@@ -125,6 +129,43 @@ int run_detect(const std::vector<std::string>& scenarios, const std::string& con
   return 0;
 }
 
+int run_cues(const std::vector<std::string>& scenarios, eval::CuesOptions opt, bool json) {
+  nlohmann::ordered_json out = nlohmann::ordered_json::object();
+  out["face_method"] = opt.config.cues.face_method;
+  out["scenarios"] = nlohmann::ordered_json::array();
+  // The figure is over the scenarios with GENKI faces; procedural
+  // faces are cartoons no model was trained on, shown but not summed.
+  eval::CuesCounts overall;
+  overall.genki_faces = true;
+  if (!json) eval::print_cues_header();
+  for (const std::string& path : scenarios) {
+    auto r = eval::evaluate_cues(path, opt);
+    if (!r) {
+      std::fprintf(stderr, "rapport-eval: %s\n", r.message().c_str());
+      return 1;
+    }
+    const std::string name = std::filesystem::path(path).stem().string();
+    if (json) {
+      nlohmann::ordered_json e = nlohmann::ordered_json::object();
+      e["name"] = name;
+      e["file"] = path;
+      e.update(eval::to_json(r.value()));
+      out["scenarios"].push_back(std::move(e));
+    } else {
+      eval::print_cues_row(name, r.value());
+      std::fflush(stdout);
+    }
+    if (r.value().genki_faces) overall.add(r.value());
+  }
+  if (json) {
+    out["overall_genki"] = eval::to_json(overall);
+    std::printf("%s\n", out.dump(1).c_str());
+  } else {
+    eval::print_cues_row("overall (genki)", overall);
+  }
+  return 0;
+}
+
 int run_faces(const eval::FacesOptions& opt, bool json) {
   auto r = eval::evaluate_faces(opt);
   if (!r) {
@@ -185,12 +226,42 @@ int main(int argc, char** argv) {
   faces->add_option("--task", task, "pose or smile")->check(CLI::IsMember({"pose", "smile"}));
   faces->add_option("--set", set, "layout: genki, cmu or smiles")->check(CLI::IsMember({"genki", "cmu", "smiles"}));
   faces->add_option("dirs", face_dirs, "face set directories")->required()->check(CLI::ExistingDirectory);
-  faces->add_option("--model", models_dir, "models directory holding pose/ and smile/ (default: the built-in models)")
+  faces
+      ->add_option("--model", models_dir,
+                   "models directory holding face-cnn/, pose/ and smile/ (default: the built-in models)")
       ->check(CLI::ExistingDirectory);
   faces->add_flag("--json", json, "one JSON object instead of the table");
-  std::string dump_dir;
+  std::string dump_dir, method = "cnn";
+  faces->add_option("--method", method, "cnn (the face-cue network, the daemon's default) or pca_svm (the thesis')")
+      ->check(CLI::IsMember({"pca_svm", "cnn"}));
   faces->add_option("--dump", dump_dir, "write every face crop to this directory (PNG)")->check(CLI::ExistingDirectory);
+  std::string cue_method, cue_models;
+  CLI::App* cues = app.add_subcommand("cues",
+                                      "the face cue in the pipeline: pose class, yaw, pitch, smile vs the truth");
+  cues->add_option("scenarios", scenarios, "scenario TOML files")->required()->check(CLI::ExistingFile);
+  cues->add_option("--config", config, "take [detection], [body], [tracking] and [cues] from this rapportd.toml")
+      ->check(CLI::ExistingFile);
+  cues->add_option("--frames", frames, "frames per scenario (default: its length)")->check(CLI::NonNegativeNumber);
+  cues->add_option("--seed", seed, "override each scenario's seed (sensor noise)")->check(CLI::NonNegativeNumber);
+  cues->add_option("--method", cue_method, "override [cues] face_method: cnn or pca_svm")
+      ->check(CLI::IsMember({"cnn", "pca_svm"}));
+  cues->add_option("--model", cue_models, "override [cues] models_dir")->check(CLI::ExistingDirectory);
+  cues->add_flag("--json", json, "one JSON object instead of the table");
   CLI11_PARSE(app, argc, argv);
+  if (*cues) {
+    auto c = config_from(config, fuzzy_dir);
+    if (!c) {
+      std::fprintf(stderr, "rapport-eval: %s\n", c.message().c_str());
+      return 1;
+    }
+    eval::CuesOptions opt;
+    opt.config = c.value();
+    if (!cue_method.empty()) opt.config.cues.face_method = cue_method;
+    if (!cue_models.empty()) opt.config.cues.models_dir = cue_models;
+    opt.max_frames = frames;
+    if (seed >= 0) opt.seed = static_cast<std::uint64_t>(seed);
+    return run_cues(scenarios, opt, json);
+  }
   if (*faces) {
     eval::FacesOptions opt;
     rapport::perception::learning::parse_face_task(task, opt.task);
@@ -198,6 +269,7 @@ int main(int argc, char** argv) {
     opt.dirs = face_dirs;
     opt.models_dir = models_dir;
     opt.dump_dir = dump_dir;
+    rapport::perception::learning::parse_face_method(method, opt.method);
     return run_faces(opt, json);
   }
   if (*detect) return run_detect(scenarios, config, fuzzy_dir, frames, seed, json, explain);

@@ -4,6 +4,9 @@
 //       [--C 1,4,16] [--gamma 0.5,1,2] [--folds 5] [--seed 1]
 //       [--crop 40x48] [--normalisation equalise] [--scale 1] [--no-angles]
 //       [--class-point C:gamma]... [--angle-point C:gamma]...
+//   rapport-train crops DIR --out DIR [--crop WxH] [--scale-x X] [--scale-y Y]
+//       [--shift-y S] [--context 1.5]: crops.npy, context.npy, labels.npy for
+//       the CNN trainer (tools/rapport-train/cnn)
 // gamma is given in multiples of 1/K. Re-running with the same arguments
 // writes the same model.
 #include <cstdio>
@@ -34,7 +37,14 @@ int main(int argc, char** argv) {
   tools::TrainOptions opt;
   float scale = 1.f;
   bool no_angles = false, no_whiten = false;
-  app.add_option("task", task, "pose or smile")->required()->check(CLI::IsMember({"pose", "smile"}));
+  app.add_option("task", task, "pose or smile; or crops, the faces as the daemon cuts them, for the CNN trainer")
+      ->required()
+      ->check(CLI::IsMember({"pose", "smile", "crops"}));
+  float scale_x = 0.f, scale_y = 0.f, shift_y = 0.f, context = 1.5f;
+  app.add_option("--scale-x", scale_x, "crops: the region's width in face widths (default --scale)");
+  app.add_option("--scale-y", scale_y, "crops: its height in face heights (default --scale)");
+  app.add_option("--shift-y", shift_y, "crops: its centre below the face's, in face heights");
+  app.add_option("--context", context, "crops: context.npy covers this many times the region");
   app.add_option("--set", set, "face set layout (training needs face crops: genki or smiles)")
       ->check(CLI::IsMember({"genki", "smiles"}));
   app.add_option("data", data, "the face set's directory")->required();
@@ -49,13 +59,14 @@ int main(int argc, char** argv) {
   app.add_option("--seed", opt.seed, "seed of the folds and of libsvm's probability fits");
   app.add_option("--crop", crop, "crop size WxH");
   app.add_option("--normalisation", norm, "none, equalise or standardise");
-  app.add_option("--scale", scale, "the crop covers the face rectangle scaled by this");
+  app.add_option("--scale", scale, "the crop covers the face rectangle scaled by this (both axes)");
   app.add_option("--epsilon", opt.svr_epsilon_deg, "pose: the angle regressions' epsilon, degrees");
   app.add_flag("--no-angles", no_angles, "pose: the class only, no yaw/pitch regressions");
   app.add_flag("--no-whiten", no_whiten, "do not whiten the PCA features");
   CLI11_PARSE(app, argc, argv);
 
-  lrn::parse_face_task(task, opt.task);
+  const bool crops = task == "crops";
+  if (!crops) lrn::parse_face_task(task, opt.task);
   if (std::sscanf(crop.c_str(), "%dx%d", &opt.crop.width, &opt.crop.height) != 2) {
     std::fprintf(stderr, "rapport-train: --crop: WxH expected, got '%s'\n", crop.c_str());
     return 2;
@@ -73,7 +84,9 @@ int main(int argc, char** argv) {
       }
       (which == 0 ? opt.class_points : opt.angle_points).emplace_back(c, g);
     }
-  opt.crop.scale = scale;
+  opt.crop.scale_x = scale_x > 0.f ? scale_x : scale;
+  opt.crop.scale_y = scale_y > 0.f ? scale_y : scale;
+  opt.crop.shift_y = shift_y;
   opt.angles = !no_angles;
   opt.whiten = !no_whiten;
   opt.data = set + ":" + data;
@@ -87,6 +100,14 @@ int main(int argc, char** argv) {
     return 1;
   }
   std::fprintf(stderr, "rapport-train: %zu faces from %s\n", samples.value().size(), data.c_str());
+  if (crops) {
+    if (Status s = tools::export_crops(samples.value(), opt.crop, context, out); !s) {
+      std::fprintf(stderr, "rapport-train: %s\n", s.message().c_str());
+      return 1;
+    }
+    std::printf("wrote %s/crops.npy, context.npy, labels.npy\n", out.c_str());
+    return 0;
+  }
   tools::TrainReport report;
   auto model = tools::train_face_model(samples.value(), opt, report);
   if (!model) {

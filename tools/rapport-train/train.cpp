@@ -91,36 +91,6 @@ Result<std::string> model_text(const svm_model* m) {
   return s.str();
 }
 
-// Groups of the same face: GENKI-4K holds identical and near-identical
-// images (some with different pose labels), and a face in both a training
-// and a test fold would flatter the cross-validation. Near-identical: the
-// 16x16 area-averaged images correlate above 0.985.
-std::vector<int> duplicate_groups(const std::vector<FaceSample>& samples) {
-  const auto n = static_cast<Eigen::Index>(samples.size());
-  Eigen::MatrixXd small(n, 256);
-  for (Eigen::Index i = 0; i < n; ++i) {
-    cv::Mat s;
-    cv::resize(samples[static_cast<std::size_t>(i)].gray, s, {16, 16}, 0, 0, cv::INTER_AREA);
-    for (int k = 0; k < 256; ++k) small(i, k) = s.data[k];
-    small.row(i).array() -= small.row(i).mean();
-    small.row(i) /= small.row(i).norm() + 1e-9;
-  }
-  const Eigen::MatrixXd corr = small * small.transpose();
-  std::vector<int> parent(static_cast<std::size_t>(n));
-  for (Eigen::Index i = 0; i < n; ++i) parent[static_cast<std::size_t>(i)] = static_cast<int>(i);
-  const auto find = [&](int i) {
-    while (parent[static_cast<std::size_t>(i)] != i)
-      i = parent[static_cast<std::size_t>(i)] = parent[static_cast<std::size_t>(parent[static_cast<std::size_t>(i)])];
-    return i;
-  };
-  for (Eigen::Index i = 0; i < n; ++i)
-    for (Eigen::Index j = i + 1; j < n; ++j)
-      if (corr(i, j) > 0.985) parent[static_cast<std::size_t>(find(static_cast<int>(i)))] = find(static_cast<int>(j));
-  std::vector<int> group(static_cast<std::size_t>(n));
-  for (Eigen::Index i = 0; i < n; ++i) group[static_cast<std::size_t>(i)] = find(static_cast<int>(i));
-  return group;
-}
-
 // Each sample's fold: the groups shuffled from the seed (the same on every
 // platform) and dealt round-robin, so that a group stays in one fold.
 std::vector<int> folds_of(const std::vector<int>& group, int k, unsigned seed) {
@@ -155,6 +125,32 @@ std::vector<double> select(const std::vector<double>& y, const std::vector<int>&
 }
 
 }  // namespace
+
+std::vector<int> duplicate_groups(const std::vector<FaceSample>& samples) {
+  const auto n = static_cast<Eigen::Index>(samples.size());
+  Eigen::MatrixXd small(n, 256);
+  for (Eigen::Index i = 0; i < n; ++i) {
+    cv::Mat s;
+    cv::resize(samples[static_cast<std::size_t>(i)].gray, s, {16, 16}, 0, 0, cv::INTER_AREA);
+    for (int k = 0; k < 256; ++k) small(i, k) = s.data[k];
+    small.row(i).array() -= small.row(i).mean();
+    small.row(i) /= small.row(i).norm() + 1e-9;
+  }
+  const Eigen::MatrixXd corr = small * small.transpose();
+  std::vector<int> parent(static_cast<std::size_t>(n));
+  for (Eigen::Index i = 0; i < n; ++i) parent[static_cast<std::size_t>(i)] = static_cast<int>(i);
+  const auto find = [&](int i) {
+    while (parent[static_cast<std::size_t>(i)] != i)
+      i = parent[static_cast<std::size_t>(i)] = parent[static_cast<std::size_t>(parent[static_cast<std::size_t>(i)])];
+    return i;
+  };
+  for (Eigen::Index i = 0; i < n; ++i)
+    for (Eigen::Index j = i + 1; j < n; ++j)
+      if (corr(i, j) > 0.985) parent[static_cast<std::size_t>(find(static_cast<int>(i)))] = find(static_cast<int>(j));
+  std::vector<int> group(static_cast<std::size_t>(n));
+  for (Eigen::Index i = 0; i < n; ++i) group[static_cast<std::size_t>(i)] = find(static_cast<int>(i));
+  return group;
+}
 
 Result<lrn::FaceModel> train_face_model(const std::vector<FaceSample>& samples, const TrainOptions& opt,
                                         TrainReport& report) {

@@ -41,11 +41,26 @@ struct GridPoint {
   double yaw_mae = -1, pitch_mae = -1;  // pose regressions, cross-validated; -1 not tried
 };
 
+// For the CNN trainer (tools/rapport-train/cnn): every face of `samples`
+// cropped as the daemon crops it (`crop`, before normalisation), the same
+// centre with `context` times the region around it at the same resolution
+// (room for augmentation), and per face smile, yaw, pitch and duplicate
+// group, as NumPy files crops.npy, context.npy and labels.npy in `dir`.
+Status export_crops(const std::vector<FaceSample>& samples, const perception::learning::CropSpec& crop, float context,
+                    const std::string& dir);
+
 struct TrainReport {
   int duplicates = 0;  // faces that repeat another (kept in its fold)
   std::vector<GridPoint> grid;
   GridPoint best_class, best_yaw, best_pitch;
 };
+
+// Groups of the same face, as each sample's group's representative (a
+// member's index; the representative's is its own): GENKI-4K holds identical and near-identical images (some with
+// different pose labels), and a face in both a training and a test fold
+// would flatter the cross-validation. Near-identical: the 16x16
+// area-averaged images correlate above 0.985.
+std::vector<int> duplicate_groups(const std::vector<FaceSample>& samples);
 
 // Trains on `samples` (each with a face and the task's labels) and returns
 // the model and what the cross-validation measured.

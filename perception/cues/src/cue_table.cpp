@@ -2,8 +2,7 @@
 
 #include <array>
 
-#include "rapport/perception/head_pose/head_pose_cue.hpp"
-#include "rapport/perception/smile/smile_cue.hpp"
+#include "rapport/perception/face/face_cue.hpp"
 
 namespace rapport::perception::cues {
 
@@ -11,9 +10,8 @@ namespace {
 
 // One line per cue: {"name", &make_cue<CueClass>}. The score issue adds
 // arms, head motion, interest and HR after these.
-constexpr std::array<CueEntry, 2> kCues{{
-    {"head_pose", &make_cue<head_pose::HeadPoseCue>},
-    {"smile", &make_cue<smile::SmileCue>},
+constexpr std::array<CueEntry, 1> kCues{{
+    {"face", &make_cue<face::FaceCue>},
 }};
 
 }  // namespace

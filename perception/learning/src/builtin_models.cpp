@@ -8,10 +8,13 @@ std::string face_model_origin(const std::string& models_dir, const std::string& 
   return models_dir.empty() ? "<built-in>/models/" + name : models_dir + "/" + name;
 }
 
-Result<FaceModel> load_face_model(const std::string& models_dir, const std::string& name) {
+namespace {
+
+template <typename Model>
+Result<Model> load_model(const std::string& models_dir, const std::string& name) {
   const std::string origin = face_model_origin(models_dir, name);
-  if (!models_dir.empty()) return FaceModel::load(origin);
-  return FaceModel::load(
+  if (!models_dir.empty()) return Model::load(origin);
+  return Model::load(
       [&](const std::string& file) -> Result<std::string> {
         const auto text = config::builtin_model_file(name + "/" + file);
         if (!text) return Result<std::string>::error(origin + "/" + file + ": not among the built-in models");
@@ -20,26 +23,14 @@ Result<FaceModel> load_face_model(const std::string& models_dir, const std::stri
       origin);
 }
 
-}  // namespace rapport::perception::learning
+}  // namespace
 
-namespace rapport::perception::learning {
-
-Status FaceClassifier::init(const std::string& models_dir, const std::string& name, FaceTask task, int image_width) {
-  auto m = load_face_model(models_dir, name);
-  if (!m) return m.status();
-  if (m.value().task() != task) return Status::error(name + ": not a " + to_string(task) + " model");
-  model_.emplace(std::move(m.value()));
-  if (Status s = cropper_.init(model_->crop(), image_width); !s) return s;
-  crop_.assign(static_cast<std::size_t>(model_->crop().values()), 0.f);
-  FaceResult warm;
-  model_->classify(crop_, warm);
-  return Status::ok();
+Result<FaceModel> load_face_model(const std::string& models_dir, const std::string& name) {
+  return load_model<FaceModel>(models_dir, name);
 }
 
-bool FaceClassifier::classify(const cv::Mat& gray, cv::Rect2f face, FaceResult& out) noexcept {
-  if (!cropper_.crop(gray, face, crop_)) return false;
-  model_->classify(crop_, out);
-  return true;
+Result<CnnFaceModel> load_cnn_face_model(const std::string& models_dir, const std::string& name) {
+  return load_model<CnnFaceModel>(models_dir, name);
 }
 
 }  // namespace rapport::perception::learning

@@ -48,7 +48,9 @@ bool parse_normalisation(std::string_view s, Normalisation& out) noexcept {
 Status CropSpec::validate() const {
   if (width < 8 || width > 256 || height < 8 || height > 256)
     return Status::error("crop: width and height must be in [8, 256] pixels");
-  if (!(scale >= 0.5f && scale <= 3.f)) return Status::error("crop: scale must be in [0.5, 3]");
+  if (!(scale_x >= 0.5f && scale_x <= 3.f) || !(scale_y >= 0.5f && scale_y <= 3.f))
+    return Status::error("crop: scale_x and scale_y must be in [0.5, 3]");
+  if (!(shift_y >= -1.f && shift_y <= 1.f)) return Status::error("crop: shift_y must be in [-1, 1] face heights");
   return Status::ok();
 }
 
@@ -62,17 +64,17 @@ Status FaceCropper::init(const CropSpec& spec, int max_source_width) {
   return Status::ok();
 }
 
-bool FaceCropper::crop(const cv::Mat& gray, cv::Rect2f face, std::span<float> out) noexcept {
+bool FaceCropper::crop(const cv::Mat& gray, cv::Rect2f face, std::span<float> out, float min_inside) noexcept {
   const int w = spec_.width, h = spec_.height;
   if (gray.empty() || gray.type() != CV_8UC1 || out.size() < static_cast<std::size_t>(w * h)) return false;
   if (!(face.width >= 2.f && face.height >= 2.f)) return false;
-  const float cx = face.x + 0.5f * face.width, cy = face.y + 0.5f * face.height;
-  const float rw = face.width * spec_.scale, rh = face.height * spec_.scale;
+  const float cx = face.x + 0.5f * face.width, cy = face.y + (0.5f + spec_.shift_y) * face.height;
+  const float rw = face.width * spec_.scale_x, rh = face.height * spec_.scale_y;
   const float x0 = cx - 0.5f * rw, y0 = cy - 0.5f * rh;
-  // Mostly outside the image: the crop would be mostly repeated border.
+  // Too much outside the image: the crop would be mostly repeated border.
   const float ix = std::max(0.f, std::min(x0 + rw, static_cast<float>(gray.cols)) - std::max(x0, 0.f));
   const float iy = std::max(0.f, std::min(y0 + rh, static_cast<float>(gray.rows)) - std::max(y0, 0.f));
-  if (ix * iy < 0.5f * rw * rh) return false;
+  if (ix * iy < min_inside * rw * rh) return false;
   const int first_col = static_cast<int>(std::floor(x0 - 1.f));
   const int cols = static_cast<int>(std::ceil(x0 + rw + 1.f)) - first_col;
   if (cols > static_cast<int>(row_acc_.size())) return false;
@@ -116,7 +118,7 @@ bool FaceCropper::crop(const cv::Mat& gray, cv::Rect2f face, std::span<float> ou
     for (std::size_t i = 0; i < n; ++i)
       sq += (static_cast<double>(out[i]) - mean) * (static_cast<double>(out[i]) - mean);
     const double sd = std::sqrt(sq / static_cast<double>(n));
-    const float inv = sd > 1e-6 ? static_cast<float>(1.0 / sd) : 0.f;
+    const auto inv = static_cast<float>(1.0 / (sd + 1.0 / 255.0));
     const auto m = static_cast<float>(mean);
     for (std::size_t i = 0; i < n; ++i) out[i] = (out[i] - m) * inv;
   }

@@ -100,7 +100,11 @@ Result<FaceModel> FaceModel::load(const ModelFileReader& read, const std::string
     const cv::FileNode c = fs["crop"];
     m.crop_.width = static_cast<int>(c["width"]);
     m.crop_.height = static_cast<int>(c["height"]);
-    m.crop_.scale = static_cast<float>(c["scale"]);
+    // Models before shift_y have one isotropic "scale".
+    const float scale = c["scale"].empty() ? 1.f : static_cast<float>(c["scale"]);
+    m.crop_.scale_x = c["scale_x"].empty() ? scale : static_cast<float>(c["scale_x"]);
+    m.crop_.scale_y = c["scale_y"].empty() ? scale : static_cast<float>(c["scale_y"]);
+    m.crop_.shift_y = c["shift_y"].empty() ? 0.f : static_cast<float>(c["shift_y"]);
     c["normalisation"] >> norm;
     if (!parse_normalisation(norm, m.crop_.normalisation))
       return Result<FaceModel>::error(yml + ": crop.normalisation must be none, equalise or standardise");
@@ -192,8 +196,8 @@ Status FaceModel::save(const std::string& dir) const {
        << "pca_svm";
     fs << "crop"
        << "{"
-       << "width" << crop_.width << "height" << crop_.height << "scale" << crop_.scale << "normalisation"
-       << to_string(crop_.normalisation) << "}";
+       << "width" << crop_.width << "height" << crop_.height << "scale_x" << crop_.scale_x << "scale_y" << crop_.scale_y
+       << "shift_y" << crop_.shift_y << "normalisation" << to_string(crop_.normalisation) << "}";
     fs << "components" << pca_.components() << "angles" << (has_angles() ? 1 : 0);
     fs << "manifest"
        << "{"

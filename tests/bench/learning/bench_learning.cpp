@@ -1,10 +1,10 @@
 // The face cues' per-face work beside its peers: rapport's allocation-free
 // evaluator of the shipped libsvm models next to libsvm's own
-// svm_predict_probability on the same feature vectors; the whole per-face
-// path (crop, PCA, SVMs) for head pose + smile together; and the face-cue
-// CNN's forward pass beside OpenCV's DNN module; allocations per iteration. Faces are GENKI crops when ../shared is
-// present, else random 64x64 images (same cost: the work does not depend on
-// the pixels). One thread.
+// svm_predict_probability on the same feature vectors; the face cue's whole
+// per-face estimate (head pose + smile) by either method; and the face-cue
+// CNN's forward pass beside OpenCV's DNN module; allocations per iteration.
+// Faces are GENKI crops when ../shared is present, else random 64x64 images
+// (same cost: the work does not depend on the pixels). One thread.
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -20,6 +20,7 @@
 
 #include "cnn_peer.hpp"
 #include "rapport/perception/learning/builtin_models.hpp"
+#include "rapport/perception/learning/face_estimator.hpp"
 #include "rapport/realtime/alloc_counter.hpp"
 
 namespace {
@@ -125,14 +126,12 @@ void BM_Classifier_Libsvm(benchmark::State& state, const char* name) {
   svm_free_and_destroy_model(&lm);
 }
 
-// Crop, PCA and every SVM of both cues: what the Cues stage spends per face.
-void BM_PoseAndSmilePerFace(benchmark::State& state) {
-  const lrn::FaceModel& pose = model("pose");
-  const lrn::FaceModel& smile = model("smile");
-  lrn::FaceCropper cp, cs;
-  if (!cp.init(pose.crop(), 64) || !cs.init(smile.crop(), 64)) std::abort();
-  std::vector<float> crop(static_cast<std::size_t>(std::max(pose.crop().values(), smile.crop().values())));
-  lrn::FaceResult r;
+// The face cue's whole estimate of one face (crop, then PCA and every SVM,
+// or the network): what the Cues stage spends per face, by method.
+void BM_FaceEstimate(benchmark::State& state, lrn::FaceMethod method) {
+  lrn::FaceEstimator estimator;
+  if (!estimator.init("", method, 64)) std::abort();
+  lrn::FaceEstimate e;
   std::size_t i = 0;
   // Each iteration's time, for the p99 the target is stated in.
   std::vector<double> us(1u << 18);
@@ -140,12 +139,8 @@ void BM_PoseAndSmilePerFace(benchmark::State& state) {
   rapport::realtime::AllocationScope scope;
   for (auto _ : state) {
     const auto t0 = std::chrono::steady_clock::now();
-    const cv::Mat& f = faces()[i++ % faces().size()];
-    cp.crop(f, kFace, crop);
-    pose.classify(crop, r);
-    cs.crop(f, kFace, crop);
-    smile.classify(crop, r);
-    benchmark::DoNotOptimize(r);
+    estimator.estimate(faces()[i++ % faces().size()], kFace, e);
+    benchmark::DoNotOptimize(e);
     us[timed++ % us.size()] = std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count();
   }
   report_allocations(state, scope.count());
@@ -153,6 +148,8 @@ void BM_PoseAndSmilePerFace(benchmark::State& state) {
   std::sort(us.begin(), us.end());
   if (!us.empty()) state.counters["p99_us"] = us[us.size() * 99 / 100];
 }
+BENCHMARK_CAPTURE(BM_FaceEstimate, pca_svm, lrn::FaceMethod::PcaSvm);
+BENCHMARK_CAPTURE(BM_FaceEstimate, cnn, lrn::FaceMethod::Cnn);
 
 // The stronger method's network (random weights: the cost does not depend
 // on them) beside OpenCV's DNN module running the same layers.
@@ -200,7 +197,6 @@ BENCHMARK_CAPTURE(BM_Classifier_Rapport, smile, "smile");
 BENCHMARK_CAPTURE(BM_Classifier_Libsvm, smile, "smile");
 BENCHMARK_CAPTURE(BM_Classifier_Rapport, pose, "pose");
 BENCHMARK_CAPTURE(BM_Classifier_Libsvm, pose, "pose");
-BENCHMARK(BM_PoseAndSmilePerFace);
 
 }  // namespace
 

@@ -124,10 +124,12 @@ struct FaultConfig {
 
 // [cues]: the per-person cues (thesis chapters 4-5).
 struct CueSettings {
-  // The trained models (rapport-train's directories: pose/, smile/).
-  // Relative paths in a file resolve against its folder; "" is the models of
-  // config/models compiled into the binary.
+  // The trained models (rapport-train's directories: pose/, smile/,
+  // face-cnn/). Relative paths in a file resolve against its folder; "" is
+  // the models of config/models compiled into the binary.
   std::string models_dir;
+  // How the face cue estimates pose and smile (learning::FaceMethod).
+  std::string face_method = "cnn";
 };
 
 struct Config {

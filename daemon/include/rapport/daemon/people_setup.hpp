@@ -26,10 +26,11 @@ inline Status init_people(perception::PeopleFrame& people, const Config& c, cons
   return init_people(people, c.detection, c.tracking, c.cues, calib, cues, c.pipeline.budget.fps);
 }
 
-// Whether the rule bases parse and the cascade is readable: configuration
+// Whether the rule bases parse, the cascade is readable and the cue models
+// load: configuration
 // errors, found before anything starts (and by --check-config).
-Status check_people_files(const DetectionSettings& settings, bool tracking);
+Status check_people_files(const DetectionSettings& settings, bool tracking, const CueSettings& cues);
 // The files those checks read, as --check-config lists them ("<built-in>/X.fcl" for compiled-in ones).
-std::vector<std::string> people_files(const DetectionSettings& settings, bool tracking);
+std::vector<std::string> people_files(const DetectionSettings& settings, bool tracking, const CueSettings& cues);
 
 }  // namespace rapport::daemon

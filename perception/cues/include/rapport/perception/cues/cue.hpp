@@ -42,6 +42,7 @@ struct CueSetup {
   // Where the rule bases and models live ("" for the built-in ones).
   std::string fuzzy_dir;
   std::string models_dir;
+  std::string face_method = "cnn";  // learning::FaceMethod: cnn or pca_svm
 };
 
 // What every cue sees of one frame: the detection stage's products, valid

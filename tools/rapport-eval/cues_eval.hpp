@@ -1,0 +1,54 @@
+// rapport-eval cues: the face cue as the daemon runs it (detection, tracking
+// and the cue table over a rendered scenario) scored against the synthetic
+// truth, person by person and frame by frame: the head-pose class against
+// the truth's pinned bin (learning::pose_class), yaw and pitch against the
+// truth's, the smile against the truth's flag. The truth's pose is taken
+// relative to the line of sight to the camera (what the camera sees, and
+// what GENKI's labels mean), not the room's axes the scenario gives it in.
+//
+// Scored: each published person matched to the in-view truth person whose
+// head is nearest (within half the truth face's width), when that face is
+// at least kMinFacePx wide, mostly in the image and unoccluded (FaceTruth).
+// A matched person the cue could not crop counts as wrong.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <optional>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "rapport/daemon/config.hpp"
+#include "rapport/hal/status.hpp"
+
+namespace rapport::eval {
+
+// The cascade's smallest face, and the bar for scoring a face.
+inline constexpr int kMinFacePx = 24;
+
+struct CuesOptions {
+  daemon::Config config;  // [detection], [body], [tracking], [cues]
+  int max_frames = 0;     // 0: the scenario's length
+  std::optional<std::uint64_t> seed;
+};
+
+struct CuesCounts {
+  bool genki_faces = false;  // the scenario's people wear GENKI faces
+  std::int64_t frames = 0, matched = 0, unseen = 0;
+  std::array<std::array<std::int64_t, 3>, 3> confusion{};  // [truth bin][class]
+  double yaw_abs_sum = 0, pitch_abs_sum = 0;
+  std::int64_t smile_right = 0;
+
+  void add(const CuesCounts& o);
+  std::int64_t pose_right() const noexcept;
+  std::int64_t seen() const noexcept { return matched - unseen; }
+};
+
+Result<CuesCounts> evaluate_cues(const std::string& scenario, const CuesOptions& options);
+
+nlohmann::ordered_json to_json(const CuesCounts& c);
+void print_cues_header();
+void print_cues_row(const std::string& name, const CuesCounts& c);
+
+}  // namespace rapport::eval
