@@ -262,7 +262,15 @@ int run(const Cli& cli) {
     }
     if (pipeline.finished()) {
       if (!cli.wait_for_client || server.clients() == 0) {
-        LOG_INFO("processed %" PRIu64 " frames (--frames or end of stream): stopping", pipeline.processed());
+        if (pipeline.source_lost()) {
+          // The camera thread logged why; a failed run must not look like a
+          // finished one to a script or to systemd.
+          LOG_ERROR("source %s failed and cannot be retried: stopping after %" PRIu64 " frames",
+                    config.source.kind.c_str(), pipeline.processed());
+          exit_code = EX_DATAERR;
+        } else {
+          LOG_INFO("processed %" PRIu64 " frames (--frames or end of stream): stopping", pipeline.processed());
+        }
         break;
       }
       if (!lingering) LOG_INFO("--wait-for-client: last frame processed; serving until the clients disconnect");

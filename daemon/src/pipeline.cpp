@@ -101,6 +101,8 @@ struct Pipeline::Impl {
   std::atomic<bool> camera_done{false};
   std::atomic<bool> finished{false};
   std::atomic<bool> source_ended{false};  // a finite source delivered its last frame
+  std::atomic<bool> source_lost{false};   // it failed for good (not retryable)
+  std::atomic<bool> ended_by_failure{false};
 
   // Written by the pipeline thread, read anywhere. Relaxed: they are counters
   // for supervision, never used to publish other data.
@@ -160,6 +162,14 @@ void Pipeline::Impl::camera_loop() {
       continue;
     }
     if (st == hal::SourceState::Failed) {
+      if (!source->retryable()) {
+        // No frame will come again, and a retry could only repeat earlier
+        // ones (a recording reopened at frame 0): end the run as at end of
+        // stream. Release: as above.
+        source_lost.store(true, std::memory_order_release);
+        sleep_ns(10'000'000);
+        continue;
+      }
       if (cfg.source.retry_s <= 0) {
         sleep_ns(10'000'000);
         continue;
@@ -314,13 +324,15 @@ void Pipeline::Impl::pipeline_loop() {
 
     // Read before the ring: acquire pairs with the camera's release, so a
     // set flag and an empty ring mean every frame was processed.
-    const bool ended = source_ended.load(std::memory_order_acquire);
+    const bool lost = source_lost.load(std::memory_order_acquire);
+    const bool ended = lost || source_ended.load(std::memory_order_acquire);
     hal::StereoFrame* frame = nullptr;
     if (ring.wait_for_frame(kIdleWait)) frame = lossless ? ring.acquire_next() : ring.acquire_latest();
     if (!frame) {
       const std::int64_t now = hal::mono_ns();
-      if (ended) {  // end of stream ends the run
+      if (ended) {  // end of stream, or a source lost for good, ends the run
         write_snapshot(now);
+        ended_by_failure.store(lost, std::memory_order_relaxed);  // published by `finished`
         finished.store(true, std::memory_order_release);
         break;
       }
@@ -444,6 +456,9 @@ std::uint64_t Pipeline::deadline_misses() const noexcept {
   return impl_->deadline_misses.load(std::memory_order_relaxed);
 }
 bool Pipeline::finished() const noexcept { return impl_->finished.load(std::memory_order_acquire); }
+bool Pipeline::source_lost() const noexcept {
+  return finished() && impl_->ended_by_failure.load(std::memory_order_relaxed);
+}
 hal::SourceState Pipeline::source_state() const noexcept { return impl_->source->state(); }
 
 void Pipeline::read_snapshot(StatusSnapshot& out) { out = impl_->snapshots.read(); }

@@ -3,7 +3,7 @@ target_include_directories(rapport_test_harness PUBLIC ${CMAKE_CURRENT_SOURCE_DI
 target_link_libraries(rapport_test_harness PUBLIC nlohmann_json::nlohmann_json)
 rapport_target_warnings(rapport_test_harness)
 
-add_executable(test_daemon_config test_config.cpp)
+add_executable(test_daemon_config test_config.cpp test_config_integers.cpp)
 target_link_libraries(test_daemon_config PRIVATE rapport_daemon_core rapport_synthetic rapport_replay GTest::gtest_main)
 target_compile_definitions(test_daemon_config PRIVATE RAPPORT_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 rapport_target_warnings(test_daemon_config)
@@ -34,3 +34,14 @@ target_include_directories(test_link_thread PRIVATE ${CMAKE_SOURCE_DIR}/daemon/s
 target_link_libraries(test_link_thread PRIVATE rapport_daemon_core rapport_alloc_hook GTest::gtest_main Threads::Threads)
 rapport_target_warnings(test_link_thread)
 gtest_discover_tests(test_link_thread PROPERTIES LABELS concurrency TIMEOUT 120)
+
+# rapportd over damaged and short recordings: the run's end and exit code.
+add_executable(test_rapportd_replay test_rapportd_replay.cpp)
+target_link_libraries(test_rapportd_replay PRIVATE rapport_test_harness rapport_recording GTest::gtest_main
+  Threads::Threads)
+target_compile_definitions(test_rapportd_replay PRIVATE RAPPORT_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
+  RAPPORTD_BIN="$<TARGET_FILE:rapportd>")
+add_dependencies(test_rapportd_replay rapportd)
+rapport_target_warnings(test_rapportd_replay)
+# RUN_SERIAL: one test loads both cores on purpose.
+gtest_discover_tests(test_rapportd_replay PROPERTIES LABELS daemon TIMEOUT 300 RUN_SERIAL TRUE)

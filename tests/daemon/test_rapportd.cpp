@@ -332,8 +332,8 @@ TEST(Rapportd, SighupReloadsTheLogLevel) {
 }
 
 // --record writes the documented format; replaying it works; removing the
-// recording mid-run fails the source but the daemon keeps serving.
-TEST(Rapportd, RecordsReplaysAndSurvivesASourceFailure) {
+// recording mid-run fails the source for good and ends the run.
+TEST(Rapportd, RecordsReplaysAndEndsOnAFailedRecording) {
   const std::string dir = temp_dir("rec");
   const std::string rec = dir + "/rec";
   {
@@ -363,27 +363,15 @@ TEST(Rapportd, RecordsReplaysAndSurvivesASourceFailure) {
   EXPECT_EQ((*s)["source"]["kind"], "replay");
   EXPECT_GT((*s)["frames"]["processed"].get<int>(), 5) << s->dump();
 
+  // A recording does not heal: its failure is final (no retry, no rewind
+  // to frame 0 even with loop = true), and the run ends with EX_DATAERR.
   fs::remove_all(rec);
-  nlohmann::json failed;
-  for (int i = 0; i < 50; ++i) {
-    std::this_thread::sleep_for(100ms);
-    auto st = c.query("?STATUS;", "STATUS");
-    ASSERT_TRUE(st) << "the socket keeps answering\n" << d.log();
-    // The state is read live, the error text arrives through a queue: wait
-    // for both (a slow frame, e.g. under ASan, can separate them).
-    if ((*st)["source"]["state"] == "failed" && !(*st)["source"].value("error", "").empty()) {
-      failed = *st;
-      break;
-    }
-  }
-  ASSERT_FALSE(failed.is_null()) << d.log();
-  EXPECT_FALSE(failed["source"].value("error", "").empty()) << failed.dump();
-  EXPECT_NE(d.log().find("<3>source replay failed"), std::string::npos) << d.log();
-  EXPECT_TRUE(d.running());
-  d.signal(SIGTERM);
-  auto rc = d.wait(2s);
-  ASSERT_TRUE(rc) << d.log();
-  EXPECT_EQ(*rc, 0);
+  auto rc = d.wait(10s);
+  ASSERT_TRUE(rc) << "a replay that failed for good ends the run\n" << d.log();
+  EXPECT_EQ(*rc, EX_DATAERR) << d.log();
+  EXPECT_NE(d.log().find("<3>source replay failed: replay: "), std::string::npos) << d.log();
+  EXPECT_NE(d.log().find(rec + "/"), std::string::npos) << "the error names the file\n" << d.log();
+  EXPECT_EQ(d.log().find("recovered"), std::string::npos) << d.log();
   fs::remove_all(dir);
 }
 

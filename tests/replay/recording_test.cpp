@@ -417,6 +417,44 @@ TEST_F(BrokenRecording, CorruptPngFailsRead) {
   EXPECT_MENTIONS(read_error(2), "right/000002.png");
 }
 
+// Issue 18, defect 1: after a good frame the reader's decode buffer holds
+// pixels, and a file no decoder takes (or whose header does not parse) used
+// to leave them there, so the bad frame came back as the previous one. Each
+// kind of damage is read right after a good frame, through one reader.
+TEST_F(BrokenRecording, UndecodableImageAfterAGoodOneFailsInsteadOfRepeatingIt) {
+  cv::RNG rng(18);
+  std::string random(5000, '\0');
+  for (char& c : random) c = static_cast<char>(rng.uniform(0, 256));
+  const std::string png = test::slurp(tmp_ / "left/000001.png");
+  ASSERT_GT(png.size(), 64u);
+  const std::vector<std::pair<std::string, std::string>> damage = {
+      {"5000 random bytes", random},
+      {"PNG signature, garbage header", png.substr(0, 8) + random.substr(0, 100)},
+      {"truncated", png.substr(0, png.size() / 2)},
+      {"empty", ""},
+  };
+  for (const auto& [what, bytes] : damage) {
+    SCOPED_TRACE(what);
+    test::spit(tmp_ / "left/000001.png", bytes);
+    auto r = RecordingReader::open(tmp_.path());
+    ASSERT_TRUE(r) << r.message();
+    hal::StereoFrame out;
+    out.allocate(kSize, true);
+    ASSERT_TRUE(r->read(0, out));
+    const cv::Mat frame0 = out.left.clone();
+    const std::uint64_t seq0 = out.sequence;
+    const auto s = r->read(1, out);
+    EXPECT_FALSE(s) << "frame 1 was delivered from a damaged file";
+    EXPECT_MENTIONS(s.message(), tmp_ / "left/000001.png");
+    EXPECT_TRUE(test::same_image(out.left, frame0)) << "a failed read leaves the caller's frame alone";
+    EXPECT_EQ(out.sequence, seq0);
+    ASSERT_TRUE(r->read(2, out)) << "the reader itself stays usable";
+    hal::StereoFrame expected;
+    test::fill_frame(expected, kSize, 2, true);
+    EXPECT_TRUE(test::same_image(out.left, expected.left));
+  }
+}
+
 TEST_F(BrokenRecording, EightBitDepthFailsRead) {
   ASSERT_TRUE(cv::imwrite(tmp_ / "depth/000000.png", cv::Mat(kSize, CV_8UC1, cv::Scalar(9))));
   EXPECT_MENTIONS(read_error(0), "depth/000000.png");

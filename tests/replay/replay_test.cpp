@@ -2,7 +2,9 @@
 // while running. Timing bounds are deliberately loose (shared CI machines).
 #include <chrono>
 #include <filesystem>
+#include <string>
 #include <thread>
+#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -227,6 +229,48 @@ TEST(Replay, SingleMissingFileMidRunFails) {
   EXPECT_EQ(src->grab(out), GrabStatus::Error);
   EXPECT_EQ(src->state(), SourceState::Failed);
   EXPECT_NE(src->last_error().find("depth/000001.png"), std::string::npos) << src->last_error();
+}
+
+// Issue 18, defects 1 and 2: a frame that cannot be decoded is a final
+// failure naming the file. Its pixels (or the previous frame's) are never
+// delivered, and neither a retry (the daemon's stop(), open(), start()) nor
+// looping brings back frames already delivered.
+TEST(Replay, CorruptFrameIsAFinalFailureNeverARewind) {
+  for (const bool truncate : {false, true})
+    for (const bool loop : {false, true}) {
+      SCOPED_TRACE(std::string(truncate ? "truncated" : "random bytes") + (loop ? ", loop" : ", no loop"));
+      TempDir tmp;
+      test::write_recording(tmp.path(), 6, true);  // sequences 100..105
+      const std::string png = test::slurp(tmp / "left/000003.png");
+      cv::RNG rng(7);
+      std::string junk(5000, '\0');
+      for (char& c : junk) c = static_cast<char>(rng.uniform(0, 256));
+      test::spit(tmp / "left/000003.png", truncate ? png.substr(0, png.size() / 2) : junk);
+      auto src = started(tmp.path(), ReplayOptions::Pace::Fast, loop);
+      hal::StereoFrame out;
+      out.allocate(kSize, true);
+      std::vector<std::uint64_t> delivered;
+      GrabStatus g = GrabStatus::Ok;
+      hal::StereoFrame last_good;
+      for (int i = 0; i < 20 && (g = src->grab(out)) == GrabStatus::Ok; ++i) {
+        delivered.push_back(out.sequence);
+        last_good.copy_from(out);
+      }
+      EXPECT_EQ(delivered, (std::vector<std::uint64_t>{100, 101, 102}));
+      EXPECT_EQ(g, GrabStatus::Error);
+      EXPECT_TRUE(test::same_image(out.left, last_good.left)) << "the failed grab left the frame alone";
+      EXPECT_EQ(src->state(), SourceState::Failed);
+      EXPECT_NE(src->last_error().find(tmp / "left/000003.png"), std::string::npos) << src->last_error();
+
+      // What the daemon's retry does.
+      src->stop();
+      const Status reopened = src->open();
+      if (reopened) (void)src->start();
+      for (int i = 0; i < 20 && src->grab(out) == GrabStatus::Ok; ++i) delivered.push_back(out.sequence);
+      EXPECT_EQ(delivered, (std::vector<std::uint64_t>{100, 101, 102})) << "a retry re-delivered frames";
+      EXPECT_EQ(src->state(), SourceState::Failed);
+      EXPECT_NE(src->last_error().find(tmp / "left/000003.png"), std::string::npos) << src->last_error();
+    }
 }
 
 TEST(Replay, OpenFailureIsReported) {

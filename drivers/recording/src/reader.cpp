@@ -81,7 +81,7 @@ struct RecordingReader::Impl {
 
   // Reused by read(): file bytes and decoded images. Decoding goes into these,
   // never into the caller's frame, so a bad file cannot reallocate or release
-  // the caller's buffers.
+  // the caller's buffers, nor leave stale pixels in them.
   std::vector<unsigned char> bytes;
   cv::Mat left, right, depth_mm;
 
@@ -203,6 +203,11 @@ struct RecordingReader::Impl {
   // reaches the caller's frame.
   Status decode(const std::string& file, int flags, int type, cv::Mat& scratch) {
     if (auto s = format::read_file(file, bytes); !s) return s;
+    // imdecode leaves its destination as it was when no decoder takes the
+    // bytes or the header does not parse, so a reused buffer would still
+    // hold the previous frame and pass every check below. Starting empty
+    // costs an image allocation inside imdecode, beside the decoder's own.
+    scratch.release();
     try {
       cv::imdecode(bytes, flags, &scratch);
     } catch (const cv::Exception& e) {

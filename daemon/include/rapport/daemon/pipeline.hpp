@@ -41,7 +41,10 @@ class Pipeline {
   std::uint64_t heartbeat() const noexcept;  // advances while the pipeline loop runs
   std::uint64_t processed() const noexcept;
   std::uint64_t deadline_misses() const noexcept;
-  bool finished() const noexcept;  // --frames reached, or a finite source ended
+  // --frames reached, a finite source ended, or a source that cannot be
+  // retried failed; the frames delivered before are processed first.
+  bool finished() const noexcept;
+  bool source_lost() const noexcept;  // finished because of that failure
   hal::SourceState source_state() const noexcept;
 
   // For the status thread only (single reader each).

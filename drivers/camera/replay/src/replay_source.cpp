@@ -25,6 +25,10 @@ ReplaySource::ReplaySource(ReplayOptions opts) : opts_(std::move(opts)) {}
 ReplaySource::~ReplaySource() = default;
 
 Status ReplaySource::open() {
+  // Reopening after a bad frame would start over at frame 0, and every retry
+  // would deliver frames 0..k-1 again before failing at k once more.
+  if (grab_failed_.load(std::memory_order_acquire))
+    return Status::error(last_error() + " (a recording's failure is final; it is not replayed again)");
   auto r = RecordingReader::open(opts_.dir);
   if (!r) {
     {
@@ -83,11 +87,12 @@ std::string ReplaySource::last_error() const {
   return error_;
 }
 
-hal::GrabStatus ReplaySource::fail(std::string message) noexcept {
+hal::GrabStatus ReplaySource::fail(std::string message, bool final) noexcept {
   {
     std::lock_guard lock(error_mutex_);
     error_ = std::move(message);
   }
+  if (final) grab_failed_.store(true, std::memory_order_release);
   state_.store(hal::SourceState::Failed, std::memory_order_release);
   return hal::GrabStatus::Error;
 }
@@ -123,7 +128,7 @@ hal::GrabStatus ReplaySource::grab(hal::StereoFrame& out) noexcept {
     case hal::SourceState::Failed: return hal::GrabStatus::Error;
     case hal::SourceState::Stopped: return hal::GrabStatus::Timeout;
     case hal::SourceState::Closed:
-    case hal::SourceState::Open: return fail("replay: grab() before start()");
+    case hal::SourceState::Open: return fail("replay: grab() before start()", false);
   }
   try {
     const std::size_t n = reader_->frame_count();
@@ -139,15 +144,15 @@ hal::GrabStatus ReplaySource::grab(hal::StereoFrame& out) noexcept {
     if (state() != hal::SourceState::Running) return hal::GrabStatus::Timeout;  // stopped meanwhile
 
     const hal::Timestamp captured = hal::now();
-    if (auto s = reader_->read(next_, out); !s) return fail("replay: " + s.message());
+    if (auto s = reader_->read(next_, out); !s) return fail("replay: " + s.message(), true);
     out.sequence += loops_ * sequence_span_;
     out.capture = captured;
     ++next_;
     return hal::GrabStatus::Ok;
   } catch (const std::exception& e) {
-    return fail(std::string("replay: ") + e.what());
+    return fail(std::string("replay: ") + e.what(), true);
   } catch (...) {
-    return fail("replay: unknown exception");
+    return fail("replay: unknown exception", true);
   }
 }
 

@@ -44,6 +44,11 @@ class FrameSource {
   // instead of dropping, and the pipeline takes every frame in order, so
   // such a run processes each frame once, deterministically.
   virtual bool paced_by_consumer() const noexcept { return false; }
+  // False for a source whose failure is final, e.g. a recording with a file
+  // that does not decode: reopening it could only fail again or deliver
+  // frames a second time. The daemon then ends the run instead of retrying
+  // (a camera that was unplugged may come back, so that is the default).
+  virtual bool retryable() const noexcept { return true; }
 
   // Blocks at most until the next frame is due (hardware, or pacing for
   // synthetic/replay sources), then fills `out` in place.

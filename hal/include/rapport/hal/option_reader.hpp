@@ -5,12 +5,15 @@
 // rest, so a typo in a driver's table is an error, not a silent default.
 #pragma once
 
+#include <algorithm>
 #include <cstdint>
 #include <initializer_list>
+#include <limits>
 #include <span>
 #include <string>
 #include <string_view>
 #include <type_traits>
+#include <utility>
 
 namespace rapport::hal {
 
@@ -43,20 +46,22 @@ class OptionReader {
       return true;
     } else {
       static_assert(std::is_integral_v<T>, "bool, std::string, floating-point or integer keys");
-      std::int64_t v = 0;
-      if (!read(key, v)) return false;
-      out = static_cast<T>(v);
-      return true;
+      return get_integer(key, out, static_cast<double>(std::numeric_limits<T>::min()),
+                         static_cast<double>(std::numeric_limits<T>::max()));
     }
   }
 
   // A number that must lie in [lo, hi].
   template <typename T>
   bool get_in(const char* key, T& out, double lo, double hi) {
-    if (!get(key, out)) return false;
-    if (in_range(static_cast<double>(out), lo, hi)) return true;
-    fail_range(key, lo, hi);
-    return false;
+    if constexpr (std::is_integral_v<T> && !std::is_same_v<T, bool>) {
+      return get_integer(key, out, lo, hi);
+    } else {
+      if (!get(key, out)) return false;
+      if (in_range(static_cast<double>(out), lo, hi)) return true;
+      fail_range(key, lo, hi);
+      return false;
+    }
   }
 
   // A string that must be one of `choices`: its index, or -1 when absent or wrong.
@@ -67,7 +72,25 @@ class OptionReader {
 
  private:
   static bool in_range(double v, double lo, double hi) noexcept { return v >= lo && v <= hi; }
+  // Exact, unlike a comparison in double, which rounds integers past 2^53.
+  static bool in_range(std::int64_t v, double lo, double hi) noexcept;
   void fail_range(const char* key, double lo, double hi);
+
+  // Every integer key comes through here. The reader's integers are 64-bit
+  // (TOML's); the range is checked on that value and only then is it
+  // narrowed to T. Narrowing first made 2^32 + 2 a valid 2.
+  template <typename T>
+  bool get_integer(const char* key, T& out, double lo, double hi) {
+    std::int64_t v = 0;
+    if (!read(key, v)) return false;
+    if (!in_range(v, lo, hi) || !std::in_range<T>(v)) {
+      fail_range(key, std::max(lo, static_cast<double>(std::numeric_limits<T>::min())),
+                 std::min(hi, static_cast<double>(std::numeric_limits<T>::max())));
+      return false;
+    }
+    out = static_cast<T>(v);
+    return true;
+  }
 };
 
 }  // namespace rapport::hal

@@ -76,8 +76,8 @@ struct RecordedTruth {
 
 // Reads a recording. open() parses and validates the manifest, calibration
 // and both indexes and checks that every referenced file exists; read()
-// decodes one frame. read() reuses internal buffers, so after the first frame
-// it allocates only inside the PNG decoder.
+// decodes one frame. read() reuses its file buffer, so after the first frame
+// it allocates only inside the PNG decoder (its state and the decoded image).
 class RecordingReader {
  public:
   static Result<RecordingReader> open(const std::string& dir);
@@ -106,7 +106,9 @@ class RecordingReader {
   // yet allocated for frame_size()), sequence, capture and source_id as
   // recorded, truth fields, and depth in metres (0 mm -> NaN) into
   // out.truth.depth_m when the frame has depth; without depth an allocated
-  // depth_m is filled with NaN. Errors name the file.
+  // depth_m is filled with NaN. Errors name the file; on error `out` is left
+  // as it was, so a file that does not decode never passes off an earlier
+  // frame's pixels as frame i.
   Status read(std::size_t i, hal::StereoFrame& out);
 
  private:

@@ -6,6 +6,12 @@
 // numbers keep increasing across loops. The recorded timestamps are not put
 // in the frame; recording()->timestamp(position() - 1) gives them. Truth
 // (people and depth) is passed through when the recording has truth.jsonl.
+//
+// A frame that cannot be read (missing, undecodable, wrong size) is a final
+// failure: grab() returns Error, the source is Failed with the file named in
+// last_error(), and it stays so. Each frame is delivered at most once per
+// pass: no later open() or start() rewinds it, and retryable() is false so
+// the daemon ends the run (drivers/recording/FORMAT.md, "Replay semantics").
 #pragma once
 
 #include <atomic>
@@ -41,6 +47,8 @@ class ReplaySource final : public hal::FrameSource {
 
   std::string_view kind() const noexcept override { return "replay"; }
   // Reads calibration and indexes (allocates, does I/O); rewinds to frame 0.
+  // After a failed grab() it refuses with that failure instead: the frames
+  // before it were delivered, and rewinding would deliver them again.
   Status open() override;
   Status start() override;
   void stop() noexcept override;
@@ -50,11 +58,13 @@ class ReplaySource final : public hal::FrameSource {
   double nominal_fps() const noexcept override;  // of the recording
   bool provides_truth() const noexcept override;
   bool paced_by_consumer() const noexcept override { return opts_.pace == ReplayOptions::Pace::Fast; }
+  bool retryable() const noexcept override { return false; }
 
   // Decodes the next frame (file I/O and PNG decoding on the calling thread;
   // `out`'s buffers are only copied into, never reallocated once allocated
   // for frame_size() - with truth when provides_truth()). A missing or bad
-  // file makes it return Error and the source Failed.
+  // file makes it return Error and the source Failed for good, `out` left
+  // as it was.
   hal::GrabStatus grab(hal::StereoFrame& out) noexcept override;
   std::string last_error() const override;
 
@@ -65,7 +75,8 @@ class ReplaySource final : public hal::FrameSource {
   const RecordingReader* recording() const noexcept { return reader_ ? &*reader_ : nullptr; }
 
  private:
-  hal::GrabStatus fail(std::string message) noexcept;
+  // `final`: a frame could not be read (see open()).
+  hal::GrabStatus fail(std::string message, bool final) noexcept;
   hal::GrabStatus wait_until_due() noexcept;  // Ok when due, Timeout otherwise
 
   ReplayOptions opts_;
@@ -75,6 +86,9 @@ class ReplaySource final : public hal::FrameSource {
 
   mutable std::mutex error_mutex_;  // taken only on failure and by last_error()
   std::string error_;
+  // A grab() failed: final, open() refuses (written on the camera thread;
+  // atomic because open() may be called from another thread).
+  std::atomic<bool> grab_failed_{false};
 
   // Camera thread only.
   std::size_t next_ = 0;
