@@ -3,9 +3,7 @@
 #include <unistd.h>
 
 #include <cstdlib>
-#include <cstring>
 #include <filesystem>
-#include <fstream>
 #include <set>
 #include <sstream>
 #include <vector>
@@ -15,6 +13,7 @@
 #include "config_section.hpp"
 #include "rapport/daemon/drivers.hpp"
 #include "rapport/daemon/protocol.hpp"
+#include "rapport/hal/text_file.hpp"
 
 namespace rapport::daemon {
 
@@ -159,11 +158,9 @@ Result<Config> parse_config(std::string_view text, const std::string& origin) {
 }
 
 Result<Config> load_config(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return Result<Config>::error(path + ": cannot open: " + std::strerror(errno));
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return parse_config(ss.str(), path);
+  auto text = hal::read_text_file(path);
+  if (!text) return text.status();
+  return parse_config(text.value(), path);
 }
 
 Status validate(const Config& c) {

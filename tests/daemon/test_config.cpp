@@ -66,6 +66,8 @@ TEST(Config, ShippedDefaultFileMatchesBuiltInDefaults) {
   EXPECT_EQ(cp.stereo.matcher, dp.stereo.matcher);
   EXPECT_EQ(cp.stereo.num_disparities, dp.stereo.num_disparities);
   EXPECT_EQ(cp.stereo.block_size, dp.stereo.block_size);
+  EXPECT_EQ(cp.stereo.uniqueness_ratio, dp.stereo.uniqueness_ratio);
+  EXPECT_EQ(cp.stereo.texture_threshold, dp.stereo.texture_threshold);
   EXPECT_EQ(cp.background.learn_frames, dp.background.learn_frames);
   EXPECT_EQ(cp.faces.scale_factor, dp.faces.scale_factor);
   EXPECT_EQ(cp.faces.min_neighbours, dp.faces.min_neighbours);

@@ -43,15 +43,13 @@ std::vector<IntegerKey> integer_keys_of(const std::string& path) {
 }  // namespace
 
 TEST(ConfigIntegers, EveryIntegerKeyRejectsValuesPastThirtyTwoBits) {
-  std::vector<IntegerKey> keys = integer_keys_of(RAPPORT_SOURCE_DIR "/config/rapportd.toml");
-  // Read by the daemon but not written out in the shipped file.
-  keys.push_back({"detection", "uniqueness_ratio", 15});
-  keys.push_back({"detection", "texture_threshold", 10});
+  const std::vector<IntegerKey> keys = integer_keys_of(RAPPORT_SOURCE_DIR "/config/rapportd.toml");
   std::set<std::string> found;
   for (const IntegerKey& k : keys) found.insert(k.section + "." + k.key);
   // The examples, so a change to the file cannot empty the loop.
-  for (const char* name : {"status.max_clients", "realtime.pipeline.priority", "realtime.camera.cpu",
-                           "detection.max_windows", "pipeline.ring_buffers", "tracking.particles", "record.buffers"})
+  for (const char* name :
+       {"status.max_clients", "realtime.pipeline.priority", "realtime.camera.cpu", "detection.max_windows",
+        "detection.uniqueness_ratio", "pipeline.ring_buffers", "tracking.particles", "record.buffers"})
     EXPECT_EQ(found.count(name), 1u) << name << " is not among the integer keys found";
 
   constexpr std::int64_t k32 = std::int64_t{1} << 32;

@@ -96,6 +96,14 @@ TEST(Rapportd, BadConfigExitsWithExConfigNamingFileAndKey) {
 
   auto [rc3, out3] = run_command({RAPPORTD, "--scenario", dir + "/nope.toml", "--check-config"});
   EXPECT_EQ(rc3, EX_CONFIG) << out3;
+
+  // A directory where a file belongs is not an empty file (issue 18, defect 9).
+  auto [rc4, out4] = run_command({RAPPORTD, "--config", dir, "--check-config"});
+  EXPECT_EQ(rc4, EX_CONFIG) << out4;
+  EXPECT_NE(out4.find(dir + ": is a directory"), std::string::npos) << out4;
+  auto [rc5, out5] = run_command({RAPPORTD, "--scenario", dir, "--check-config"});
+  EXPECT_EQ(rc5, EX_CONFIG) << out5;
+  EXPECT_NE(out5.find(dir + ": is a directory"), std::string::npos) << out5;
   fs::remove_all(dir);
 }
 

@@ -7,6 +7,7 @@
 #include "rapport/hal/calibration.hpp"
 #include "rapport/hal/frame_source.hpp"
 #include "rapport/hal/stereo_frame.hpp"
+#include "rapport/hal/text_file.hpp"
 
 using namespace rapport::hal;
 namespace fs = std::filesystem;
@@ -116,4 +117,19 @@ TEST(Hal, NamesAndClocks) {
   const Timestamp t1 = now(), t2 = now();
   EXPECT_GE(t2.mono_ns, t1.mono_ns);
   EXPECT_GT(t1.wall_ns, 1'600'000'000'000'000'000LL);
+}
+
+// Issue 18, defect 9: a directory given where a file belongs was read as an
+// empty text (an empty config, an empty scenario) and ran.
+TEST(TextFile, ADirectoryIsAnErrorNotAnEmptyFile) {
+  const auto dir = rapport::hal::read_text_file(RAPPORT_SOURCE_DIR "/config");
+  ASSERT_FALSE(dir);
+  EXPECT_NE(dir.message().find("config: is a directory"), std::string::npos) << dir.message();
+  const auto missing = rapport::hal::read_text_file(RAPPORT_SOURCE_DIR "/no/such/file.toml");
+  ASSERT_FALSE(missing);
+  EXPECT_NE(missing.message().find("file.toml: cannot open: No such file or directory"), std::string::npos)
+      << missing.message();
+  const auto file = rapport::hal::read_text_file(RAPPORT_SOURCE_DIR "/config/rapportd.toml");
+  ASSERT_TRUE(file) << file.message();
+  EXPECT_NE(file.value().find("[cues]"), std::string::npos);
 }

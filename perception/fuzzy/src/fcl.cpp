@@ -5,10 +5,10 @@
 // FUZZIFY / DEFUZZIFY and terms; rule blocks are in fcl_rules.cpp.
 #include "rapport/perception/fuzzy/fcl.hpp"
 
-#include <fstream>
 #include <sstream>
 
 #include "fcl_parser.hpp"
+#include "rapport/hal/text_file.hpp"
 
 namespace rapport::fuzzy {
 
@@ -269,11 +269,9 @@ Result<Engine> parse_fcl(std::string_view text, std::string_view source_name, co
 }
 
 Result<Engine> load_fcl(const std::string& path, const FclOptions& options) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return Result<Engine>::error(path + ": cannot open");
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return parse_fcl(ss.str(), path, options);
+  auto text = hal::read_text_file(path);
+  if (!text) return text.status();
+  return parse_fcl(text.value(), path, options);
 }
 
 }  // namespace rapport::fuzzy

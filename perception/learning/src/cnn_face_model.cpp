@@ -1,10 +1,10 @@
 #include "rapport/perception/learning/cnn_face_model.hpp"
 
 #include <cmath>
-#include <fstream>
-#include <sstream>
 
 #include <opencv2/core.hpp>
+
+#include "rapport/hal/text_file.hpp"
 
 namespace rapport::perception::learning {
 
@@ -14,18 +14,10 @@ namespace {
 constexpr const char* kOutputs = "smile_not smile_yes yaw pitch pose_a pose_b pose_c";
 constexpr int kOutputCount = 7;
 
-Result<std::string> read_text(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return Result<std::string>::error(path + ": cannot read");
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
 }  // namespace
 
 Result<CnnFaceModel> CnnFaceModel::load(const std::string& dir) {
-  return load([&dir](const std::string& name) { return read_text(dir + "/" + name); }, dir);
+  return load([&dir](const std::string& name) { return hal::read_text_file(dir + "/" + name); }, dir);
 }
 
 Result<CnnFaceModel> CnnFaceModel::load(const ModelFileReader& read, const std::string& dir) {

@@ -3,9 +3,10 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
-#include <sstream>
 
 #include <opencv2/core.hpp>
+
+#include "rapport/hal/text_file.hpp"
 
 namespace rapport::perception::learning {
 
@@ -16,14 +17,6 @@ constexpr const char* kPcaFile = "pca.yml";
 constexpr const char* kClassFile = "class.model";
 constexpr const char* kYawFile = "yaw.model";
 constexpr const char* kPitchFile = "pitch.model";
-
-Result<std::string> read_text(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return Result<std::string>::error(path + ": cannot read");
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
 
 Status write_text(const std::string& path, const std::string& text) {
   std::ofstream out(path, std::ios::binary);
@@ -82,7 +75,7 @@ Status FaceModel::finish() {
 }
 
 Result<FaceModel> FaceModel::load(const std::string& dir) {
-  return load([&dir](const std::string& name) { return read_text(dir + "/" + name); }, dir);
+  return load([&dir](const std::string& name) { return hal::read_text_file(dir + "/" + name); }, dir);
 }
 
 Result<FaceModel> FaceModel::load(const ModelFileReader& read, const std::string& dir) {

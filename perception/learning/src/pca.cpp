@@ -1,12 +1,12 @@
 #include "rapport/perception/learning/pca.hpp"
 
 #include <cmath>
-#include <fstream>
-#include <sstream>
 
 #include <Eigen/Eigenvalues>
 #include <opencv2/core.hpp>
 #include <opencv2/core/eigen.hpp>
+
+#include "rapport/hal/text_file.hpp"
 
 namespace rapport::perception::learning {
 
@@ -37,11 +37,9 @@ Status Pca::save(const std::string& path) const {
 }
 
 Result<Pca> Pca::load(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return Result<Pca>::error(path + ": cannot read");
-  std::ostringstream s;
-  s << in.rdbuf();
-  return parse(s.str(), path);
+  auto text = hal::read_text_file(path);
+  if (!text) return text.status();
+  return parse(text.value(), path);
 }
 
 Result<Pca> Pca::parse(const std::string& text, const std::string& path) {

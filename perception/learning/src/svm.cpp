@@ -3,8 +3,8 @@
 #include <algorithm>
 #include <charconv>
 #include <cmath>
-#include <fstream>
-#include <sstream>
+
+#include "rapport/hal/text_file.hpp"
 
 namespace rapport::perception::learning {
 
@@ -179,11 +179,9 @@ Result<SvmModel> SvmModel::parse(std::string_view text, int dims, const std::str
 }
 
 Result<SvmModel> SvmModel::load(const std::string& path, int dims) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return Result<SvmModel>::error(path + ": cannot read");
-  std::ostringstream s;
-  s << in.rdbuf();
-  return parse(s.str(), dims, path);
+  auto text = hal::read_text_file(path);
+  if (!text) return text.status();
+  return parse(text.value(), dims, path);
 }
 
 }  // namespace rapport::perception::learning

@@ -9,6 +9,8 @@
 
 #include <toml++/toml.h>
 
+#include "rapport/hal/text_file.hpp"
+
 namespace rapport::drivers::synthetic {
 
 hal::StereoCalibration CameraSpec::calibration() const {
@@ -434,12 +436,10 @@ Result<Scenario> parse_scenario(std::string_view text, const std::string& source
 }
 
 Result<Scenario> load_scenario(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return Result<Scenario>::error(path + ": cannot open scenario file");
-  std::ostringstream ss;
-  ss << in.rdbuf();
+  auto text = hal::read_text_file(path);
+  if (!text) return text.status();
   const std::string dir = std::filesystem::absolute(path).parent_path().string();
-  return parse_scenario(ss.str(), path, dir);
+  return parse_scenario(text.value(), path, dir);
 }
 
 Result<Scenario> default_scenario() {
