@@ -33,7 +33,7 @@ const char* to_string(LinkState s) noexcept {
 }
 
 LinkThread::LinkThread(std::unique_ptr<hal::RobotLink> link, double retry_s)
-    : link_(std::move(link)), retry_s_(retry_s) {}
+    : link_(std::move(link)), retry_s_(retry_s), serviced_(link_->service_period().count() > 0) {}
 
 LinkThread::~LinkThread() {
   request_stop();
@@ -51,6 +51,7 @@ void LinkThread::request_stop() noexcept {
   // bell sees the stop); an RMW, since offer() rings it from another thread.
   bell_.fetch_add(1, std::memory_order_release);
   bell_.notify_one();
+  if (serviced_) wake_.release();
 }
 
 void LinkThread::join() {
@@ -71,6 +72,7 @@ bool LinkThread::offer(const hal::LinkFrame& frame) noexcept {
   // the thread is asleep: libstdc++ counts waiters.
   bell_.fetch_add(1, std::memory_order_release);
   bell_.notify_one();
+  if (serviced_) wake_.release();
   return true;
 }
 
@@ -107,7 +109,6 @@ void LinkThread::run() noexcept {
     const bool stopped = pump();
     link_->close();
     if (stopped) break;
-    LOG_WARN("link %.*s: publish failed; closed", n, kind.data());
     set_state(LinkState::Down);
     if (!wait_retry()) break;
   }
@@ -116,15 +117,16 @@ void LinkThread::run() noexcept {
 }
 
 bool LinkThread::pump() noexcept {
+  using clock = std::chrono::steady_clock;
+  const auto period = link_->service_period();
+  auto next_service = clock::now() + period;
   for (;;) {
     // acquire: pairs with offer()'s and request_stop()'s release ring.
     const std::uint32_t seen = bell_.load(std::memory_order_acquire);
     // Copied out before publishing, so the frame's slot is free while a slow
     // link works: the pipeline keeps all kQueueFrames to run ahead in.
     while (queue_.try_pop(frame_)) {
-      const Status s = link_->publish(frame_);
-      if (!s) {
-        bump(errors_);
+      if (!check(link_->publish(frame_), "publish")) {
         bump(lost_);
         return false;
       }
@@ -132,8 +134,28 @@ bool LinkThread::pump() noexcept {
       if (stopping()) return true;
     }
     if (stopping()) return true;
-    bell_.wait(seen, std::memory_order_acquire);
+    if (period.count() <= 0) {
+      bell_.wait(seen, std::memory_order_acquire);
+      continue;
+    }
+    // A serviced link needs a wait with a timeout, which the bell lacks: the
+    // semaphore is rung beside it. Its count only says "look again".
+    if (const auto now = clock::now(); now >= next_service) {
+      if (!check(link_->service(), "service")) return false;
+      next_service = now + period;
+    }
+    if (wake_.try_acquire_for(next_service - clock::now()))
+      while (wake_.try_acquire()) {
+      }
   }
+}
+
+bool LinkThread::check(const Status& s, const char* what) noexcept {
+  if (s) return true;
+  bump(errors_);
+  const std::string_view kind = link_->kind();
+  LOG_WARN("link %.*s: %s failed: %s; closed", static_cast<int>(kind.size()), kind.data(), what, s.message().c_str());
+  return false;
 }
 
 bool LinkThread::wait_retry() noexcept {

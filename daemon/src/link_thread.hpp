@@ -5,7 +5,11 @@
 //
 //   pipeline --offer()--> SpscQueue<LinkFrame> --> link thread --publish()--> controller
 //
-// A failed open() or publish() is counted; the link is closed and reopened
+// A link with a service_period() (a heartbeat, the controller's requests) is
+// also given service() that often, frames or not; the thread then sleeps on a
+// semaphore with a timeout instead of the bell alone.
+//
+// A failed open(), publish() or service() is counted; the link is closed and reopened
 // every retry_s. While it is down the frames offered meanwhile are thrown
 // away (counted), so a link that comes back starts on fresh people rather
 // than on a backlog. Invariant once joined: offered = published + dropped.
@@ -14,6 +18,7 @@
 #include <atomic>
 #include <cstdint>
 #include <memory>
+#include <semaphore>
 #include <string_view>
 #include <thread>
 
@@ -73,8 +78,9 @@ class LinkThread {
 
  private:
   void run() noexcept;
-  bool pump() noexcept;        // publishes until a failure (false) or stop (true)
-  bool wait_retry() noexcept;  // false when stopped first
+  bool pump() noexcept;                                    // publishes until a failure (false) or stop (true)
+  bool check(const Status& s, const char* what) noexcept;  // counts and logs a failure
+  bool wait_retry() noexcept;                              // false when stopped first
   void discard_queued() noexcept;
   bool stopping() const noexcept { return stop_.load(std::memory_order_acquire); }
   void set_state(LinkState s) noexcept { state_.store(s, std::memory_order_relaxed); }
@@ -89,6 +95,9 @@ class LinkThread {
   // offer() and the stop request bump it (see offer()).
   std::atomic<std::uint32_t> bell_{0};
   std::atomic<bool> stop_{false};
+  // Rung beside the bell for a link that wants service() between frames.
+  const bool serviced_;
+  std::counting_semaphore<> wake_{0};
   std::atomic<LinkState> state_{LinkState::Idle};
 
   // Statistics. Each has one writer, named beside it, so a relaxed load and

@@ -2,6 +2,9 @@
 // source table in sources.cpp. "none" lives here: it is the absence of a
 // link, so there is no driver folder for it.
 #include "rapport/daemon/drivers.hpp"
+#ifdef RAPPORT_HAVE_LINK_SERIAL
+#include "rapport/drivers/link/serial/driver.hpp"
+#endif
 
 namespace rapport::daemon {
 
@@ -20,6 +23,9 @@ struct NoLink {
 
 constexpr hal::LinkEntry kLinks[] = {
     hal::driver_entry<NoLink>(),
+#ifdef RAPPORT_HAVE_LINK_SERIAL
+    hal::driver_entry<drivers::link::SerialDriver>(),
+#endif
 };
 
 constexpr DriverTable<hal::RobotLink> kLinkTable{"link", kLinks};

@@ -4,7 +4,8 @@ target_link_libraries(rapport_test_harness PUBLIC nlohmann_json::nlohmann_json)
 rapport_target_warnings(rapport_test_harness)
 
 add_executable(test_daemon_config test_config.cpp)
-target_link_libraries(test_daemon_config PRIVATE rapport_daemon_core rapport_synthetic rapport_replay GTest::gtest_main)
+target_link_libraries(test_daemon_config PRIVATE rapport_daemon_core rapport_synthetic rapport_replay rapport_link_serial
+  GTest::gtest_main)
 target_compile_definitions(test_daemon_config PRIVATE RAPPORT_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 rapport_target_warnings(test_daemon_config)
 gtest_discover_tests(test_daemon_config)

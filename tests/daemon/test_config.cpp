@@ -6,6 +6,7 @@
 #include "rapport/daemon/drivers.hpp"
 #include "rapport/drivers/camera/replay/driver.hpp"
 #include "rapport/drivers/camera/synthetic/driver.hpp"
+#include "rapport/drivers/link/serial/driver.hpp"
 
 using namespace rapport::daemon;
 using rapport::Status;
@@ -45,6 +46,12 @@ TEST(Config, ShippedDefaultFileMatchesBuiltInDefaults) {
   EXPECT_EQ(cr.loop, dr.loop);
   EXPECT_EQ(c.link.kind, d.link.kind);
   EXPECT_EQ(c.link.retry_s, d.link.retry_s);
+  using rapport::drivers::link::SerialOptions;
+  const auto& cl = c.link.options_of<SerialOptions>("serial");
+  const auto& dl = d.link.options_of<SerialOptions>("serial");
+  EXPECT_EQ(cl.device, dl.device);
+  EXPECT_EQ(cl.baud, dl.baud);
+  EXPECT_EQ(cl.parity, dl.parity);
   EXPECT_EQ(c.pipeline.budget.fps, d.pipeline.budget.fps);
   EXPECT_EQ(c.pipeline.ring_buffers, d.pipeline.ring_buffers);
   EXPECT_EQ(c.pipeline.budget.stage_budget_ms, d.pipeline.budget.stage_budget_ms);
@@ -252,7 +259,7 @@ TEST(Config, UnknownKindsListTheRegisteredDrivers) {
 TEST(Config, Link) {
   Config c = parse_ok("");
   EXPECT_EQ(c.link.kind, "none");
-  EXPECT_EQ(link_table().names(), "none");
+  EXPECT_EQ(link_table().names(), "none, serial");
   c = parse_ok("[link]\nkind = \"none\"\nretry_s = 5\n");
   EXPECT_EQ(c.link.kind, "none");
   EXPECT_DOUBLE_EQ(c.link.retry_s, 5.0);
@@ -260,15 +267,45 @@ TEST(Config, Link) {
   ASSERT_TRUE(link) << link.message();
   EXPECT_EQ(link.value(), nullptr);  // no link, so no link thread
 
-  // serial and can come with their drivers; until then they are unknown.
-  std::string e = parse_err("[link]\nkind = \"serial\"\n");
-  EXPECT_NE(e.find("test.toml:2:8: [link] kind: must be one of none (got 'serial')"), std::string::npos) << e;
+  // can comes with its driver; until then it is unknown.
+  std::string e = parse_err("[link]\nkind = \"can\"\n");
+  EXPECT_NE(e.find("test.toml:2:8: [link] kind: must be one of none, serial (got 'can')"), std::string::npos) << e;
   e = parse_err("[link.none]\nport = 1\n");
   EXPECT_NE(e.find("test.toml:2:8: [link.none] port: unknown key"), std::string::npos) << e;
   e = parse_err("[link.can]\nbitrate = 500000\n");
-  EXPECT_NE(e.find("[link] can: no such link driver in this build (known: none)"), std::string::npos) << e;
+  EXPECT_NE(e.find("[link] can: no such link driver in this build (known: none, serial)"), std::string::npos) << e;
   e = parse_err("[link]\nretry_s = -1\n");
   EXPECT_NE(e.find("[link] retry_s: must be between 0 and 3600"), std::string::npos) << e;
+}
+
+TEST(Config, LinkSerial) {
+  using rapport::drivers::link::SerialOptions;
+  Config c =
+      parse_ok("[link]\nkind = \"serial\"\n[link.serial]\ndevice = \"/dev/ttyS1\"\nbaud = 115200\nparity = \"odd\"\n");
+  EXPECT_EQ(c.link.kind, "serial");
+  const auto& o = c.link.options_of<SerialOptions>("serial");
+  EXPECT_EQ(o.device, "/dev/ttyS1");
+  EXPECT_EQ(o.baud, 115200);
+  EXPECT_EQ(o.parity, SerialOptions::Parity::Odd);
+  auto link = make_link(c);
+  ASSERT_TRUE(link) << link.message();
+  ASSERT_NE(link.value(), nullptr);
+  EXPECT_EQ(link.value()->kind(), "serial");
+  // Defaults: PeopleBot's 9600 8N1.
+  const auto& d = parse_ok("[link]\nkind = \"serial\"\n").link.options_of<SerialOptions>("serial");
+  EXPECT_EQ(d.baud, 9600);
+  EXPECT_EQ(d.parity, SerialOptions::Parity::None);
+
+  std::string e = parse_err("[link.serial]\ndevice = \"/dev/ttyS0\"\nspeed = 9600\n");
+  EXPECT_NE(e.find("test.toml:3:9: [link.serial] speed: unknown key"), std::string::npos) << e;
+  e = parse_err("[link.serial]\nbaud = 9601\n");
+  EXPECT_NE(e.find("test.toml:2:8: [link.serial] baud: must be one of 1200, 2400"), std::string::npos) << e;
+  e = parse_err("[link.serial]\nbaud = \"fast\"\n");
+  EXPECT_NE(e.find("test.toml:2:8: [link.serial] baud: must be"), std::string::npos) << e;
+  e = parse_err("[link.serial]\nparity = \"mark\"\n");
+  EXPECT_NE(e.find("test.toml:2:10: [link.serial] parity: must be one of none, even, odd"), std::string::npos) << e;
+  e = parse_err("[link]\nkind = \"serial\"\n[link.serial]\ndevice = \"\"\n");
+  EXPECT_NE(e.find("[link.serial] device: required when kind = \"serial\""), std::string::npos) << e;
 }
 
 TEST(Config, SourceOverride) {

@@ -1,6 +1,7 @@
 // The link to the robot controller (PeopleBot serial, SocketCAN).
 #pragma once
 
+#include <chrono>
 #include <cstdint>
 #include <string>
 #include <string_view>
@@ -28,6 +29,13 @@ class RobotLink {
   virtual Status open() = 0;
   virtual Status publish(const LinkFrame& frame) noexcept = 0;
   virtual void close() noexcept = 0;
+
+  // A link with work of its own between frames (a heartbeat, answering the
+  // controller) asks to be serviced at least this often, also while the
+  // pipeline sends nothing; zero: publish() is enough. service() is bound
+  // by the same rules as publish(); a failure closes and reopens the link.
+  virtual std::chrono::milliseconds service_period() const noexcept { return std::chrono::milliseconds(0); }
+  virtual Status service() noexcept { return Status::ok(); }
 };
 
 }  // namespace rapport::hal

@@ -1,0 +1,105 @@
+// The PeopleBot serial link: the messages of rapport/drivers/link/protocol.hpp
+// in ARCOS framing on a tty (drivers/link/PROTOCOL.md).
+//
+// Everything runs on the daemon's link thread. publish() and service() never
+// allocate on success and never wait longer than kWriteWait: the line is
+// written non-blocking from a fixed buffer. The line rate is a budget: SCORES
+// that would take more than kLineShare of the configured baud are not sent
+// (decimated, counted), so nothing queues behind a slow line.
+#pragma once
+
+#include <atomic>
+#include <chrono>
+#include <cstdint>
+#include <string>
+
+#include "rapport/drivers/link/arcos.hpp"
+#include "rapport/drivers/link/protocol.hpp"
+#include "rapport/hal/robot_link.hpp"
+
+namespace rapport::drivers::link {
+
+struct SerialOptions {
+  enum class Parity : std::uint8_t { None, Even, Odd };
+  std::string device = "/dev/ttyUSB0";
+  int baud = 9600;
+  Parity parity = Parity::None;
+};
+
+// The bauds termios offers that a PeopleBot or a USB adapter uses.
+bool serial_baud_supported(int baud) noexcept;
+// Bytes per second on the line: 1 start, 8 data, the parity bit, 1 stop.
+double serial_bytes_per_s(const SerialOptions& o) noexcept;
+
+struct SerialCounters {
+  std::uint64_t scores_sent = 0;
+  std::uint64_t scores_decimated = 0;  // over the line budget
+  std::uint64_t scores_tx_full = 0;    // the transmit buffer had no room (line stuck)
+  std::uint64_t heartbeats_sent = 0;
+  std::uint64_t acks_sent = 0;
+  std::uint64_t pings = 0, activity_starts = 0, activity_stops = 0;
+  std::uint64_t unknown_commands = 0;  // well-framed, an id the robot does not take
+  // The framing: bytes, frames, garbage, bad count, bad checksum, and
+  // bad_message (a right checksum, a known id, a wrong version or length).
+  ArcosCounters rx;
+  std::uint64_t bytes_written = 0;
+  std::uint64_t opens = 0;
+};
+
+class SerialLink final : public hal::RobotLink {
+ public:
+  static constexpr double kLineShare = 0.8;
+  static constexpr auto kWriteWait = std::chrono::milliseconds(20);
+  static constexpr auto kServicePeriod = std::chrono::milliseconds(20);
+
+  explicit SerialLink(SerialOptions options);
+  ~SerialLink() override;
+  SerialLink(const SerialLink&) = delete;
+  SerialLink& operator=(const SerialLink&) = delete;
+
+  std::string_view kind() const noexcept override { return "serial"; }
+  Status open() override;
+  Status publish(const hal::LinkFrame& frame) noexcept override;
+  void close() noexcept override;
+  std::chrono::milliseconds service_period() const noexcept override { return kServicePeriod; }
+  Status service() noexcept override;
+
+  // Any thread; each value one the counter held (single writer: the link thread).
+  SerialCounters counters() const noexcept;
+
+ private:
+  using Clock = std::chrono::steady_clock;
+  Status io(Clock::time_point now) noexcept;  // read, answer, heartbeat, flush
+  Status read_line() noexcept;
+  void on_message(const ArcosFrame& f) noexcept;
+  bool queue(Command c, std::span<const std::uint8_t> payload, bool budgeted) noexcept;
+  Status flush(Clock::time_point until) noexcept;
+  void refill(Clock::time_point now) noexcept;
+  Status failure(const char* what, int err) const;
+  void bump(std::atomic<std::uint64_t>& c, std::uint64_t n = 1) noexcept {
+    c.store(c.load(std::memory_order_relaxed) + n, std::memory_order_relaxed);
+  }
+
+  const SerialOptions options_;
+  const double budget_bytes_per_s_;
+  int fd_ = -1;
+  ArcosDecoder decoder_;
+  // Transmit: whole frames waiting for the line, written from the front.
+  std::uint8_t tx_[512] = {};
+  std::size_t tx_len_ = 0;
+  double tokens_ = 0.0;  // line budget left, bytes (token bucket)
+  Clock::time_point refilled_{};
+  Clock::time_point next_heartbeat_{};
+  Clock::time_point last_frame_{};
+  bool any_frame_ = false;
+  std::uint32_t last_sequence_ = 0;
+
+  struct Atomics {
+    std::atomic<std::uint64_t> scores_sent{0}, scores_decimated{0}, scores_tx_full{0}, heartbeats_sent{0}, acks_sent{0},
+        pings{0}, activity_starts{0}, activity_stops{0}, unknown_commands{0}, bytes_written{0}, opens{0};
+    std::atomic<std::uint64_t> rx_bytes{0}, rx_frames{0}, rx_frame_bytes{0}, rx_garbage{0}, rx_bad_count{0},
+        rx_bad_checksum{0}, rx_bad_message{0};
+  } c_;
+};
+
+}  // namespace rapport::drivers::link

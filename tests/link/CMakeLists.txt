@@ -1,0 +1,24 @@
+# The robot link's framing and messages (pure functions, fast; the fuzz-style
+# decoder test included, so ASan sees it too).
+add_executable(test_link_protocol test_link_protocol.cpp)
+target_link_libraries(test_link_protocol PRIVATE rapport_link_protocol GTest::gtest_main)
+rapport_target_warnings(test_link_protocol)
+gtest_discover_tests(test_link_protocol PROPERTIES LABELS link)
+
+# The serial link on a pty through the daemon's link table and LinkThread:
+# two threads, so part of the TSan run; RUN_SERIAL, since it checks rates.
+add_executable(test_link_serial test_link_serial.cpp)
+target_include_directories(test_link_serial PRIVATE ${CMAKE_SOURCE_DIR}/daemon/src)
+target_link_libraries(test_link_serial PRIVATE rapport_daemon_core rapport_link_serial rapport_alloc_hook
+  GTest::gtest_main Threads::Threads)
+rapport_target_warnings(test_link_serial)
+gtest_discover_tests(test_link_serial PROPERTIES LABELS "concurrency;link" TIMEOUT 120 RUN_SERIAL TRUE)
+
+# rapportd with the serial link on a pty: the real binary, the real line.
+add_executable(test_link_rapportd test_link_rapportd.cpp)
+target_link_libraries(test_link_rapportd PRIVATE rapport_test_harness GTest::gtest_main)
+target_compile_definitions(test_link_rapportd PRIVATE RAPPORT_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
+  RAPPORTD_BIN="$<TARGET_FILE:rapportd>")
+add_dependencies(test_link_rapportd rapportd)
+rapport_target_warnings(test_link_rapportd)
+gtest_discover_tests(test_link_rapportd PROPERTIES LABELS "daemon;link" TIMEOUT 120 RUN_SERIAL TRUE)

@@ -1,0 +1,87 @@
+// rapportd itself with [link] kind = "serial" on a pty: the synthetic world
+// at its real frame rate, and the controller's side reading the line with
+// the specification's decoder (controller_side.hpp). Every frame the daemon
+// says it published is on the line, in order, and answered requests too.
+#include <gtest/gtest.h>
+
+#include <cinttypes>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <regex>
+
+#include "controller_side.hpp"
+#include "harness.hpp"
+
+using namespace rapport::test;
+using namespace std::chrono_literals;
+
+TEST(RapportdSerialLink, ScoresForEveryPublishedFrameInOrderAndPingsAnswered) {
+  constexpr unsigned kFrames = 180;
+  Pty pty;
+  const std::string dir = temp_dir("link");
+  const std::string config = dir + "/rapportd.toml";
+  std::ofstream(config) << "[detection]\nfuzzy_dir = \"" RAPPORT_SOURCE_DIR "/config/fuzzy\"\n"
+                        << "[link]\nkind = \"serial\"\n[link.serial]\ndevice = \"" << pty.device()
+                        << "\"\nbaud = 9600\n";
+  // daemon_people: two people walk in at 6-9.5 s and stay.
+  const std::string scenario = RAPPORT_SOURCE_DIR "/tests/scenarios/daemon_people.toml";
+  Daemon d({RAPPORTD_BIN, "--config", config, "--scenario", scenario, "--frames", std::to_string(kFrames),
+            "--status-socket", dir + "/status.sock"});
+  std::vector<Msg> got;
+  bool pinged = false;
+  const auto until = Clock::now() + 60s;
+  while (d.running() && Clock::now() < until) {
+    auto more = pty.read(50ms);
+    got.insert(got.end(), more.begin(), more.end());
+    if (!pinged && !only(got, kScores).empty()) {
+      pty.write(spec_frame(kPing, {1, 42}));
+      pinged = true;
+    }
+  }
+  auto rest = pty.read(100ms);
+  got.insert(got.end(), rest.begin(), rest.end());
+  const auto rc = d.wait(10s);
+  ASSERT_TRUE(rc) << d.log();
+  ASSERT_EQ(*rc, 0) << d.log();
+
+  // "link serial: N frames offered, P published, D dropped, E errors"
+  std::smatch m;
+  const std::string log = d.log();
+  ASSERT_TRUE(std::regex_search(log, m,
+                                std::regex(R"(link serial: (\d+) frames offered, (\d+) published, (\d+) dropped)")))
+      << log;
+  const unsigned offered = std::stoul(m[1]), published = std::stoul(m[2]), dropped = std::stoul(m[3]);
+  EXPECT_EQ(offered, kFrames);
+  EXPECT_EQ(published + dropped, offered);
+  EXPECT_LE(dropped, 1u);  // at most one frame was still queued at the stop
+
+  const auto scores = only(got, kScores);
+  // Every published frame went out: at 9600 baud none is decimated.
+  EXPECT_EQ(scores.size(), published) << log;
+  int with_people = 0;
+  for (std::size_t i = 1; i < scores.size(); ++i)
+    EXPECT_GT((le16(scores[i].payload, 1) - le16(scores[i - 1].payload, 1)) & 0xFFFF, 0u) << i;
+  for (const Msg& s : scores) {
+    ASSERT_GE(s.payload.size(), 8u);
+    const unsigned n = s.payload[7];
+    ASSERT_EQ(s.payload.size(), 8u + 8 * n);
+    with_people += n > 0;
+    for (unsigned k = 0; k < n; ++k) {
+      const unsigned interest = s.payload[9 + 8 * k], hr = s.payload[10 + 8 * k];
+      EXPECT_TRUE(interest <= 250 || interest == 255);
+      EXPECT_TRUE(hr <= 250 || hr == 255);
+    }
+  }
+  EXPECT_GT(with_people, 0) << "people are in view from about 8 s";
+
+  const auto acks = only(got, kAck);
+  ASSERT_EQ(acks.size(), 1u) << log;
+  EXPECT_EQ(acks[0].payload, (Bytes{1, kPing, 42, 0}));
+  const auto beats = only(got, kHeartbeat);
+  ASSERT_GE(beats.size(), 3u);            // 3 s at 2 Hz, plus the one at close
+  EXPECT_EQ(beats.back().payload[1], 3);  // stopping
+  ASSERT_FALSE(scores.empty());
+  EXPECT_EQ(le32(beats.back().payload, 2) & 0xFFFF, le16(scores.back().payload, 1));
+  std::filesystem::remove_all(dir);
+}
