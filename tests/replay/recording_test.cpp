@@ -227,7 +227,7 @@ TEST(Recording, WriterRejectsBadFramesAndStaysUsable) {
   EXPECT_FALSE(s);
   EXPECT_NE(s.message().find("mono_ns"), std::string::npos) << s.message();
   test::fill_frame(f, kSize, 6, true);
-  f.truth.depth_m = cv::Mat(10, 10, CV_32FC1, 1.f);
+  f.truth.depth_m = cv::Mat(10, 10, CV_32FC1, cv::Scalar(1.0));
   EXPECT_FALSE(w->write(f));
   test::fill_frame(f, kSize, 7, true);
   ASSERT_TRUE(w->write(f));

@@ -83,7 +83,7 @@ inline void fill_frame(hal::StereoFrame& f, cv::Size size, int i, bool with_trut
   f.truth.depth_m.at<float>(0, 1) = std::numeric_limits<float>::infinity();
   f.truth.depth_m.at<float>(0, 2) = 0.f;
   f.truth.depth_m.at<float>(0, 3) = -1.f;
-  f.truth.depth_m.row(size.height - 1).setTo(nan);
+  f.truth.depth_m.row(size.height - 1).setTo(cv::Scalar::all(static_cast<double>(nan)));
 }
 
 // Writes `n` frames (with truth when asked) and closes the recording.

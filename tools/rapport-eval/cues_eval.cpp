@@ -57,7 +57,9 @@ struct SeenPose {
   double yaw_deg, pitch_deg;
 };
 SeenPose seen_pose(const hal::PersonTruth& t) {
-  const double x = t.head_m[0], y = t.head_m[1], z = t.head_m[2];  // x right, y down, z forward
+  // x right, y down, z forward
+  const double x = static_cast<double>(t.head_m[0]), y = static_cast<double>(t.head_m[1]),
+               z = static_cast<double>(t.head_m[2]);
   // + yaw turns to the person's left, the camera's right (+x): facing the
   // camera from x > 0 takes a turn of -atan(x / z).
   const double yaw = static_cast<double>(t.yaw_deg) + std::atan2(x, z) * kDeg;

@@ -129,7 +129,7 @@ int run_detect(const std::vector<std::string>& scenarios, const std::string& con
   return 0;
 }
 
-int run_cues(const std::vector<std::string>& scenarios, eval::CuesOptions opt, bool json) {
+int run_cues(const std::vector<std::string>& scenarios, const eval::CuesOptions& opt, bool json) {
   nlohmann::ordered_json out = nlohmann::ordered_json::object();
   out["face_method"] = opt.config.cues.face_method;
   out["scenarios"] = nlohmann::ordered_json::array();

@@ -293,7 +293,8 @@ Status RecordingReader::read(std::size_t i, hal::StereoFrame& out) {
   out.truth.count = t.count;
   out.truth.people = t.people;
   if (!f.depth_path.empty()) format::mm_to_depth(r.depth_mm, out.truth.depth_m);
-  else if (!out.truth.depth_m.empty()) out.truth.depth_m.setTo(std::numeric_limits<float>::quiet_NaN());
+  else if (!out.truth.depth_m.empty())
+    out.truth.depth_m.setTo(cv::Scalar::all(std::numeric_limits<double>::quiet_NaN()));
   return Status::ok();
 }
 

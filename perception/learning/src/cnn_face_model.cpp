@@ -20,7 +20,8 @@ Result<CnnFaceModel> CnnFaceModel::load(const std::string& dir) {
   return load([&dir](const std::string& name) { return hal::read_text_file(dir + "/" + name); }, dir);
 }
 
-Result<CnnFaceModel> CnnFaceModel::load(const ModelFileReader& read, const std::string& dir) {
+Result<CnnFaceModel> CnnFaceModel::load(const ModelFileReader& read, const std::string& origin) {
+  const std::string& dir = origin;
   using R = Result<CnnFaceModel>;
   const std::string yml = dir + "/model.yml";
   auto text = read("model.yml");
@@ -69,23 +70,23 @@ Result<CnnFaceModel> CnnFaceModel::load(const ModelFileReader& read, const std::
   return m;
 }
 
-void CnnFaceModel::classify(std::span<const float> crop, FaceEstimate& r) const noexcept {
+void CnnFaceModel::classify(std::span<const float> crop, FaceEstimate& out) const noexcept {
   net_.forward(crop, out_);
   const auto o = [this](int i) { return static_cast<double>(out_[static_cast<std::size_t>(i)]); };
-  r.smile = 1.0 / (1.0 + std::exp(o(0) - o(1)));
-  r.smiling = o(1) > o(0);
+  out.smile = 1.0 / (1.0 + std::exp(o(0) - o(1)));
+  out.smiling = o(1) > o(0);
   // Softmax over the pose logits, shifted by their largest for range.
   const double top = std::max(o(4), std::max(o(5), o(6)));
   double sum = 0;
-  for (int c = 0; c < 3; ++c) sum += (r.pose.prob[static_cast<std::size_t>(c)] = std::exp(o(4 + c) - top));
+  for (int c = 0; c < 3; ++c) sum += (out.pose.prob[static_cast<std::size_t>(c)] = std::exp(o(4 + c) - top));
   int best = 0;
   for (int c = 0; c < 3; ++c) {
-    r.pose.prob[static_cast<std::size_t>(c)] /= sum;
-    if (r.pose.prob[static_cast<std::size_t>(c)] > r.pose.prob[static_cast<std::size_t>(best)]) best = c;
+    out.pose.prob[static_cast<std::size_t>(c)] /= sum;
+    if (out.pose.prob[static_cast<std::size_t>(c)] > out.pose.prob[static_cast<std::size_t>(best)]) best = c;
   }
-  r.pose.label = best;
-  r.pose.yaw_deg = o(2) * angle_scale_;
-  r.pose.pitch_deg = o(3) * angle_scale_;
+  out.pose.label = best;
+  out.pose.yaw_deg = o(2) * angle_scale_;
+  out.pose.pitch_deg = o(3) * angle_scale_;
 }
 
 }  // namespace rapport::perception::learning
