@@ -93,7 +93,7 @@ TEST(StereoFrame, CopyKeepsPreallocatedBuffers) {
   b.allocate({64, 48}, true);
   a.left.setTo(cv::Scalar(1, 2, 3));
   a.right.setTo(cv::Scalar(4, 5, 6));
-  a.truth.depth_m.setTo(2.0f);
+  a.truth.depth_m.setTo(cv::Scalar(2.0));
   a.sequence = 42;
   a.truth.valid = true;
   a.truth.count = 1;

@@ -129,7 +129,7 @@ struct Parser {
     return true;
   }
   bool color(const toml::table& t, const std::string& where, std::string_view k, cv::Vec3f& bgr) {
-    double rgb[3] = {bgr[2], bgr[1], bgr[0]};
+    double rgb[3] = {static_cast<double>(bgr[2]), static_cast<double>(bgr[1]), static_cast<double>(bgr[0])};
     if (!numbers(t, where, k, rgb, 3, 0, 255)) return false;
     bgr = cv::Vec3f(static_cast<float>(rgb[2]), static_cast<float>(rgb[1]), static_cast<float>(rgb[0]));
     return true;
