@@ -167,7 +167,8 @@ TEST(FaceModel, SameSeedSameModel) {
 TEST(FaceModel, BadDirectoriesAreClearErrors) {
   auto none = lrn::FaceModel::load(::testing::TempDir() + "/no_such_model");
   ASSERT_FALSE(none);
-  EXPECT_NE(none.message().find("model.yml: cannot open: No such file or directory"), std::string::npos) << none.message();
+  EXPECT_NE(none.message().find("model.yml: cannot open: No such file or directory"), std::string::npos)
+      << none.message();
   // A model whose classifier lacks probability estimates, or whose PCA does not fit its crop.
   const auto faces = drawn_set(60, 2);
   auto opt = small_options(lrn::FaceTask::Smile);
