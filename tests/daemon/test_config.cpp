@@ -303,7 +303,8 @@ TEST(Config, LinkSerial) {
   ASSERT_NE(link.value(), nullptr);
   EXPECT_EQ(link.value()->kind(), "serial");
   // Defaults: PeopleBot's 9600 8N1.
-  const auto& d = parse_ok("[link]\nkind = \"serial\"\n").link.options_of<SerialOptions>("serial");
+  const Config defaults = parse_ok("[link]\nkind = \"serial\"\n");
+  const auto& d = defaults.link.options_of<SerialOptions>("serial");
   EXPECT_EQ(d.baud, 9600);
   EXPECT_EQ(d.parity, SerialOptions::Parity::None);
 
