@@ -5,6 +5,7 @@ rapport_target_warnings(rapport_test_harness)
 
 add_executable(test_daemon_config test_config.cpp test_config_integers.cpp)
 target_link_libraries(test_daemon_config PRIVATE rapport_daemon_core rapport_synthetic rapport_replay rapport_link_serial
+  tomlplusplus::tomlplusplus
   GTest::gtest_main)
 target_compile_definitions(test_daemon_config PRIVATE RAPPORT_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 rapport_target_warnings(test_daemon_config)

@@ -5,12 +5,12 @@
 #include <gtest/gtest.h>
 
 #include <cstdint>
-#include <fstream>
 #include <limits>
-#include <regex>
 #include <set>
 #include <string>
 #include <vector>
+
+#include <toml++/toml.h>
 
 #include "rapport/daemon/config.hpp"
 
@@ -23,19 +23,23 @@ struct IntegerKey {
   std::int64_t value;  // a valid value (the default)
 };
 
-// Every `key = INTEGER` line of the shipped file, which gives every key with
-// its default, under the table it belongs to.
+// Every integer key of the shipped file with its default, under the table it
+// belongs to. toml++ reads the file, so comments, spacing and nesting are
+// the parser's business, not this test's.
+void collect(const toml::table& t, const std::string& section, std::vector<IntegerKey>& keys) {
+  for (const auto& [key, node] : t) {
+    if (const auto* sub = node.as_table())
+      collect(*sub, section.empty() ? std::string(key.str()) : section + "." + std::string(key.str()), keys);
+    else if (const auto* v = node.as_integer()) keys.push_back({section, std::string(key.str()), v->get()});
+  }
+}
+
 std::vector<IntegerKey> integer_keys_of(const std::string& path) {
-  std::ifstream in(path);
-  EXPECT_TRUE(in) << path;
-  const std::regex table(R"(^\[([A-Za-z0-9_.]+)\]\s*(#.*)?$)");
-  const std::regex integer(R"(^([A-Za-z0-9_]+)\s*=\s*(-?[0-9]+)\s*(#.*)?$)");
   std::vector<IntegerKey> keys;
-  std::string line, section;
-  std::smatch m;
-  while (std::getline(in, line)) {
-    if (std::regex_match(line, m, table)) section = m[1];
-    else if (std::regex_match(line, m, integer)) keys.push_back({section, m[1], std::stoll(m[2])});
+  try {
+    collect(toml::parse_file(path), "", keys);
+  } catch (const toml::parse_error& e) {
+    ADD_FAILURE() << path << ": " << e.description();
   }
   return keys;
 }

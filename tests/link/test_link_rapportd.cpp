@@ -8,7 +8,6 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
-#include <regex>
 
 #include "controller_side.hpp"
 #include "harness.hpp"
@@ -46,12 +45,17 @@ TEST(RapportdSerialLink, ScoresForEveryPublishedFrameInOrderAndPingsAnswered) {
   ASSERT_EQ(*rc, 0) << d.log();
 
   // "link serial: N frames offered, P published, D dropped, E errors"
-  std::smatch m;
+  // (sscanf, not std::regex: GCC 12 warns inside <regex> under ASan.)
   const std::string log = d.log();
-  ASSERT_TRUE(std::regex_search(log, m,
-                                std::regex(R"(link serial: (\d+) frames offered, (\d+) published, (\d+) dropped)")))
+  const auto offered_at = log.find(" frames offered");
+  ASSERT_NE(offered_at, std::string::npos) << log;
+  const auto at = log.rfind("link serial: ", offered_at);
+  ASSERT_NE(at, std::string::npos) << log;
+  unsigned offered = 0, published = 0, dropped = 0;
+  ASSERT_EQ(std::sscanf(log.c_str() + at, "link serial: %u frames offered, %u published, %u dropped", &offered,
+                        &published, &dropped),
+            3)
       << log;
-  const unsigned offered = std::stoul(m[1]), published = std::stoul(m[2]), dropped = std::stoul(m[3]);
   EXPECT_EQ(offered, kFrames);
   EXPECT_EQ(published + dropped, offered);
   EXPECT_LE(dropped, 1u);  // at most one frame was still queued at the stop
