@@ -115,6 +115,9 @@ std::string read_cues(const toml::table& root, const std::string& origin, Config
   perception::learning::FaceMethod method{};
   if (s.get("face_method", c.cues.face_method) && !perception::learning::parse_face_method(c.cues.face_method, method))
     s.fail("face_method", "must be \"cnn\" or \"pca_svm\"");
+  // 1 would freeze the first value for ever.
+  s.get_in("attention_alpha", c.cues.smoothing.attention_alpha, 0.0, 0.99);
+  s.get_in("arms_delta", c.cues.smoothing.arms_delta, 0.0, 0.99);
   return s.finish();
 }
 

@@ -1,10 +1,12 @@
 #include "rapport/daemon/people_setup.hpp"
 
 #include <cstdio>
+#include <span>
 
 #include "rapport/perception/fuzzy/fcl.hpp"
 #include "rapport/perception/learning/builtin_models.hpp"
 #include "rapport/perception/learning/face_estimator.hpp"
+#include "rapport/perception/scores/score_systems.hpp"
 #include "rapport/perception/tracking/flpf_rule_bases.hpp"
 
 namespace rapport::daemon {
@@ -37,6 +39,7 @@ Status init_people(perc::PeopleFrame& people, const DetectionSettings& detection
   setup.fuzzy_dir = detection.fuzzy_dir;
   setup.models_dir = cue_settings.models_dir;
   setup.face_method = cue_settings.face_method;
+  setup.smoothing = cue_settings.smoothing;
   // Its messages name the part ("detection: ...", "tracking: ...", "cue X: ...").
   return people.init(pc, calib, std::move(rules), cues, setup, shared);
 }
@@ -44,6 +47,8 @@ Status init_people(perc::PeopleFrame& people, const DetectionSettings& detection
 namespace {
 constexpr const char* kDetectionRules[] = {"FST1", "FST2"};
 constexpr const char* kTrackingRules[] = {"FSRI", "FSFI", "FSC", "FSPPDI", "FSTI"};
+// The score cues' (perception/scores); they run on tracked people.
+constexpr const char* kScoreRules[] = {"Interest", "FLFS1", "FLFS2", "SLFS", "RAP", "RAM"};
 }  // namespace
 
 std::vector<std::string> people_files(const DetectionSettings& settings, bool tracking, const CueSettings& cues) {
@@ -51,7 +56,8 @@ std::vector<std::string> people_files(const DetectionSettings& settings, bool tr
   if (!settings.enabled) return out;
   for (const char* n : kDetectionRules) out.push_back(fuzzy::rule_base_origin(settings.fuzzy_dir, n));
   if (tracking)
-    for (const char* n : kTrackingRules) out.push_back(fuzzy::rule_base_origin(settings.fuzzy_dir, n));
+    for (const auto& names : {std::span<const char* const>(kTrackingRules), std::span<const char* const>(kScoreRules)})
+      for (const char* n : names) out.push_back(fuzzy::rule_base_origin(settings.fuzzy_dir, n));
   out.push_back(settings.perception.faces.cascade_path);
   perc::learning::FaceMethod method{};
   if (tracking && perc::learning::parse_face_method(cues.face_method, method))
@@ -74,7 +80,12 @@ Status check_people_files(const DetectionSettings& settings, bool tracking, cons
     return Status::error("[detection] cascade: cannot read '" + settings.perception.faces.cascade_path +
                          "' (Debian package opencv-data)");
   }
-  // The cues run on tracked people; loading their models checks them whole.
+  // The cues run on tracked people; loading their files checks them whole.
+  if (tracking) {
+    perc::scores::ScoreSystems scores;
+    if (Status s = scores.init(settings.fuzzy_dir); !s)
+      return Status::error("[detection] fuzzy_dir (the scores' rule bases): " + s.message());
+  }
   perc::learning::FaceMethod method{};
   if (tracking && perc::learning::parse_face_method(cues.face_method, method)) {
     perc::learning::FaceEstimator estimator;

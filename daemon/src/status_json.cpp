@@ -80,6 +80,11 @@ ojson person_json(const hal::Person& p) {
   j["smile"] = rounded(p.smile, 1000.0);
   j["average_frontal_face"] = rounded(p.average_frontal_face, 1000.0);
   j["average_smile"] = rounded(p.average_smile, 1000.0);
+  j["arms_information"] = rounded(p.arms_information, 1000.0);
+  // Eq. 5.3's name for what the human response reads (one fact: the
+  // tracker's occluded fraction).
+  j["amount_non_occluded"] = rounded(1.f - p.occluded_fraction, 1000.0);
+  j["attention"] = rounded(p.attention, 1000.0);
   j["interest"] = rounded(p.interest, 1000.0);
   j["human_response"] = rounded(p.human_response, 1000.0);
   return j;

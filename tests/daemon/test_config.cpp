@@ -212,6 +212,21 @@ TEST(Config, CuesFaceMethod) {
   EXPECT_NE(e.find("face_method: must be \"cnn\" or \"pca_svm\""), std::string::npos) << e;
 }
 
+TEST(Config, CuesSmoothing) {
+  const Config d = parse_ok("");
+  EXPECT_EQ(d.cues.smoothing.attention_alpha, 0.8);
+  EXPECT_EQ(d.cues.smoothing.arms_delta, 0.8);
+  const Config c = parse_ok("[cues]\nattention_alpha = 0.5\narms_delta = 0\n");
+  EXPECT_EQ(c.cues.smoothing.attention_alpha, 0.5);
+  EXPECT_EQ(c.cues.smoothing.arms_delta, 0.0);
+  for (const char* bad :
+       {"attention_alpha = 1.0", "attention_alpha = -0.1", "arms_delta = 2", "arms_delta = \"high\""}) {
+    const std::string e = parse_err(std::string("[cues]\n") + bad + "\n");
+    EXPECT_NE(e.find("test.toml:2:"), std::string::npos) << bad << ": " << e;
+    EXPECT_NE(e.find(std::string(bad).substr(0, std::string(bad).find(' '))), std::string::npos) << e;
+  }
+}
+
 TEST(Config, EachDriverReadsItsOwnTable) {
   Config c = parse_ok(R"(
 [source]

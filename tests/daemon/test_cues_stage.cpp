@@ -17,11 +17,13 @@
 #include "rapport/hal/clock.hpp"
 #include "rapport/perception/cues/cue.hpp"
 #include "rapport/perception/cues/cue_table.hpp"
+#include "rapport/perception/scores/score_systems.hpp"
 
 namespace {
 
 using namespace rapport;
 namespace cues = rapport::perception::cues;
+namespace scores = rapport::perception::scores;
 
 // What the test cues saw, across the pipeline thread and the test.
 struct Seen {
@@ -148,7 +150,7 @@ TEST(CuesStage, OneSlowRunDoesNotSkipACheapCue) {
   EXPECT_LE(s.totals.cue_skips, 2u);
 }
 
-// The cues rapport ships (the real table: the face cue) fill the
+// The cues rapport ships (the real table: the face cue, the scores) fill the
 // published people, within budget and without allocating per frame, by
 // either face method.
 class ShippedCues : public ::testing::TestWithParam<const char*> {};
@@ -164,7 +166,9 @@ TEST_P(ShippedCues, FillThePeople) {
   const daemon::StatusSnapshot s = run(c, cues::cue_table());
   ASSERT_EQ(s.people.count, 2);
   EXPECT_LE(s.totals.cue_skips * 50, s.totals.cue_runs);
-  EXPECT_GT(s.totals.cue_runs, 150u);  // one face cue, two people over most of 220 frames
+  EXPECT_GT(s.totals.cue_runs, 3u * 150u);  // three cues, two people over most of 220 frames
+  scores::ScoreSystems systems;
+  ASSERT_TRUE(systems.init(""));
   for (const hal::Person& p : s.people.view()) {
     ASSERT_GE(p.head_pose, 0) << p.id;
     ASSERT_LE(p.head_pose, 2) << p.id;
@@ -177,6 +181,18 @@ TEST_P(ShippedCues, FillThePeople) {
     EXPECT_LE(p.average_frontal_face, 1.f);
     EXPECT_LE(p.average_smile, p.average_frontal_face + 1e-6f);  // a smile is only counted on a found face
     EXPECT_LT(std::fabs(p.yaw_deg), 90.f);
+    // The scores are their systems' outputs for the cues published with them.
+    EXPECT_GE(p.attention, 0.f);
+    EXPECT_LE(p.attention, 1.f);
+    EXPECT_NEAR(p.interest,
+                systems.interest(static_cast<double>(p.attention), static_cast<double>(p.distance_m),
+                                 static_cast<double>(p.angle_deg)),
+                1e-5);
+    const scores::ResponseInputs in{static_cast<double>(p.average_frontal_face), static_cast<double>(p.average_smile),
+                                    static_cast<double>(p.arms_information),
+                                    1.0 - static_cast<double>(p.occluded_fraction), static_cast<double>(p.distance_m)};
+    EXPECT_NEAR(p.human_response, systems.human_response(in).hr, 1e-5);
+    EXPECT_GT(p.human_response, 0.f) << "two people in view, faces found: " << p.average_frontal_face;
   }
   EXPECT_EQ(s.allocations_per_frame, 0.0);
 }

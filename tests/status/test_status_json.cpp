@@ -57,7 +57,7 @@ TEST(StatusJson, VersionShape) {
   EXPECT_EQ(v["release"], "1.2.3");
   EXPECT_EQ(v["proto_major"], 1);
   EXPECT_EQ(v["proto_minor"], rapport::protocol::kProtoMinor);
-  EXPECT_EQ(v["proto_minor"], 4);
+  EXPECT_EQ(v["proto_minor"], 5);
 }
 
 TEST(StatusJson, StatusHasEveryKeyInOrder) {
@@ -247,15 +247,33 @@ TEST(StatusJson, PersonShape) {
   p.interest = 0.8f;
   p.human_response = 0.6f;
   const ojson j = person_json(p);
-  EXPECT_EQ(keys(j), (std::vector<std::string>{"id", "head_px", "face_rect", "position_m", "distance_m", "angle_deg",
-                                               "confidence", "occluded_fraction", "age_frames", "head_pose",
-                                               "head_pose_prob", "yaw_deg", "pitch_deg", "smile",
-                                               "average_frontal_face", "average_smile", "interest", "human_response"}));
+  EXPECT_EQ(keys(j), (std::vector<std::string>{"id",
+                                               "head_px",
+                                               "face_rect",
+                                               "position_m",
+                                               "distance_m",
+                                               "angle_deg",
+                                               "confidence",
+                                               "occluded_fraction",
+                                               "age_frames",
+                                               "head_pose",
+                                               "head_pose_prob",
+                                               "yaw_deg",
+                                               "pitch_deg",
+                                               "smile",
+                                               "average_frontal_face",
+                                               "average_smile",
+                                               "arms_information",
+                                               "amount_non_occluded",
+                                               "attention",
+                                               "interest",
+                                               "human_response"}));
   EXPECT_EQ(j["face_rect"], ojson({150, 70, 20, 24}));
   EXPECT_DOUBLE_EQ(j["position_m"][2].get<double>(), 2.5);
   EXPECT_DOUBLE_EQ(j["distance_m"].get<double>(), 2.51);
   EXPECT_EQ(j["age_frames"], 45);
   EXPECT_DOUBLE_EQ(j["human_response"].get<double>(), 0.6);
+  EXPECT_DOUBLE_EQ(j["amount_non_occluded"].get<double>(), 0.75);  // 1 - occluded_fraction
   // Not seen: head_pose is null; seen, the class letter and its probabilities.
   EXPECT_TRUE(j["head_pose"].is_null());
   p.head_pose = 2;

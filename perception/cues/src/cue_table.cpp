@@ -3,15 +3,18 @@
 #include <array>
 
 #include "rapport/perception/face/face_cue.hpp"
+#include "rapport/perception/scores/score_cues.hpp"
 
 namespace rapport::perception::cues {
 
 namespace {
 
-// One line per cue: {"name", &make_cue<CueClass>}. The score issue adds
-// arms, head motion, interest and HR after these.
-constexpr std::array<CueEntry, 1> kCues{{
+// One line per cue: {"name", &make_cue<CueClass>}, a score after the cues
+// it reads. Arms and head motion go before the scores.
+constexpr std::array<CueEntry, 3> kCues{{
     {"face", &make_cue<face::FaceCue>},
+    {"interest", &make_cue<scores::InterestCue>},
+    {"human_response", &make_cue<scores::HumanResponseCue>},
 }};
 
 }  // namespace

@@ -127,21 +127,22 @@ std::string render_detections(const ojson& d) {
 
 std::string render_people(const ojson& people) {
   if (!people.is_array() || people.empty()) return "no people\n";
-  std::string o = fmt("%4s %7s %7s %20s %11s %5s %5s %6s %4s %6s %6s %5s %5s %5s %8s %5s\n", "id", "dist_m", "angle",
-                      "position_m (x,y,z)", "head_px", "conf", "occl", "age", "pose", "yaw", "pitch", "smile", "AFF",
-                      "AS", "interest", "HR");
+  std::string o = fmt("%4s %7s %7s %20s %11s %5s %5s %6s %4s %6s %6s %5s %5s %5s %5s %5s %8s %5s\n", "id", "dist_m",
+                      "angle", "position_m (x,y,z)", "head_px", "conf", "occl", "age", "pose", "yaw", "pitch", "smile",
+                      "AFF", "AS", "AI", "att", "interest", "HR");
   for (const ojson& p : people) {
     const ojson& pos = field(p, "position_m");
     const ojson& head = field(p, "head_px");
     const ojson& pose_field = field(p, "head_pose");
     const std::string pose = pose_field.is_string() ? pose_field.get<std::string>() : "";
-    o += fmt("%4lld %7.2f %7.1f %20s %11s %5.2f %5.2f %6llu %4s %6.1f %6.1f %5.2f %5.2f %5.2f %8.2f %5.2f\n",
-             static_cast<long long>(num(p, "id")), num(p, "distance_m"), num(p, "angle_deg"),
-             fmt("%.2f,%.2f,%.2f", at(pos, 0), at(pos, 1), at(pos, 2)).c_str(),
-             fmt("%.0f,%.0f", at(head, 0), at(head, 1)).c_str(), num(p, "confidence"), num(p, "occluded_fraction"),
-             count(p, "age_frames"), pose.empty() ? "-" : pose.c_str(), num(p, "yaw_deg"), num(p, "pitch_deg"),
-             num(p, "smile"), num(p, "average_frontal_face"), num(p, "average_smile"), num(p, "interest"),
-             num(p, "human_response"));
+    o +=
+        fmt("%4lld %7.2f %7.1f %20s %11s %5.2f %5.2f %6llu %4s %6.1f %6.1f %5.2f %5.2f %5.2f %5.2f %5.2f %8.2f %5.2f\n",
+            static_cast<long long>(num(p, "id")), num(p, "distance_m"), num(p, "angle_deg"),
+            fmt("%.2f,%.2f,%.2f", at(pos, 0), at(pos, 1), at(pos, 2)).c_str(),
+            fmt("%.0f,%.0f", at(head, 0), at(head, 1)).c_str(), num(p, "confidence"), num(p, "occluded_fraction"),
+            count(p, "age_frames"), pose.empty() ? "-" : pose.c_str(), num(p, "yaw_deg"), num(p, "pitch_deg"),
+            num(p, "smile"), num(p, "average_frontal_face"), num(p, "average_smile"), num(p, "arms_information"),
+            num(p, "attention"), num(p, "interest"), num(p, "human_response"));
   }
   return o;
 }

@@ -10,6 +10,7 @@
 #include <string_view>
 
 #include "rapport/hal/status.hpp"
+#include "rapport/perception/cues/cue.hpp"
 #include "rapport/perception/detection/people_detector.hpp"
 #include "rapport/perception/tracking/people_tracker.hpp"
 #include "rapport/realtime/budget_scheduler.hpp"
@@ -130,6 +131,7 @@ struct CueSettings {
   std::string models_dir;
   // How the face cue estimates pose and smile (learning::FaceMethod).
   std::string face_method = "cnn";
+  perception::cues::Smoothing smoothing;  // attention_alpha, arms_delta
 };
 
 struct Config {

@@ -16,8 +16,10 @@ namespace rapport::protocol {
 //   1.2  tracked people in PEOPLE and FRAME, STATUS.tracking
 //   1.3  STATUS.cues
 //   1.4  the face cues in PEOPLE and FRAME (head_pose, yaw_deg, smile, ...)
+//   1.5  the scores in PEOPLE and FRAME (attention, interest and
+//        human_response filled in; arms_information, amount_non_occluded)
 inline constexpr int kProtoMajor = 1;
-inline constexpr int kProtoMinor = 4;
+inline constexpr int kProtoMinor = 5;
 
 // The "class" of every object the daemon sends. A request "?NAME;" (or
 // "?NAME=JSON;") is answered by the object of class NAME; FRAME and ERROR

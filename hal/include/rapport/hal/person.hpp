@@ -33,8 +33,12 @@ struct Person {
   float smile = 0.f;                          // P(smiling), [0, 1]
   float average_frontal_face = 0.f;           // Eq. 5.2: a frontal face found, over 10 frames
   float average_smile = 0.f;                  // Eq. 5.6: a smile seen, over 10 frames
-  float interest = 0.f;                       // [0, 1], from the cues
-  float human_response = 0.f;                 // HR, [0, 1], from the cues
+  // Arms (Sec. 4.2.1, 5.1.1): AI, max(RAP, RAM) smoothed (Eq. 5.4), [0, 1].
+  float arms_information = 0.f;
+  // Scores (Sec. 4.1, chapter 5).
+  float attention = 0.f;       // HP, the smoothed head-pose class (Eq. 4.2), [0, 1]
+  float interest = 0.f;        // [0, 1]
+  float human_response = 0.f;  // HR, [0, 1]
 };
 
 // One frame's people, nearest first.

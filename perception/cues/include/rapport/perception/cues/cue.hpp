@@ -34,6 +34,13 @@
 
 namespace rapport::perception::cues {
 
+// The thesis' smoothing factors ([cues] attention_alpha, arms_delta): it
+// determined them experimentally and does not print them.
+struct Smoothing {
+  double attention_alpha = 0.8;  // HP, Eq. 4.2
+  double arms_delta = 0.8;       // AI, Eq. 5.4
+};
+
 // What a cue gets at start-up.
 struct CueSetup {
   hal::StereoCalibration calib;
@@ -43,6 +50,7 @@ struct CueSetup {
   std::string fuzzy_dir;
   std::string models_dir;
   std::string face_method = "cnn";  // learning::FaceMethod: cnn or pca_svm
+  Smoothing smoothing;
 };
 
 // What every cue sees of one frame: the detection stage's products, valid
