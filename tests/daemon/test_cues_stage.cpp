@@ -102,6 +102,11 @@ daemon::Config two_people_config(int frames) {
   c.detection.fuzzy_dir = RAPPORT_SOURCE_DIR "/config/fuzzy";
   c.realtime.lock_memory = false;
   c.max_frames = frames;
+  // A long frame (the source is unpaced, so this is budget only): under a
+  // sanitizer on a loaded machine detection and tracking can use all of a
+  // 15 fps frame, and then no cue gets its turn. These tests are about the
+  // Cues stage's own budget, which stays as configured.
+  c.pipeline.budget.fps = 5.0;
   return c;
 }
 
@@ -161,7 +166,6 @@ TEST_P(ShippedCues, FillThePeople) {
   // What the cues publish is under test here, not the budget (the tests
   // above are): a roomy Cues stage, so that a loaded test machine, where a
   // face takes several times its benchmark cost, does not skip them.
-  c.pipeline.budget.fps = 10.0;
   c.pipeline.budget.stage_budget_ms[static_cast<std::size_t>(realtime::Stage::Cues)] = 40.0;
   const daemon::StatusSnapshot s = run(c, cues::cue_table());
   ASSERT_EQ(s.people.count, 2);

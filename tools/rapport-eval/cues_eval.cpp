@@ -1,5 +1,6 @@
 #include "cues_eval.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <limits>
@@ -8,6 +9,7 @@
 #include "rapport/drivers/camera/synthetic/synthetic_source.hpp"
 #include "rapport/perception/cues/cue_table.hpp"
 #include "rapport/perception/learning/face_model.hpp"
+#include "score_oracle.hpp"
 #include "truth.hpp"
 
 namespace rapport::eval {
@@ -25,6 +27,12 @@ void CuesCounts::add(const CuesCounts& o) {
   yaw_abs_sum += o.yaw_abs_sum;
   pitch_abs_sum += o.pitch_abs_sum;
   smile_right += o.smile_right;
+  scored += o.scored;
+  interest_abs_sum += o.interest_abs_sum;
+  hr_abs_sum += o.hr_abs_sum;
+  non_occluded_abs_sum += o.non_occluded_abs_sum;
+  top_frames += o.top_frames;
+  top_agree += o.top_agree;
 }
 
 std::int64_t CuesCounts::pose_right() const noexcept { return confusion[0][0] + confusion[1][1] + confusion[2][2]; }
@@ -44,29 +52,6 @@ const FaceTruth* match(const hal::Person& p, const hal::FrameTruth& truth, const
     }
   }
   return best;
-}
-
-constexpr double kDeg = 180.0 / 3.14159265358979323846;
-
-// The truth's head pose as the camera sees it: relative to the line of
-// sight from the head to the camera, as GENKI's labels are and as "looking
-// at the camera" (class A) means. The scenario's yaw and pitch are in the
-// room: a person at the side of the view who faces straight ahead shows the
-// camera a face turned by their bearing.
-struct SeenPose {
-  double yaw_deg, pitch_deg;
-};
-SeenPose seen_pose(const hal::PersonTruth& t) {
-  // x right, y down, z forward
-  const double x = static_cast<double>(t.head_m[0]), y = static_cast<double>(t.head_m[1]),
-               z = static_cast<double>(t.head_m[2]);
-  // + yaw turns to the person's left, the camera's right (+x): facing the
-  // camera from x > 0 takes a turn of -atan(x / z).
-  const double yaw = static_cast<double>(t.yaw_deg) + std::atan2(x, z) * kDeg;
-  // + pitch looks up: a head above the camera (y < 0) that looks level
-  // shows the camera its face from below, as if looking up.
-  const double pitch = static_cast<double>(t.pitch_deg) + std::atan2(-y, std::hypot(x, z)) * kDeg;
-  return {yaw, pitch};
 }
 
 void score(const hal::People& people, const hal::FrameTruth& truth, const hal::StereoCalibration& calib,
@@ -95,6 +80,38 @@ void score(const hal::People& people, const hal::FrameTruth& truth, const hal::S
   c.frames += any ? 1 : 0;
 }
 
+void score_scores(const hal::People& people, const hal::FrameTruth& truth, const ScoreOracle& oracle, CuesCounts& c) {
+  struct Pair {
+    double published, oracle;
+  };
+  std::array<Pair, hal::kMaxPeople> pairs{};
+  std::size_t n = 0;
+  for (const hal::Person& p : people.view()) {
+    const int t = person_at({p.head_px[0], p.head_px[1]}, truth);
+    if (t < 0 || !oracle.at(t).valid) continue;
+    const OracleScores& o = oracle.at(t);
+    ++c.scored;
+    c.interest_abs_sum += std::fabs(static_cast<double>(p.interest) - o.interest);
+    c.hr_abs_sum += std::fabs(static_cast<double>(p.human_response) - o.response.hr);
+    c.non_occluded_abs_sum +=
+        std::fabs(1.0 - static_cast<double>(p.occluded_fraction) -
+                  static_cast<double>(truth.people[static_cast<std::size_t>(t)].visible_fraction));
+    pairs[n++] = {static_cast<double>(p.human_response), o.response.hr};
+  }
+  if (n < 2) return;
+  std::size_t top = 0, mine = 0;
+  for (std::size_t i = 1; i < n; ++i) {
+    if (pairs[i].oracle > pairs[top].oracle) top = i;
+    if (pairs[i].published > pairs[mine].published) mine = i;
+  }
+  double second = -1.0;
+  for (std::size_t i = 0; i < n; ++i)
+    if (i != top) second = std::max(second, pairs[i].oracle);
+  if (pairs[top].oracle - second <= kTopGap) return;
+  ++c.top_frames;
+  c.top_agree += mine == top ? 1 : 0;
+}
+
 ojson num(double v, double scale = 1000.0) {
   return std::isfinite(v) ? ojson(std::round(v * scale) / scale) : ojson(nullptr);
 }
@@ -117,6 +134,9 @@ Result<CuesCounts> evaluate_cues(const std::string& path, const CuesOptions& opt
   auto made = make_people(sc.value(), calib, cfg.detection, cfg.tracking, nullptr, &cfg.cues);
   if (!made) return R::error(path + ": " + made.message());
   perc::PeopleFrame& people = *made.value();
+  ScoreOracle oracle;
+  if (Status s = oracle.init(cfg.detection.fuzzy_dir, cfg.cues.smoothing); !s)
+    return R::error(path + ": the oracle: " + s.message());
   perc::UnboundedBudget budget;
   hal::StereoFrame frame;
   frame.allocate(calib.image_size, true);
@@ -129,6 +149,8 @@ Result<CuesCounts> evaluate_cues(const std::string& path, const CuesOptions& opt
     const perc::FrameResult& r = people.run(frame, budget);
     if (!r.detected) return R::error(path + ": detection failed at frame " + std::to_string(i));
     score(r.people, frame.truth, calib, c);
+    oracle.update(frame.truth, calib);
+    score_scores(r.people, frame.truth, oracle, c);
   }
   return c;
 }
@@ -144,21 +166,32 @@ ojson to_json(const CuesCounts& c) {
   j["yaw_mae_deg"] = num(ratio(c.yaw_abs_sum, static_cast<double>(c.seen())), 100.0);
   j["pitch_mae_deg"] = num(ratio(c.pitch_abs_sum, static_cast<double>(c.seen())), 100.0);
   j["smile_accuracy"] = num(ratio(static_cast<double>(c.smile_right), static_cast<double>(c.seen())));
+  const double scored = static_cast<double>(c.scored);
+  j["scored"] = c.scored;
+  j["non_occluded_mae"] = num(ratio(c.non_occluded_abs_sum, scored));
+  j["interest_mae"] = num(ratio(c.interest_abs_sum, scored));
+  j["hr_mae"] = num(ratio(c.hr_abs_sum, scored));
+  j["top_person_frames"] = c.top_frames;
+  j["top_person_agreement"] = num(ratio(static_cast<double>(c.top_agree), static_cast<double>(c.top_frames)));
   return j;
 }
 
 void print_cues_header() {
-  std::printf("%-24s %-10s %7s %7s %6s %9s %8s %8s %8s\n", "scenario", "faces", "frames", "matched", "unseen",
-              "pose acc", "yaw MAE", "pitch", "smile");
+  std::printf("%-24s %-10s %7s %7s %6s %9s %8s %8s %8s %8s %8s %8s %9s\n", "scenario", "faces", "frames", "matched",
+              "unseen", "pose acc", "yaw MAE", "pitch", "smile", "nonocc", "interest", "HR MAE", "top (n)");
 }
 
 void print_cues_row(const std::string& name, const CuesCounts& c) {
   const double seen = static_cast<double>(c.seen());
-  std::printf("%-24s %-10s %7lld %7lld %6lld %9.3f %8.2f %8.2f %8.3f\n", name.c_str(),
+  const double scored = static_cast<double>(c.scored);
+  std::printf("%-24s %-10s %7lld %7lld %6lld %9.3f %8.2f %8.2f %8.3f %8.3f %8.3f %8.3f %5.3f (%lld)\n", name.c_str(),
               c.genki_faces ? "genki" : "procedural", static_cast<long long>(c.frames),
               static_cast<long long>(c.matched), static_cast<long long>(c.unseen),
               ratio(static_cast<double>(c.pose_right()), static_cast<double>(c.matched)), ratio(c.yaw_abs_sum, seen),
-              ratio(c.pitch_abs_sum, seen), ratio(static_cast<double>(c.smile_right), seen));
+              ratio(c.pitch_abs_sum, seen), ratio(static_cast<double>(c.smile_right), seen),
+              ratio(c.non_occluded_abs_sum, scored), ratio(c.interest_abs_sum, scored), ratio(c.hr_abs_sum, scored),
+              ratio(static_cast<double>(c.top_agree), static_cast<double>(c.top_frames)),
+              static_cast<long long>(c.top_frames));
 }
 
 }  // namespace rapport::eval

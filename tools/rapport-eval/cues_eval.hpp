@@ -10,6 +10,11 @@
 // head is nearest (within half the truth face's width), when that face is
 // at least kMinFacePx wide, mostly in the image and unoccluded (FaceTruth).
 // A matched person the cue could not crop counts as wrong.
+//
+// The scores: each published person matched to any in-view truth person
+// (the nearest head) is compared with the oracle's interest and HR for that
+// person (score_oracle.hpp), and AmountNonOccluded with the truth's visible
+// fraction.
 #pragma once
 
 #include <array>
@@ -26,6 +31,8 @@ namespace rapport::eval {
 
 // The cascade's smallest face, and the bar for scoring a face.
 inline constexpr int kMinFacePx = 24;
+// The bar for "the oracle has a most responsive person".
+inline constexpr double kTopGap = 0.1;
 
 struct CuesOptions {
   daemon::Config config;  // [detection], [body], [tracking], [cues]
@@ -39,6 +46,14 @@ struct CuesCounts {
   std::array<std::array<std::int64_t, 3>, 3> confusion{};  // [truth bin][class]
   double yaw_abs_sum = 0, pitch_abs_sum = 0;
   std::int64_t smile_right = 0;
+  // The scores against the oracle (score_oracle.hpp), over every published
+  // person matched to an in-view truth person (person_at).
+  std::int64_t scored = 0;
+  double interest_abs_sum = 0, hr_abs_sum = 0, non_occluded_abs_sum = 0;
+  // Frames with two or more matched people whose oracle HRs differ by more
+  // than kTopGap at the top, and those where the published HR has the same
+  // person on top.
+  std::int64_t top_frames = 0, top_agree = 0;
 
   void add(const CuesCounts& o);
   std::int64_t pose_right() const noexcept;

@@ -18,6 +18,35 @@ int band_of(float d) noexcept {
   return -1;
 }
 
+SeenPose seen_pose(const hal::PersonTruth& t) noexcept {
+  constexpr double kDeg = 180.0 / 3.14159265358979323846;
+  // x right, y down, z forward
+  const double x = static_cast<double>(t.head_m[0]), y = static_cast<double>(t.head_m[1]),
+               z = static_cast<double>(t.head_m[2]);
+  // + yaw turns to the person's left, the camera's right (+x): facing the
+  // camera from x > 0 takes a turn of -atan(x / z).
+  const double yaw = static_cast<double>(t.yaw_deg) + std::atan2(x, z) * kDeg;
+  // + pitch looks up: a head above the camera (y < 0) that looks level
+  // shows the camera its face from below, as if looking up.
+  const double pitch = static_cast<double>(t.pitch_deg) + std::atan2(-y, std::hypot(x, z)) * kDeg;
+  return {yaw, pitch};
+}
+
+int person_at(cv::Point2f head_px, const hal::FrameTruth& truth) noexcept {
+  int best = -1;
+  float best_d = 0.f;
+  for (int i = 0; i < truth.count; ++i) {
+    const hal::PersonTruth& t = truth.people[static_cast<std::size_t>(i)];
+    if (!t.in_view) continue;
+    const float d = std::hypot(head_px.x - t.head_px.x, head_px.y - t.head_px.y);
+    if (d <= std::max(kMinMatchPx, 0.5f * static_cast<float>(t.face_rect.width)) && (best < 0 || d < best_d)) {
+      best = i;
+      best_d = d;
+    }
+  }
+  return best;
+}
+
 std::vector<FaceTruth> faces_in(const hal::FrameTruth& truth, const hal::StereoCalibration& calib) {
   std::vector<FaceTruth> out;
   for (int i = 0; i < truth.count; ++i) {

@@ -38,6 +38,21 @@ int match_person(const cv::Rect& detected, const hal::FrameTruth& truth);
 
 double iou(const cv::Rect& a, const cv::Rect& b) noexcept;
 
+// The truth's head pose as the camera sees it: relative to the line of
+// sight from the head to the camera, as GENKI's labels are and as "looking
+// at the camera" (class A) means. The scenario's yaw and pitch are in the
+// room: a person at the side of the view who faces straight ahead shows the
+// camera a face turned by their bearing.
+struct SeenPose {
+  double yaw_deg, pitch_deg;
+};
+SeenPose seen_pose(const hal::PersonTruth& t) noexcept;
+
+// The truth person whose head is nearest the pixel, within half its face's
+// width (at least kMinMatchPx); -1 if none.
+inline constexpr float kMinMatchPx = 6.f;
+int person_at(cv::Point2f head_px, const hal::FrameTruth& truth) noexcept;
+
 // Distance bands for the per-band figures, metres: [lo, hi).
 struct Band {
   const char* name;
