@@ -5,6 +5,9 @@
 #ifdef RAPPORT_HAVE_LINK_SERIAL
 #include "rapport/drivers/link/serial/driver.hpp"
 #endif
+#ifdef RAPPORT_HAVE_LINK_CAN
+#include "rapport/drivers/link/can/driver.hpp"
+#endif
 
 namespace rapport::daemon {
 
@@ -25,6 +28,9 @@ constexpr hal::LinkEntry kLinks[] = {
     hal::driver_entry<NoLink>(),
 #ifdef RAPPORT_HAVE_LINK_SERIAL
     hal::driver_entry<drivers::link::SerialDriver>(),
+#endif
+#ifdef RAPPORT_HAVE_LINK_CAN
+    hal::driver_entry<drivers::link::CanDriver>(),
 #endif
 };
 

@@ -22,3 +22,23 @@ target_compile_definitions(test_link_rapportd PRIVATE RAPPORT_SOURCE_DIR="${CMAK
 add_dependencies(test_link_rapportd rapportd)
 rapport_target_warnings(test_link_rapportd)
 gtest_discover_tests(test_link_rapportd PROPERTIES LABELS "daemon;link" TIMEOUT 120 RUN_SERIAL TRUE)
+
+# The SocketCAN link over a socket pair of can_frame records, through the
+# daemon's link table and LinkThread (two threads: part of the TSan run).
+add_executable(test_link_can test_link_can.cpp)
+target_include_directories(test_link_can PRIVATE ${CMAKE_SOURCE_DIR}/daemon/src)
+target_link_libraries(test_link_can PRIVATE rapport_daemon_core rapport_link_can rapport_alloc_hook
+  GTest::gtest_main Threads::Threads)
+rapport_target_warnings(test_link_can)
+gtest_discover_tests(test_link_can PROPERTIES LABELS "concurrency;link" TIMEOUT 120 RUN_SERIAL TRUE)
+
+# config/rapport.dbc against the C++ layout, and the frames the link writes
+# decoded by the npm package candied from the DBC alone. npm installs it
+# into the build tree once; without node/npm the test fails unless
+# RAPPORT_ALLOW_SKIP_NPM is set.
+add_executable(test_link_can_dbc test_link_can_dbc.cpp)
+target_link_libraries(test_link_can_dbc PRIVATE rapport_link_can nlohmann_json::nlohmann_json GTest::gtest_main)
+target_compile_definitions(test_link_can_dbc PRIVATE RAPPORT_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
+  RAPPORT_NPM_PREFIX="${CMAKE_BINARY_DIR}/npm")
+rapport_target_warnings(test_link_can_dbc)
+gtest_discover_tests(test_link_can_dbc PROPERTIES LABELS link TIMEOUT 300)
