@@ -6,7 +6,7 @@
 #   /usr/sbin/rapportd                 the daemon
 #   /usr/bin/rapportctl, rapport-*     client and tools
 #   /etc/rapportd/                     rapportd.toml, calibration.yml, fuzzy/*.fcl (conffiles)
-#   /usr/share/rapportd/               pristine defaults, scenarios, models
+#   /usr/share/rapportd/               pristine defaults, scenarios, models, rapport.dbc
 #   /usr/share/man/man{1,5,8}/         manual pages
 #   /lib/systemd/system/               units (installed by dh_installsystemd, not here)
 # /run/rapportd and /var/lib/rapportd are made by systemd (RuntimeDirectory=,
@@ -50,6 +50,10 @@ install(FILES ${_fcl} DESTINATION ${RAPPORT_PKGDATADIR}/defaults/fuzzy)
 if(EXISTS ${_cfg}/fuzzy/README.md)
   install(FILES ${_cfg}/fuzzy/README.md DESTINATION ${CMAKE_INSTALL_DATADIR}/doc/rapportd RENAME README.fuzzy.md)
 endif()
+
+# The CAN link's layout for the controller's tools (candump, cantools, ...):
+# a description, not read by the daemon, so data rather than a conffile.
+install(FILES ${_cfg}/rapport.dbc DESTINATION ${RAPPORT_PKGDATADIR})
 
 # Trained models, when the tree has them.
 if(IS_DIRECTORY ${_cfg}/models)

@@ -11,6 +11,7 @@ PKGS=(
   libfuzzylite-dev fuzzylite
   clang-14 libclang-rt-14-dev clang-format-14 clang-tidy-14
   debhelper lintian dpkg-dev systemd man-db python3 adduser passwd
+  nodejs npm
 )
 missing=()
 for p in "${PKGS[@]}"; do
