@@ -15,6 +15,9 @@ PKGS=(
 )
 missing=()
 for p in "${PKGS[@]}"; do
+  # NodeSource's nodejs ships npm itself and conflicts with Debian's npm:
+  # a working command is enough for these two.
+  case "$p" in nodejs | npm) command -v "${p/nodejs/node}" >/dev/null 2>&1 && continue ;; esac
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
 done
 if [ ${#missing[@]} -eq 0 ]; then exit 0; fi
