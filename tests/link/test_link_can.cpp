@@ -14,8 +14,8 @@
 
 #include <chrono>
 #include <cstdlib>
-#include <cstring>
 #include <string>
+#include <system_error>
 #include <thread>
 
 #include "can_bus.hpp"
@@ -327,7 +327,7 @@ TEST(CanLink, ReopensThroughTheLinkThreadWhenThePeerGoesAndComesBack) {
 
 TEST(CanSocket, OpensARealCanRawSocketWhereTheKernelHasOne) {
   const int probe = ::socket(PF_CAN, SOCK_RAW, CAN_RAW);
-  if (probe < 0) GTEST_SKIP() << "no AF_CAN in this kernel (socket: " << std::strerror(errno) << ")";
+  if (probe < 0) GTEST_SKIP() << "no AF_CAN in this kernel (socket: " << std::generic_category().message(errno) << ")";
   ::close(probe);
   const char* env = std::getenv("RAPPORT_CAN_INTERFACE");
   const std::string name = env ? env : "vcan0";

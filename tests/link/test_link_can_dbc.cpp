@@ -131,14 +131,15 @@ struct Intent {
 
 Signals person(const Intent& p) {
   const auto unit = [](float x) {
-    return std::isnan(x) ? raw(255) : near(std::clamp(double{x}, 0.0, 1.0), 0.002 + 1e-9);
+    return std::isnan(x) ? raw(255) : near(std::clamp(static_cast<double>(x), 0.0, 1.0), 0.002 + 1e-9);
   };
   Signals s{{"Id", raw(p.id % 256)},       {"Interest", unit(p.interest)}, {"HumanResponse", unit(p.response)},
             {"AttentionDemand", raw(255)},  // not measured yet
             {"Engagement", raw(15)},       {"HeadMotion", raw(15)}};
-  const double mm = double{p.distance_m} * 1000.0;
+  const double mm = static_cast<double>(p.distance_m) * 1000.0;
   s["Distance"] = p.distance_m <= 0.f ? raw(65535) : near(std::min(mm, 65534.0), 0.5);
-  s["Angle"] = std::isnan(p.angle_deg) ? raw(-128) : near(std::clamp(double{p.angle_deg}, -63.5, 63.5), 0.25 + 1e-9);
+  s["Angle"] = std::isnan(p.angle_deg) ? raw(-128)
+                                       : near(std::clamp(static_cast<double>(p.angle_deg), -63.5, 63.5), 0.25 + 1e-9);
   return s;
 }
 

@@ -2,7 +2,7 @@
 // classic CAN frames (can_layout.hpp, config/rapport.dbc) on a raw socket.
 //
 // Everything runs on the daemon's link thread. publish() and service() never
-// allocate and never wait: every send and receive is MSG_DONTWAIT, and a
+// allocate on success (an error's message does) and never wait: every send and receive is MSG_DONTWAIT, and a
 // frame the kernel has no room for (ENOBUFS on a CAN interface, EAGAIN on a
 // socket pair) is dropped and counted, never queued, so a congested bus
 // loses SCORES instead of delaying the next ones.
