@@ -270,7 +270,7 @@ TEST(Config, UnknownKindsListTheRegisteredDrivers) {
 TEST(Config, Link) {
   Config c = parse_ok("");
   EXPECT_EQ(c.link.kind, "none");
-  EXPECT_EQ(link_table().names(), "none, serial");
+  EXPECT_EQ(link_table().names(), "none, serial, can");
   c = parse_ok("[link]\nkind = \"none\"\nretry_s = 5\n");
   EXPECT_EQ(c.link.kind, "none");
   EXPECT_DOUBLE_EQ(c.link.retry_s, 5.0);
@@ -278,13 +278,15 @@ TEST(Config, Link) {
   ASSERT_TRUE(link) << link.message();
   EXPECT_EQ(link.value(), nullptr);  // no link, so no link thread
 
-  // can comes with its driver; until then it is unknown.
-  std::string e = parse_err("[link]\nkind = \"can\"\n");
-  EXPECT_NE(e.find("test.toml:2:8: [link] kind: must be one of none, serial (got 'can')"), std::string::npos) << e;
+  // A link the build has no driver for is unknown.
+  std::string e = parse_err("[link]\nkind = \"ethercat\"\n");
+  EXPECT_NE(e.find("test.toml:2:8: [link] kind: must be one of none, serial, can (got 'ethercat')"), std::string::npos)
+      << e;
   e = parse_err("[link.none]\nport = 1\n");
   EXPECT_NE(e.find("test.toml:2:8: [link.none] port: unknown key"), std::string::npos) << e;
-  e = parse_err("[link.can]\nbitrate = 500000\n");
-  EXPECT_NE(e.find("[link] can: no such link driver in this build (known: none, serial)"), std::string::npos) << e;
+  e = parse_err("[link.ethercat]\nbitrate = 500000\n");
+  EXPECT_NE(e.find("[link] ethercat: no such link driver in this build (known: none, serial, can)"), std::string::npos)
+      << e;
   e = parse_err("[link]\nretry_s = -1\n");
   EXPECT_NE(e.find("[link] retry_s: must be between 0 and 3600"), std::string::npos) << e;
 }
