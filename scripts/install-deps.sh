@@ -11,9 +11,13 @@ PKGS=(
   libfuzzylite-dev fuzzylite
   clang-14 libclang-rt-14-dev clang-format-14 clang-tidy-14
   debhelper lintian dpkg-dev systemd man-db python3 adduser passwd
+  nodejs npm
 )
 missing=()
 for p in "${PKGS[@]}"; do
+  # NodeSource's nodejs ships npm itself and conflicts with Debian's npm:
+  # a working command is enough for these two.
+  case "$p" in nodejs | npm) command -v "${p/nodejs/node}" >/dev/null 2>&1 && continue ;; esac
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
 done
 if [ ${#missing[@]} -eq 0 ]; then exit 0; fi
