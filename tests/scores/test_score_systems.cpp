@@ -33,7 +33,7 @@ std::string read(const fs::path& p) {
 
 // A copy of config/fuzzy in a temporary directory, for damaging one file.
 fs::path fuzzy_copy(const std::string& tag) {
-  const fs::path dir = fs::temp_directory_path() / ("rapport-scores-" + tag);
+  fs::path dir = fs::temp_directory_path() / ("rapport-scores-" + tag);
   fs::remove_all(dir);
   fs::create_directories(dir);
   for (const auto& e : fs::directory_iterator(RAPPORT_SOURCE_DIR "/config/fuzzy"))
