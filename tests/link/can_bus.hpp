@@ -33,7 +33,8 @@ inline can_frame frame_of(std::uint32_t id, std::vector<std::uint8_t> data) {
   can_frame f{};
   f.can_id = id;
   f.can_dlc = static_cast<std::uint8_t>(data.size());
-  std::memcpy(f.data, data.data(), data.size() < 8 ? data.size() : 8);
+  // An empty vector's data() may be null, which memcpy must not get.
+  if (!data.empty()) std::memcpy(f.data, data.data(), data.size() < 8 ? data.size() : 8);
   return f;
 }
 
