@@ -41,4 +41,6 @@ target_link_libraries(test_link_can_dbc PRIVATE rapport_link_can nlohmann_json::
 target_compile_definitions(test_link_can_dbc PRIVATE RAPPORT_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
   RAPPORT_NPM_PREFIX="${CMAKE_BINARY_DIR}/npm")
 rapport_target_warnings(test_link_can_dbc)
+# GCC 12 false positive inside libstdc++ <regex> (the test's DBC reader) in sanitizer builds.
+target_compile_options(test_link_can_dbc PRIVATE -Wno-maybe-uninitialized)
 gtest_discover_tests(test_link_can_dbc PROPERTIES LABELS link TIMEOUT 300)
