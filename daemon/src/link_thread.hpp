@@ -19,6 +19,7 @@
 #include <cstdint>
 #include <memory>
 #include <semaphore>
+#include <span>
 #include <string_view>
 #include <thread>
 
@@ -75,6 +76,8 @@ class LinkThread {
   // atomic snapshot (exact once joined).
   LinkCounters counters() const noexcept;
   std::string_view kind() const noexcept { return link_->kind(); }
+  // Any thread: the driver's own counters (hal::RobotLink::report_counters).
+  std::size_t driver_counters(std::span<hal::LinkCounter> out) const noexcept { return link_->report_counters(out); }
 
  private:
   void run() noexcept;

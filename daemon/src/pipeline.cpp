@@ -304,6 +304,19 @@ void Pipeline::Impl::write_snapshot(std::int64_t now) {
   s.totals = people.totals();
   s.detection = last_detection;
   s.people = last_people;
+  s.link = {};
+  if (link) {
+    // Atomic loads and string literals only: nothing here allocates.
+    std::snprintf(s.link.kind, sizeof s.link.kind, "%.*s", static_cast<int>(link->kind().size()), link->kind().data());
+    const LinkCounters k = link->counters();
+    std::snprintf(s.link.state, sizeof s.link.state, "%s", to_string(k.state));
+    s.link.offered = k.offered;
+    s.link.published = k.published;
+    s.link.dropped = k.dropped;
+    s.link.errors = k.errors;
+    s.link.opens = k.opens;
+    s.link.driver_count = static_cast<std::uint32_t>(link->driver_counters(s.link.driver));
+  }
   snapshots.publish();
   last_snapshot_ns = now;
 }

@@ -1,5 +1,6 @@
 #include "rapport/daemon/status_json.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -105,6 +106,27 @@ ojson version_json(std::string_view release) {
   return j;
 }
 
+namespace {
+
+ojson link_json(const LinkReport& l) {
+  const std::string_view kind = bounded(l.kind);
+  if (kind.empty()) return {{"kind", "none"}};
+  ojson j = {{"kind", kind},
+             {"state", bounded(l.state)},
+             {"offered", l.offered},
+             {"published", l.published},
+             {"dropped", l.dropped},
+             {"errors", l.errors},
+             {"reconnects", l.opens > 0 ? l.opens - 1 : 0}};
+  ojson driver = ojson::object();
+  for (std::size_t i = 0; i < std::min<std::size_t>(l.driver_count, l.driver.size()); ++i)
+    if (l.driver[i].name && *l.driver[i].name) driver[l.driver[i].name] = l.driver[i].value;
+  j["counters"] = std::move(driver);
+  return j;
+}
+
+}  // namespace
+
 ojson status_json(const StatusSnapshot& s, std::int64_t now_mono_ns, const ClientCounters& clients) {
   ojson j = ojson::object();
   j[key::kClass] = cls::kStatus;
@@ -140,6 +162,7 @@ ojson status_json(const StatusSnapshot& s, std::int64_t now_mono_ns, const Clien
                   {"dropped_updates", clients.dropped_updates},
                   {"reports_dropped", s.reports_dropped}};
   j["record"] = {{"dropped", s.record_dropped}, {"errors", s.record_errors}};
+  j["link"] = link_json(s.link);
   j["detection"] = detection_summary_json(s);
   j["cues"] = {{"count", s.cues}, {"runs", s.totals.cue_runs}, {"skips", s.totals.cue_skips}};
   const perception::TrackingTotals& t = s.totals.tracking;

@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <optional>
 
 #include "controller_side.hpp"
 #include "harness.hpp"
@@ -29,6 +30,7 @@ TEST(RapportdSerialLink, ScoresForEveryPublishedFrameInOrderAndPingsAnswered) {
             "--status-socket", dir + "/status.sock"});
   std::vector<Msg> got;
   bool pinged = false;
+  std::optional<nlohmann::json> status;  // STATUS once the ping was answered
   const auto until = Clock::now() + 60s;
   while (d.running() && Clock::now() < until) {
     auto more = pty.read(50ms);
@@ -36,6 +38,10 @@ TEST(RapportdSerialLink, ScoresForEveryPublishedFrameInOrderAndPingsAnswered) {
     if (!pinged && !only(got, kScores).empty()) {
       pty.write(spec_frame(kPing, {1, 42}));
       pinged = true;
+    }
+    if (pinged && !status && !only(got, kAck).empty()) {
+      StatusClient c;
+      if (c.connect(dir + "/status.sock", 2s)) status = c.query("?STATUS;", "STATUS");
     }
   }
   auto rest = pty.read(100ms);
@@ -78,6 +84,18 @@ TEST(RapportdSerialLink, ScoresForEveryPublishedFrameInOrderAndPingsAnswered) {
     }
   }
   EXPECT_GT(with_people, 0) << "people are in view from about 8 s";
+
+  // STATUS showed the link while it ran, and the driver's own counters.
+  ASSERT_TRUE(status) << "no STATUS while the daemon ran";
+  const nlohmann::json& link = (*status)["link"];
+  EXPECT_EQ(link["kind"], "serial") << link.dump();
+  EXPECT_EQ(link["state"], "up") << link.dump();
+  EXPECT_GT(link["published"].get<unsigned>(), 0u) << link.dump();
+  EXPECT_EQ(link["reconnects"], 0) << link.dump();
+  EXPECT_EQ(link["counters"]["pings"], 1) << link.dump();
+  EXPECT_EQ(link["counters"]["acks_sent"], 1) << link.dump();
+  EXPECT_GT(link["counters"]["scores_sent"].get<unsigned>(), 0u) << link.dump();
+  EXPECT_EQ(link["counters"]["rx_bad_checksum"], 0) << link.dump();
 
   const auto acks = only(got, kAck);
   ASSERT_EQ(acks.size(), 1u) << log;

@@ -1,4 +1,5 @@
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <limits>
 #include <string>
@@ -63,10 +64,26 @@ TEST(StatusJson, VersionShape) {
 TEST(StatusJson, StatusHasEveryKeyInOrder) {
   const StatusSnapshot s = sample_snapshot();
   const ojson j = status_json(s, 11'500'000'000LL, {3, 42});
-  EXPECT_EQ(keys(j), (std::vector<std::string>{"class", "uptime_s", "sequence", "source", "frames", "fps", "budget_ms",
-                                               "frame_ms", "deadline_misses", "stages", "allocations_per_frame",
-                                               "camera_allocations_per_frame", "tracker_budget_cuts", "people",
-                                               "clients", "record", "detection", "cues", "tracking"}));
+  EXPECT_EQ(keys(j), (std::vector<std::string>{"class",
+                                               "uptime_s",
+                                               "sequence",
+                                               "source",
+                                               "frames",
+                                               "fps",
+                                               "budget_ms",
+                                               "frame_ms",
+                                               "deadline_misses",
+                                               "stages",
+                                               "allocations_per_frame",
+                                               "camera_allocations_per_frame",
+                                               "tracker_budget_cuts",
+                                               "people",
+                                               "clients",
+                                               "record",
+                                               "link",
+                                               "detection",
+                                               "cues",
+                                               "tracking"}));
   EXPECT_EQ(keys(j["tracking"]),
             (std::vector<std::string>{"enabled", "started", "ended", "merged", "displaced", "left_view", "steps",
                                       "shortcuts", "unsupported", "budget_cuts"}));
@@ -94,6 +111,32 @@ TEST(StatusJson, StatusHasEveryKeyInOrder) {
   EXPECT_EQ(j["clients"]["dropped_updates"], 42);
   // Floats are rounded, not widened: "12.3", not "12.300000190734863".
   EXPECT_NE(j.dump().find("\"p99\":12.3,"), std::string::npos) << j.dump();
+}
+
+TEST(StatusJson, StatusShowsTheLinkAndItsDriversCounters) {
+  StatusSnapshot s = sample_snapshot();
+  EXPECT_EQ(status_json(s, 0, {})["link"], ojson({{"kind", "none"}}));
+  std::snprintf(s.link.kind, sizeof s.link.kind, "serial");
+  std::snprintf(s.link.state, sizeof s.link.state, "up");
+  s.link.offered = 100;
+  s.link.published = 97;
+  s.link.dropped = 3;
+  s.link.errors = 2;
+  s.link.opens = 3;
+  s.link.driver_count = 2;
+  s.link.driver[0] = {"scores_sent", 97};
+  s.link.driver[1] = {"rx_bad_checksum", 5};
+  s.link.driver[2] = {"not_reported", 9};  // past driver_count
+  const ojson l = status_json(s, 0, {})["link"];
+  EXPECT_EQ(keys(l), (std::vector<std::string>{"kind", "state", "offered", "published", "dropped", "errors",
+                                               "reconnects", "counters"}));
+  EXPECT_EQ(l["kind"], "serial");
+  EXPECT_EQ(l["state"], "up");
+  EXPECT_EQ(l["published"], 97);
+  EXPECT_EQ(l["reconnects"], 2);  // the opens after the first
+  EXPECT_EQ(l["counters"], ojson({{"scores_sent", 97}, {"rx_bad_checksum", 5}}));
+  s.link.driver_count = 1000;  // a count past the array is bounded; unnamed entries are not keys
+  EXPECT_EQ(status_json(s, 0, {})["link"]["counters"].size(), 3u);
 }
 
 TEST(StatusJson, StatusShowsTrackingTotals) {

@@ -94,6 +94,16 @@ std::string render_status(const ojson& st) {
                count(det, "accepted"), count(t, "faces"), count(t, "accepted"), count(t, "fst1"), count(t, "fst2"));
     }
   }
+  const ojson& link = field(st, "link");
+  if (link.is_object()) {
+    if (str(link, "kind") == "none" || str(link, "kind").empty()) {
+      o += "link       none\n";
+    } else {
+      o += fmt("link       %s %s  offered %llu  published %llu  dropped %llu  errors %llu  reconnects %llu\n",
+               str(link, "kind").c_str(), str(link, "state").c_str(), count(link, "offered"), count(link, "published"),
+               count(link, "dropped"), count(link, "errors"), count(link, "reconnects"));
+    }
+  }
   return o;
 }
 

@@ -17,7 +17,8 @@ namespace rapport::protocol {
 //   1.3  STATUS.cues
 //   1.4  the face cues in PEOPLE and FRAME (head_pose, yaw_deg, smile, ...)
 //   1.5  the scores in PEOPLE and FRAME (attention, interest and
-//        human_response filled in; arms_information, amount_non_occluded)
+//        human_response filled in; arms_information, amount_non_occluded);
+//        STATUS.link
 inline constexpr int kProtoMajor = 1;
 inline constexpr int kProtoMinor = 5;
 

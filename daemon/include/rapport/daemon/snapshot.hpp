@@ -10,6 +10,7 @@
 
 #include "rapport/hal/frame_source.hpp"
 #include "rapport/hal/person.hpp"
+#include "rapport/hal/robot_link.hpp"
 #include "rapport/perception/detection/detection_frame.hpp"
 #include "rapport/perception/frame/people_frame.hpp"
 #include "rapport/realtime/budget_scheduler.hpp"
@@ -40,6 +41,15 @@ struct DetectionReport {
   float foreground_fraction = 0.f;
 };
 
+// The robot link ([link]): the link thread's counters and the driver's own.
+struct LinkReport {
+  char kind[16] = {};   // "" when there is no link
+  char state[12] = {};  // idle, opening, up, down, stopped
+  std::uint64_t offered = 0, published = 0, dropped = 0, errors = 0, opens = 0;
+  std::uint32_t driver_count = 0;
+  std::array<hal::LinkCounter, hal::kMaxLinkCounters> driver{};
+};
+
 struct StatusSnapshot {
   std::uint64_t sequence = 0;        // last processed frame's sequence number
   std::int64_t start_mono_ns = 0;    // daemon start, CLOCK_MONOTONIC
@@ -68,6 +78,7 @@ struct StatusSnapshot {
   std::uint32_t cues = 0;            // cues in the table that runs
   perception::FrameTotals totals{};  // detection, tracking and cues since start
   DetectionReport detection{};       // of frame `sequence`
+  LinkReport link{};
 };
 
 struct FrameReport {

@@ -245,4 +245,26 @@ CanCounters CanLink::counters() const noexcept {
   return k;
 }
 
+std::size_t CanLink::report_counters(std::span<hal::LinkCounter> out) const noexcept {
+  const CanCounters k = counters();
+  return hal::put_counters(out, {{"frames_sent", k.frames_sent},
+                                 {"frames_dropped", k.frames_dropped},
+                                 {"scores_sent", k.scores_sent},
+                                 {"scores_dropped", k.scores_dropped},
+                                 {"heartbeats_sent", k.heartbeats_sent},
+                                 {"acks_sent", k.acks_sent},
+                                 {"pings", k.pings},
+                                 {"activity_starts", k.activity_starts},
+                                 {"activity_stops", k.activity_stops},
+                                 {"frames_received", k.frames_received},
+                                 {"foreign", k.foreign},
+                                 {"unknown_ids", k.unknown_ids},
+                                 {"bad_length", k.bad_length},
+                                 {"bad_version", k.bad_version},
+                                 {"bad_records", k.bad_records},
+                                 {"error_frames", k.error_frames},
+                                 {"error_passive", k.error_passive},
+                                 {"bus_off", k.bus_off}});
+}
+
 }  // namespace rapport::drivers::link

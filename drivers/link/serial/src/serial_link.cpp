@@ -270,4 +270,24 @@ SerialCounters SerialLink::counters() const noexcept {
   return k;
 }
 
+std::size_t SerialLink::report_counters(std::span<hal::LinkCounter> out) const noexcept {
+  const SerialCounters k = counters();
+  return hal::put_counters(out, {{"scores_sent", k.scores_sent},
+                                 {"scores_decimated", k.scores_decimated},
+                                 {"scores_tx_full", k.scores_tx_full},
+                                 {"heartbeats_sent", k.heartbeats_sent},
+                                 {"acks_sent", k.acks_sent},
+                                 {"pings", k.pings},
+                                 {"activity_starts", k.activity_starts},
+                                 {"activity_stops", k.activity_stops},
+                                 {"unknown_commands", k.unknown_commands},
+                                 {"bytes_written", k.bytes_written},
+                                 {"rx_bytes", k.rx.bytes},
+                                 {"rx_frames", k.rx.frames},
+                                 {"rx_garbage_bytes", k.rx.garbage_bytes},
+                                 {"rx_bad_count", k.rx.bad_count},
+                                 {"rx_bad_checksum", k.rx.bad_checksum},
+                                 {"rx_bad_message", k.rx.bad_message}});
+}
+
 }  // namespace rapport::drivers::link

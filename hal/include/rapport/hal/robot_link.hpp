@@ -1,8 +1,11 @@
 // The link to the robot controller (PeopleBot serial, SocketCAN).
 #pragma once
 
+#include <algorithm>
 #include <chrono>
 #include <cstdint>
+#include <initializer_list>
+#include <span>
 #include <string>
 #include <string_view>
 
@@ -17,6 +20,21 @@ struct LinkFrame {
   std::int64_t capture_wall_ns = 0;
   People people;
 };
+
+// One of a driver's own counters, for STATUS: frames sent, errors by kind.
+// `name` is a string literal (it outlives every snapshot that copies it).
+struct LinkCounter {
+  const char* name = "";
+  std::uint64_t value = 0;
+};
+inline constexpr std::size_t kMaxLinkCounters = 24;
+
+// Copies as many of `all` as fit into `out`; returns how many.
+inline std::size_t put_counters(std::span<LinkCounter> out, std::initializer_list<LinkCounter> all) noexcept {
+  const std::size_t n = std::min(out.size(), all.size());
+  std::copy_n(all.begin(), n, out.begin());
+  return n;
+}
 
 // Life cycle: open() -> publish()* -> close(), all on the daemon's link
 // thread, never the pipeline's: a slow or blocked link costs frames of the
@@ -36,6 +54,14 @@ class RobotLink {
   // by the same rules as publish(); a failure closes and reopens the link.
   virtual std::chrono::milliseconds service_period() const noexcept { return std::chrono::milliseconds(0); }
   virtual Status service() noexcept { return Status::ok(); }
+
+  // Any thread, any time (STATUS asks from the pipeline thread): the
+  // driver's own counters into `out`, returning how many it wrote. Must not
+  // allocate or lock: drivers keep them in relaxed atomics.
+  virtual std::size_t report_counters(std::span<LinkCounter> out) const noexcept {
+    (void)out;
+    return 0;
+  }
 };
 
 }  // namespace rapport::hal

@@ -79,6 +79,7 @@ class CanLink final : public hal::RobotLink {
 
   // Any thread; each value one the counter held (single writer: the link thread).
   CanCounters counters() const noexcept;
+  std::size_t report_counters(std::span<hal::LinkCounter> out) const noexcept override;
 
  private:
   using Clock = std::chrono::steady_clock;
