@@ -39,7 +39,11 @@ TEST(RapportdSerialLink, ScoresForEveryPublishedFrameInOrderAndPingsAnswered) {
       pty.write(spec_frame(kPing, {1, 42}));
       pinged = true;
     }
-    if (pinged && !status && !only(got, kAck).empty()) {
+    // The pipeline snapshots the link's counters once per frame, so the
+    // ACK may be on the line before a STATUS that counts the ping: ask
+    // again until one does (the daemon runs for seconds more).
+    const bool counted = status && (*status)["link"]["counters"]["pings"] == 1;
+    if (pinged && !counted && !only(got, kAck).empty()) {
       StatusClient c;
       if (c.connect(dir + "/status.sock", 2s)) status = c.query("?STATUS;", "STATUS");
     }
