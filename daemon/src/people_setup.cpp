@@ -1,7 +1,6 @@
 #include "rapport/daemon/people_setup.hpp"
 
 #include <cstdio>
-#include <span>
 
 #include "rapport/perception/fuzzy/fcl.hpp"
 #include "rapport/perception/learning/builtin_models.hpp"
@@ -47,17 +46,18 @@ Status init_people(perc::PeopleFrame& people, const DetectionSettings& detection
 namespace {
 constexpr const char* kDetectionRules[] = {"FST1", "FST2"};
 constexpr const char* kTrackingRules[] = {"FSRI", "FSFI", "FSC", "FSPPDI", "FSTI"};
-// The score cues' (perception/scores); they run on tracked people.
-constexpr const char* kScoreRules[] = {"Interest", "FLFS1", "FLFS2", "SLFS", "RAP", "RAM"};
 }  // namespace
 
 std::vector<std::string> people_files(const DetectionSettings& settings, bool tracking, const CueSettings& cues) {
   std::vector<std::string> out;
   if (!settings.enabled) return out;
   for (const char* n : kDetectionRules) out.push_back(fuzzy::rule_base_origin(settings.fuzzy_dir, n));
-  if (tracking)
-    for (const auto& names : {std::span<const char* const>(kTrackingRules), std::span<const char* const>(kScoreRules)})
-      for (const char* n : names) out.push_back(fuzzy::rule_base_origin(settings.fuzzy_dir, n));
+  if (tracking) {
+    for (const char* n : kTrackingRules) out.push_back(fuzzy::rule_base_origin(settings.fuzzy_dir, n));
+    // The score cues' (perception/scores); they run on tracked people.
+    for (const std::string_view n : perc::scores::kScoreRuleBases)
+      out.push_back(fuzzy::rule_base_origin(settings.fuzzy_dir, n));
+  }
   out.push_back(settings.perception.faces.cascade_path);
   perc::learning::FaceMethod method{};
   if (tracking && perc::learning::parse_face_method(cues.face_method, method))

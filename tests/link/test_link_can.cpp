@@ -19,6 +19,7 @@
 #include <thread>
 
 #include "can_bus.hpp"
+#include "eventually.hpp"
 #include "link_thread.hpp"
 #include "rapport/daemon/config.hpp"
 #include "rapport/daemon/drivers.hpp"
@@ -55,16 +56,6 @@ hal::LinkFrame frame(std::uint64_t sequence, int people) {
     f.people.person[i].angle_deg = -10.f + 20.f * static_cast<float>(i);
   }
   return f;
-}
-
-template <typename Pred>
-bool eventually(Pred pred, Clock::duration limit = 3s) {
-  const auto until = Clock::now() + limit;
-  while (!pred()) {
-    if (Clock::now() > until) return false;
-    std::this_thread::sleep_for(2ms);
-  }
-  return true;
 }
 
 Result<daemon::Config> parse(const std::string& toml) { return daemon::parse_config(toml, "test.toml"); }

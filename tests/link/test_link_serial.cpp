@@ -17,6 +17,7 @@
 #include <vector>
 
 #include "controller_side.hpp"
+#include "eventually.hpp"
 #include "link_thread.hpp"
 #include "rapport/daemon/config.hpp"
 #include "rapport/daemon/drivers.hpp"
@@ -53,16 +54,6 @@ hal::LinkFrame frame(std::uint64_t sequence, int people) {
     f.people.person[i].angle_deg = -10.f;
   }
   return f;
-}
-
-template <typename Pred>
-bool eventually(Pred pred, Clock::duration limit = 3s) {
-  const auto until = Clock::now() + limit;
-  while (!pred()) {
-    if (Clock::now() > until) return false;
-    std::this_thread::sleep_for(2ms);
-  }
-  return true;
 }
 
 }  // namespace

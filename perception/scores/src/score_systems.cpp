@@ -19,19 +19,19 @@ double svm_out(int head_pose) noexcept {
 namespace {
 
 struct Spec {
-  std::string_view name;
   std::array<std::string_view, 3> inputs;  // "" past the last
   std::array<std::string_view, 2> outputs;
 };
 
-// The variables each score reads, by the names config/fuzzy gives them.
-constexpr std::array<Spec, 6> kSpecs{{
-    {"Interest", {"Attention", "Distance", "Angle"}, {"Interest", ""}},
-    {"FLFS1", {"FrontalFaceFuzzyFar", "ArmsInformationFuzzy", "OcclusionInfoFuzzy"}, {"OutFLFS1", ""}},
-    {"FLFS2", {"FrontalFaceFuzzyClose", "SmileFuzzy", ""}, {"OutFLFS2", ""}},
-    {"SLFS", {"DistancePerson", "", ""}, {"WeightClose", "WeightFar"}},
-    {"RAP", {"RaisedArm", "ExtendedArm", ""}, {"RAP", ""}},
-    {"RAM", {"MovingRaisedArm", "MovingExtendedArm", ""}, {"RAM", ""}},
+// The variables each score reads, by the names config/fuzzy gives them; in
+// the order of kScoreRuleBases.
+constexpr std::array<Spec, kScoreRuleBases.size()> kSpecs{{
+    {{"Attention", "Distance", "Angle"}, {"Interest", ""}},
+    {{"FrontalFaceFuzzyFar", "ArmsInformationFuzzy", "OcclusionInfoFuzzy"}, {"OutFLFS1", ""}},
+    {{"FrontalFaceFuzzyClose", "SmileFuzzy", ""}, {"OutFLFS2", ""}},
+    {{"DistancePerson", "", ""}, {"WeightClose", "WeightFar"}},
+    {{"RaisedArm", "ExtendedArm", ""}, {"RAP", ""}},
+    {{"MovingRaisedArm", "MovingExtendedArm", ""}, {"RAM", ""}},
 }};
 
 }  // namespace
@@ -39,11 +39,11 @@ constexpr std::array<Spec, 6> kSpecs{{
 Status ScoreSystems::init(const std::string& fuzzy_dir) {
   for (std::size_t i = 0; i < kSystems; ++i) {
     const Spec& spec = kSpecs[i];
-    auto e = fuzzy::load_rule_base(fuzzy_dir, spec.name);
+    auto e = fuzzy::load_rule_base(fuzzy_dir, kScoreRuleBases[i]);
     if (!e) return Status::error(e.message());
     System& s = systems_[i];
     s.engine.emplace(std::move(e.value()));
-    const std::string origin = fuzzy::rule_base_origin(fuzzy_dir, spec.name);
+    const std::string origin = fuzzy::rule_base_origin(fuzzy_dir, kScoreRuleBases[i]);
     std::size_t n = 0;
     for (std::size_t k = 0; k < spec.inputs.size() && !spec.inputs[k].empty(); ++k, ++n) {
       s.input[k] = s.engine->input_index(spec.inputs[k]);
@@ -60,7 +60,8 @@ Status ScoreSystems::init(const std::string& fuzzy_dir) {
   }
   const auto& distance = systems_[kSlfs].engine->inputs()[static_cast<std::size_t>(systems_[kSlfs].input[0])];
   if (!std::isfinite(distance.maximum))
-    return Status::error(fuzzy::rule_base_origin(fuzzy_dir, "SLFS") + ": DistancePerson needs a RANGE (d_max)");
+    return Status::error(fuzzy::rule_base_origin(fuzzy_dir, kScoreRuleBases[kSlfs]) +
+                         ": DistancePerson needs a RANGE (d_max)");
   d_max_m_ = distance.maximum;
   return Status::ok();
 }

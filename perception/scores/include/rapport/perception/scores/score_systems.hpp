@@ -12,11 +12,16 @@
 #include <array>
 #include <optional>
 #include <string>
+#include <string_view>
 
 #include "rapport/hal/status.hpp"
 #include "rapport/perception/fuzzy/engine.hpp"
 
 namespace rapport::perception::scores {
+
+// The rule bases ScoreSystems loads (config/fuzzy/NAME.fcl), for
+// --check-config's list.
+inline constexpr std::array<std::string_view, 6> kScoreRuleBases = {"Interest", "FLFS1", "FLFS2", "SLFS", "RAP", "RAM"};
 
 // Eq. 4.1: the head-pose class as a number: A (frontal) 1, B 0.5, C 0. A
 // face the cue could not see (-1) counts as C: nobody looking at the robot.
@@ -91,6 +96,7 @@ class ScoreSystems {
   // Outputs of `s` for the arguments `args` (in our order); NaN outputs if
   // the engine refused them.
   const std::array<double, 2>& run(System& s, std::array<double, 3> args) noexcept;
+  static_assert(kSystems == kScoreRuleBases.size());
   std::array<System, kSystems> systems_{};
   double d_max_m_ = 5.0;
 };
