@@ -118,6 +118,8 @@ std::string read_cues(const toml::table& root, const std::string& origin, Config
   // 1 would freeze the first value for ever.
   s.get_in("attention_alpha", c.cues.smoothing.attention_alpha, 0.0, 0.99);
   s.get_in("arms_delta", c.cues.smoothing.arms_delta, 0.0, 0.99);
+  s.get_in("head_motion_alpha", c.cues.smoothing.head_motion_alpha, 0.0, 0.99);
+  s.get("gate_on_interest", c.cues.gate_on_interest);
   return s.finish();
 }
 

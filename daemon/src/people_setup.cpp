@@ -39,6 +39,7 @@ Status init_people(perc::PeopleFrame& people, const DetectionSettings& detection
   setup.models_dir = cue_settings.models_dir;
   setup.face_method = cue_settings.face_method;
   setup.smoothing = cue_settings.smoothing;
+  setup.gate_on_interest = cue_settings.gate_on_interest;
   // Its messages name the part ("detection: ...", "tracking: ...", "cue X: ...").
   return people.init(pc, calib, std::move(rules), cues, setup, shared);
 }

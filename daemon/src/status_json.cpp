@@ -81,7 +81,25 @@ ojson person_json(const hal::Person& p) {
   j["smile"] = rounded(p.smile, 1000.0);
   j["average_frontal_face"] = rounded(p.average_frontal_face, 1000.0);
   j["average_smile"] = rounded(p.average_smile, 1000.0);
+  ojson arms = ojson::object();
+  for (int a = 0; a < 2; ++a) {
+    const hal::ArmReport& r = p.arms[a];
+    arms[a == 0 ? "left" : "right"] = {{"state", hal::to_string(r.state)},
+                                       {"raised", rounded(r.raised, 1000.0)},
+                                       {"extended", rounded(r.extended, 1000.0)},
+                                       {"moving", rounded(r.moving, 1000.0)}};
+  }
+  j["arms"] = std::move(arms);
+  j["attention_demand"] = rounded(p.attention_demand, 1000.0);
   j["arms_information"] = rounded(p.arms_information, 1000.0);
+  if (p.head_motion == hal::kNotAnalysed) {
+    j["head_motion"] = nullptr;
+  } else {
+    j["head_motion"] = {{"gesture", hal::to_string(static_cast<hal::HeadGesture>(p.head_motion))},
+                        {"degree", rounded(p.head_motion_degree, 1000.0)},
+                        {"hm", rounded(p.head_motion_hm, 1000.0)}};
+  }
+  j["gestures_gated"] = p.gestures_gated;
   // Eq. 5.3's name for what the human response reads (one fact: the
   // tracker's occluded fraction).
   j["amount_non_occluded"] = rounded(1.f - p.occluded_fraction, 1000.0);

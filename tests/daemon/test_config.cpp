@@ -216,11 +216,16 @@ TEST(Config, CuesSmoothing) {
   const Config d = parse_ok("");
   EXPECT_EQ(d.cues.smoothing.attention_alpha, 0.8);
   EXPECT_EQ(d.cues.smoothing.arms_delta, 0.8);
-  const Config c = parse_ok("[cues]\nattention_alpha = 0.5\narms_delta = 0\n");
+  EXPECT_EQ(d.cues.smoothing.head_motion_alpha, 0.8);
+  EXPECT_FALSE(d.cues.gate_on_interest);
+  const Config c =
+      parse_ok("[cues]\nattention_alpha = 0.5\narms_delta = 0\nhead_motion_alpha = 0.3\ngate_on_interest = true\n");
   EXPECT_EQ(c.cues.smoothing.attention_alpha, 0.5);
   EXPECT_EQ(c.cues.smoothing.arms_delta, 0.0);
-  for (const char* bad :
-       {"attention_alpha = 1.0", "attention_alpha = -0.1", "arms_delta = 2", "arms_delta = \"high\""}) {
+  EXPECT_EQ(c.cues.smoothing.head_motion_alpha, 0.3);
+  EXPECT_TRUE(c.cues.gate_on_interest);
+  for (const char* bad : {"attention_alpha = 1.0", "attention_alpha = -0.1", "arms_delta = 2", "arms_delta = \"high\"",
+                          "head_motion_alpha = 1", "gate_on_interest = 1"}) {
     const std::string e = parse_err(std::string("[cues]\n") + bad + "\n");
     EXPECT_NE(e.find("test.toml:2:"), std::string::npos) << bad << ": " << e;
     EXPECT_NE(e.find(std::string(bad).substr(0, std::string(bad).find(' '))), std::string::npos) << e;

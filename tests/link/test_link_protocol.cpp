@@ -115,6 +115,8 @@ TEST(Protocol, ScoresRoundTripWithDocumentedScalesAndUnknowns) {
   f.people.person[3].distance_m = NAN;
   f.people.person[3].interest = NAN;
   f.people.person[2].angle_deg = 100.f;  // saturates
+  f.people.person[1].attention_demand = 0.5f;
+  f.people.person[1].head_motion = static_cast<std::int8_t>(hal::HeadGesture::Nodding);
   const Scores s = to_scores(f);
   std::uint8_t payload[64];
   const std::size_t n = encode(s, payload);
@@ -136,8 +138,11 @@ TEST(Protocol, ScoresRoundTripWithDocumentedScalesAndUnknowns) {
   EXPECT_TRUE(std::isnan(unit_from_wire(back.person[3].interest)));
   // Not in hal::Person yet: unknown on the wire.
   EXPECT_EQ(back.person[0].engagement, kUnknownNibble);
+  // Head motion not analysed is unknown; a gesture goes as its code.
   EXPECT_EQ(back.person[0].head_motion, kUnknownNibble);
-  EXPECT_EQ(back.person[0].attention_demand, kUnknownU8);
+  EXPECT_EQ(back.person[1].head_motion, 2);
+  EXPECT_EQ(back.person[0].attention_demand, 0);
+  EXPECT_EQ(back.person[1].attention_demand, 125);
   // A wrong version, a short or a long payload is refused.
   payload[0] = kVersion + 1;
   EXPECT_FALSE(decode({payload, n}, back));

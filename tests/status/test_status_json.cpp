@@ -58,7 +58,7 @@ TEST(StatusJson, VersionShape) {
   EXPECT_EQ(v["release"], "1.2.3");
   EXPECT_EQ(v["proto_major"], 1);
   EXPECT_EQ(v["proto_minor"], rapport::protocol::kProtoMinor);
-  EXPECT_EQ(v["proto_minor"], 5);
+  EXPECT_EQ(v["proto_minor"], 6);
 }
 
 TEST(StatusJson, StatusHasEveryKeyInOrder) {
@@ -306,7 +306,11 @@ TEST(StatusJson, PersonShape) {
                                                "smile",
                                                "average_frontal_face",
                                                "average_smile",
+                                               "arms",
+                                               "attention_demand",
                                                "arms_information",
+                                               "head_motion",
+                                               "gestures_gated",
                                                "amount_non_occluded",
                                                "attention",
                                                "interest",
@@ -328,6 +332,22 @@ TEST(StatusJson, PersonShape) {
   EXPECT_DOUBLE_EQ(k["head_pose_prob"][2].get<double>(), 0.7);
   EXPECT_DOUBLE_EQ(k["yaw_deg"].get<double>(), -41.3);
   EXPECT_DOUBLE_EQ(k["smile"].get<double>(), 0.25);
+  // Gestures: both arms always, by the person's own side; head motion null
+  // until analysed, then its label, degree and HM.
+  EXPECT_EQ(j["arms"]["left"], ojson::parse(R"({"state":"down","raised":0.0,"extended":0.0,"moving":0.0})"));
+  EXPECT_TRUE(j["head_motion"].is_null());
+  EXPECT_EQ(j["gestures_gated"], false);
+  p.arms[1].state = rapport::hal::ArmPose::Moving;
+  p.arms[1].raised = 0.9f;
+  p.arms[1].moving = 0.8f;
+  p.head_motion = static_cast<std::int8_t>(rapport::hal::HeadGesture::Shaking);
+  p.head_motion_degree = 0.7f;
+  p.head_motion_hm = 0.15f;
+  const ojson g = person_json(p);
+  EXPECT_EQ(g["arms"]["right"]["state"], "moving");
+  EXPECT_DOUBLE_EQ(g["arms"]["right"]["raised"].get<double>(), 0.9);
+  EXPECT_EQ(g["arms"]["left"]["state"], "down");
+  EXPECT_EQ(g["head_motion"], ojson::parse(R"({"gesture":"shaking","degree":0.7,"hm":0.15})"));
 }
 
 TEST(StatusJson, PeopleCountIsClamped) {

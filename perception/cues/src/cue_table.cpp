@@ -10,7 +10,9 @@ namespace rapport::perception::cues {
 namespace {
 
 // One line per cue: {"name", &make_cue<CueClass>}, a score after the cues
-// it reads. Arms and head motion go before the scores.
+// it reads. The gestures (arms, head motion) go after interest, on which
+// they may be gated (cues::gestures_gated), and before human_response,
+// which reads the arms.
 constexpr std::array<CueEntry, 3> kCues{{
     {"face", &make_cue<face::FaceCue>},
     {"interest", &make_cue<scores::InterestCue>},

@@ -131,7 +131,8 @@ struct CueSettings {
   std::string models_dir;
   // How the face cue estimates pose and smile (learning::FaceMethod).
   std::string face_method = "cnn";
-  perception::cues::Smoothing smoothing;  // attention_alpha, arms_delta
+  perception::cues::Smoothing smoothing;  // attention_alpha, arms_delta, head_motion_alpha
+  bool gate_on_interest = false;          // perception::cues::CueSetup::gate_on_interest
 };
 
 struct Config {

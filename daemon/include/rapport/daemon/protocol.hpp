@@ -19,8 +19,10 @@ namespace rapport::protocol {
 //   1.5  the scores in PEOPLE and FRAME (attention, interest and
 //        human_response filled in; arms_information, amount_non_occluded);
 //        STATUS.link
+//   1.6  the gestures in PEOPLE and FRAME (arms, attention_demand,
+//        head_motion, gestures_gated)
 inline constexpr int kProtoMajor = 1;
-inline constexpr int kProtoMinor = 5;
+inline constexpr int kProtoMinor = 6;
 
 // The "class" of every object the daemon sends. A request "?NAME;" (or
 // "?NAME=JSON;") is answered by the object of class NAME; FRAME and ERROR

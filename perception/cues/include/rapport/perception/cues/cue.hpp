@@ -34,12 +34,19 @@
 
 namespace rapport::perception::cues {
 
-// The thesis' smoothing factors ([cues] attention_alpha, arms_delta): it
-// determined them experimentally and does not print them.
+// The thesis' smoothing factors ([cues] attention_alpha, arms_delta,
+// head_motion_alpha): it determined them experimentally and does not print
+// them.
 struct Smoothing {
-  double attention_alpha = 0.8;  // HP, Eq. 4.2
-  double arms_delta = 0.8;       // AI, Eq. 5.4
+  double attention_alpha = 0.8;    // HP, Eq. 4.2
+  double arms_delta = 0.8;         // AI, Eq. 5.4
+  double head_motion_alpha = 0.8;  // HM, Eq. 4.5
 };
+
+// Interest from which the thesis analyses gestures (Sec. 4.3: not "when his
+// interest towards the robot is less than High"): where Interest.fcl's High
+// (centred on 0.75) overtakes Medium (0.5).
+inline constexpr double kHighInterest = 0.625;
 
 // What a cue gets at start-up.
 struct CueSetup {
@@ -51,7 +58,15 @@ struct CueSetup {
   std::string models_dir;
   std::string face_method = "cnn";  // learning::FaceMethod: cnn or pca_svm
   Smoothing smoothing;
+  // [cues] gate_on_interest: gestures (arms, head motion) count only while
+  // the person's interest is High, as in chapter 4; chapter 5 never gates.
+  bool gate_on_interest = false;
 };
+
+// Whether `p`'s gestures are gated this frame; the interest cue runs first.
+inline bool gestures_gated(const CueSetup& setup, const hal::Person& p) noexcept {
+  return setup.gate_on_interest && static_cast<double>(p.interest) < kHighInterest;
+}
 
 // What every cue sees of one frame: the detection stage's products, valid
 // during process() only.

@@ -324,8 +324,8 @@ inline bool well_formed(std::uint8_t command, std::span<const std::uint8_t> payl
 }
 
 // ---- From what the pipeline reports -----------------------------------------
-// Engagement state, attention demand and head motion are not in hal::Person
-// yet (the scores issue): they go out as unknown.
+// The engagement state is not in hal::Person yet (the scores issue): it goes
+// out as unknown. Head motion goes as its hal::HeadGesture code.
 inline Scores to_scores(const hal::LinkFrame& f) noexcept {
   Scores s;
   s.sequence = static_cast<std::uint16_t>(f.sequence);
@@ -338,6 +338,8 @@ inline Scores to_scores(const hal::LinkFrame& f) noexcept {
     w.id = static_cast<std::uint8_t>(p.id);
     w.interest = unit_to_wire(p.interest);
     w.human_response = unit_to_wire(p.human_response);
+    w.attention_demand = unit_to_wire(p.attention_demand);
+    if (p.head_motion != hal::kNotAnalysed) w.head_motion = static_cast<std::uint8_t>(p.head_motion & 0x0F);
     w.distance_mm = distance_to_wire(p.distance_m);
     w.angle = angle_to_wire(p.angle_deg);
   }

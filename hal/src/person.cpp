@@ -1,0 +1,24 @@
+#include "rapport/hal/person.hpp"
+
+namespace rapport::hal {
+
+const char* to_string(ArmPose a) noexcept {
+  switch (a) {
+    case ArmPose::Down: return "down";
+    case ArmPose::Raised: return "raised";
+    case ArmPose::Extended: return "extended";
+    case ArmPose::Moving: return "moving";
+  }
+  return "?";
+}
+
+const char* to_string(HeadGesture g) noexcept {
+  switch (g) {
+    case HeadGesture::Shaking: return "shaking";
+    case HeadGesture::Still: return "still";
+    case HeadGesture::Nodding: return "nodding";
+  }
+  return "?";
+}
+
+}  // namespace rapport::hal
