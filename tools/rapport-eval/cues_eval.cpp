@@ -33,6 +33,7 @@ void CuesCounts::add(const CuesCounts& o) {
   non_occluded_abs_sum += o.non_occluded_abs_sum;
   top_frames += o.top_frames;
   top_agree += o.top_agree;
+  arms.add(o.arms);
 }
 
 std::int64_t CuesCounts::pose_right() const noexcept { return confusion[0][0] + confusion[1][1] + confusion[2][2]; }
@@ -151,6 +152,7 @@ Result<CuesCounts> evaluate_cues(const std::string& path, const CuesOptions& opt
     score(r.people, frame.truth, calib, c);
     oracle.update(frame.truth, calib);
     score_scores(r.people, frame.truth, oracle, c);
+    score_arms(r.people, frame.truth, calib, c.arms);
   }
   return c;
 }
@@ -173,25 +175,28 @@ ojson to_json(const CuesCounts& c) {
   j["hr_mae"] = num(ratio(c.hr_abs_sum, scored));
   j["top_person_frames"] = c.top_frames;
   j["top_person_agreement"] = num(ratio(static_cast<double>(c.top_agree), static_cast<double>(c.top_frames)));
+  add_json(c.arms, j);
   return j;
 }
 
 void print_cues_header() {
-  std::printf("%-24s %-10s %7s %7s %6s %9s %8s %8s %8s %8s %8s %8s %9s\n", "scenario", "faces", "frames", "matched",
-              "unseen", "pose acc", "yaw MAE", "pitch", "smile", "nonocc", "interest", "HR MAE", "top (n)");
+  std::printf("%-24s %-10s %7s %7s %6s %9s %8s %8s %8s %8s %8s %8s %9s %9s\n", "scenario", "faces", "frames", "matched",
+              "unseen", "pose acc", "yaw MAE", "pitch", "smile", "nonocc", "interest", "HR MAE", "top (n)", "arms (n)");
 }
 
 void print_cues_row(const std::string& name, const CuesCounts& c) {
   const double seen = static_cast<double>(c.seen());
   const double scored = static_cast<double>(c.scored);
-  std::printf("%-24s %-10s %7lld %7lld %6lld %9.3f %8.2f %8.2f %8.3f %8.3f %8.3f %8.3f %5.3f (%lld)\n", name.c_str(),
-              c.genki_faces ? "genki" : "procedural", static_cast<long long>(c.frames),
+  std::printf("%-24s %-10s %7lld %7lld %6lld %9.3f %8.2f %8.2f %8.3f %8.3f %8.3f %8.3f %5.3f (%lld) %5.3f (%lld)\n",
+              name.c_str(), c.genki_faces ? "genki" : "procedural", static_cast<long long>(c.frames),
               static_cast<long long>(c.matched), static_cast<long long>(c.unseen),
               ratio(static_cast<double>(c.pose_right()), static_cast<double>(c.matched)), ratio(c.yaw_abs_sum, seen),
               ratio(c.pitch_abs_sum, seen), ratio(static_cast<double>(c.smile_right), seen),
               ratio(c.non_occluded_abs_sum, scored), ratio(c.interest_abs_sum, scored), ratio(c.hr_abs_sum, scored),
               ratio(static_cast<double>(c.top_agree), static_cast<double>(c.top_frames)),
-              static_cast<long long>(c.top_frames));
+              static_cast<long long>(c.top_frames),
+              ratio(static_cast<double>(c.arms.right), static_cast<double>(c.arms.arms)),
+              static_cast<long long>(c.arms.arms));
 }
 
 }  // namespace rapport::eval

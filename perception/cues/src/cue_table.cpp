@@ -2,6 +2,7 @@
 
 #include <array>
 
+#include "rapport/perception/arms/arms_cue.hpp"
 #include "rapport/perception/face/face_cue.hpp"
 #include "rapport/perception/scores/score_cues.hpp"
 
@@ -13,9 +14,10 @@ namespace {
 // it reads. The gestures (arms, head motion) go after interest, on which
 // they may be gated (cues::gestures_gated), and before human_response,
 // which reads the arms.
-constexpr std::array<CueEntry, 3> kCues{{
+constexpr std::array<CueEntry, 4> kCues{{
     {"face", &make_cue<face::FaceCue>},
     {"interest", &make_cue<scores::InterestCue>},
+    {"arms", &make_cue<arms::ArmsCue>},
     {"human_response", &make_cue<scores::HumanResponseCue>},
 }};
 
