@@ -105,6 +105,8 @@ ojson person_json(const hal::Person& p) {
   j["amount_non_occluded"] = rounded(1.f - p.occluded_fraction, 1000.0);
   j["attention"] = rounded(p.attention, 1000.0);
   j["interest"] = rounded(p.interest, 1000.0);
+  j["engagement"] = hal::to_string(p.engagement);
+  j["engagement_value"] = rounded(p.engagement_value, 1000.0);
   j["human_response"] = rounded(p.human_response, 1000.0);
   return j;
 }

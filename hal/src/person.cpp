@@ -21,4 +21,15 @@ const char* to_string(HeadGesture g) noexcept {
   return "?";
 }
 
+const char* to_string(Engagement e) noexcept {
+  switch (e) {
+    case Engagement::Unknown: return "UNKNOWN";
+    case Engagement::Disengaged: return "DISENGAGED";
+    case Engagement::Engaging: return "ENGAGING";
+    case Engagement::Engaged: return "ENGAGED";
+    case Engagement::Disengaging: return "DISENGAGING";
+  }
+  return "?";
+}
+
 }  // namespace rapport::hal

@@ -156,10 +156,10 @@ TEST(CanLink, PublishesOneFramePerPersonDecodedFromTheSpecWithoutAllocating) {
       ASSERT_EQ(p.can_id, kBase + 0x01 + static_cast<unsigned>(i));  // the slot is in the id
       ASSERT_EQ(p.can_dlc, 8);
       EXPECT_EQ(p.data[0], (300 + i) % 256);
-      EXPECT_EQ(p.data[1], 50 * i);                                     // interest 0.2 i, x 250
-      EXPECT_EQ(p.data[2], 125);                                        // human response 0.5
-      EXPECT_EQ(p.data[3], 0);                                          // attention demand: no arms seen
-      EXPECT_EQ(p.data[4], 0xFF);                                       // engagement, head motion: unknown
+      EXPECT_EQ(p.data[1], 50 * i);  // interest 0.2 i, x 250
+      EXPECT_EQ(p.data[2], 125);     // human response 0.5
+      EXPECT_EQ(p.data[3], 0);       // attention demand: no arms seen
+      EXPECT_EQ(p.data[4], 0x0F);    // engagement UNKNOWN (not enough frames), head motion not analysed
       EXPECT_EQ(le16(p, 5), 2000u + 1000u * static_cast<unsigned>(i));  // mm
       EXPECT_EQ(static_cast<std::int8_t>(p.data[7]), -20 + 40 * i);     // 0.5 deg steps
     }

@@ -135,7 +135,7 @@ Signals person(const Intent& p) {
   };
   Signals s{{"Id", raw(p.id % 256)},     {"Interest", unit(p.interest)}, {"HumanResponse", unit(p.response)},
             {"AttentionDemand", raw(0)},  // hal::Person's default: no arms seen
-            {"Engagement", raw(15)},     {"HeadMotion", raw(15)}};
+            {"Engagement", raw(0)},      {"HeadMotion", raw(15)}};
   const double mm = static_cast<double>(p.distance_m) * 1000.0;
   s["Distance"] = p.distance_m <= 0.f ? raw(65535) : near(std::min(mm, 65534.0), 0.5);
   s["Angle"] = std::isnan(p.angle_deg) ? raw(-128)

@@ -116,6 +116,7 @@ TEST(Protocol, ScoresRoundTripWithDocumentedScalesAndUnknowns) {
   f.people.person[3].interest = NAN;
   f.people.person[2].angle_deg = 100.f;  // saturates
   f.people.person[1].attention_demand = 0.5f;
+  f.people.person[1].engagement = hal::Engagement::Engaged;
   f.people.person[1].head_motion = static_cast<std::int8_t>(hal::HeadGesture::Nodding);
   const Scores s = to_scores(f);
   std::uint8_t payload[64];
@@ -136,8 +137,9 @@ TEST(Protocol, ScoresRoundTripWithDocumentedScalesAndUnknowns) {
   EXPECT_EQ(back.person[3].distance_mm, kUnknownDistance);
   EXPECT_EQ(back.person[3].interest, kUnknownU8);
   EXPECT_TRUE(std::isnan(unit_from_wire(back.person[3].interest)));
-  // Not in hal::Person yet: unknown on the wire.
-  EXPECT_EQ(back.person[0].engagement, kUnknownNibble);
+  // Engagement goes as its ROS4HRI code.
+  EXPECT_EQ(back.person[0].engagement, 0);  // UNKNOWN: hal::Person's default
+  EXPECT_EQ(back.person[1].engagement, 3);
   // Head motion not analysed is unknown; a gesture goes as its code.
   EXPECT_EQ(back.person[0].head_motion, kUnknownNibble);
   EXPECT_EQ(back.person[1].head_motion, 2);

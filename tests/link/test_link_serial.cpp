@@ -90,8 +90,8 @@ TEST(SerialLink, PublishesEveryFrameAndHeartbeatsAt2HzOnAPty) {
     EXPECT_EQ(p[8 + 8 * 2 + 0], 3);                              // third person: id
     EXPECT_EQ(p[8 + 8 * 2 + 1], 100);                            // interest 0.4 * 250
     EXPECT_EQ(p[8 + 8 * 2 + 2], 125);                            // HR 0.5
-    EXPECT_EQ(p[8 + 8 * 2 + 3], 255);                            // attention demand: unknown
-    EXPECT_EQ(p[8 + 8 * 2 + 4], 0xFF);                           // engagement | head motion: unknown
+    EXPECT_EQ(p[8 + 8 * 2 + 3], 0);                              // attention demand: no arms seen
+    EXPECT_EQ(p[8 + 8 * 2 + 4], 0x0F);                           // engagement UNKNOWN, head motion not analysed
     EXPECT_EQ(le16(p, 8 + 8 * 2 + 5), 4000u);                    // 4 m in mm
     EXPECT_EQ(static_cast<std::int8_t>(p[8 + 8 * 2 + 7]), -20);  // -10 deg in 0.5 deg
   }

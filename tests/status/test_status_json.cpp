@@ -314,6 +314,8 @@ TEST(StatusJson, PersonShape) {
                                                "amount_non_occluded",
                                                "attention",
                                                "interest",
+                                               "engagement",
+                                               "engagement_value",
                                                "human_response"}));
   EXPECT_EQ(j["face_rect"], ojson({150, 70, 20, 24}));
   EXPECT_DOUBLE_EQ(j["position_m"][2].get<double>(), 2.5);
@@ -337,6 +339,7 @@ TEST(StatusJson, PersonShape) {
   EXPECT_EQ(j["arms"]["left"], ojson::parse(R"({"state":"down","raised":0.0,"extended":0.0,"moving":0.0})"));
   EXPECT_TRUE(j["head_motion"].is_null());
   EXPECT_EQ(j["gestures_gated"], false);
+  EXPECT_EQ(j["engagement"], "UNKNOWN");
   p.arms[1].state = rapport::hal::ArmPose::Moving;
   p.arms[1].raised = 0.9f;
   p.arms[1].moving = 0.8f;

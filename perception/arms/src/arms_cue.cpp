@@ -76,11 +76,10 @@ Status ArmsCue::init(const cues::CueSetup& setup) {
   setup_ = setup;
   if (Status s = regions_.init(ArmsConfig{}, setup.calib); !s) return s;
   if (Status s = systems_.init(setup.fuzzy_dir); !s) return s;
-  const int window = std::clamp(static_cast<int>(std::lround(kMotionWindowS * setup.fps)), 3, kMaxWindowFrames);
   for (State& st : state_) {
     for (int k = 0; k < 2; ++k) {
-      st.raised[static_cast<std::size_t>(k)].set_capacity(window);
-      st.extended[static_cast<std::size_t>(k)].set_capacity(window);
+      st.raised[static_cast<std::size_t>(k)].set_capacity(kMotionWindowFrames);
+      st.extended[static_cast<std::size_t>(k)].set_capacity(kMotionWindowFrames);
     }
   }
   for (int s = 0; s < hal::kMaxPeople; ++s) start(s);

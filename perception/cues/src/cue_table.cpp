@@ -3,6 +3,7 @@
 #include <array>
 
 #include "rapport/perception/arms/arms_cue.hpp"
+#include "rapport/perception/engagement/engagement_cue.hpp"
 #include "rapport/perception/face/face_cue.hpp"
 #include "rapport/perception/scores/score_cues.hpp"
 
@@ -14,9 +15,10 @@ namespace {
 // it reads. The gestures (arms, head motion) go after interest, on which
 // they may be gated (cues::gestures_gated), and before human_response,
 // which reads the arms.
-constexpr std::array<CueEntry, 4> kCues{{
+constexpr std::array<CueEntry, 5> kCues{{
     {"face", &make_cue<face::FaceCue>},
     {"interest", &make_cue<scores::InterestCue>},
+    {"engagement", &make_cue<engagement::EngagementCue>},
     {"arms", &make_cue<arms::ArmsCue>},
     {"human_response", &make_cue<scores::HumanResponseCue>},
 }};

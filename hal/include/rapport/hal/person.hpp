@@ -29,9 +29,15 @@ struct ArmReport {
 // HeadMotion.fcl's labels (Sec. 4.2.2, Fig. 4.6).
 enum class HeadGesture : std::int8_t { Shaking, Still, Nodding };
 
-// The protocol's names: "down", "raised", ...; "shaking", "still", "nodding".
+// The engagement level of REP-155 / ROS4HRI (hri_msgs/EngagementLevel's
+// values), derived from the interest with hysteresis.
+enum class Engagement : std::uint8_t { Unknown, Disengaged, Engaging, Engaged, Disengaging };
+
+// The protocol's names: "down", "raised", ...; "shaking", "still",
+// "nodding"; "UNKNOWN", "DISENGAGED", ... as ROS4HRI spells them.
 const char* to_string(ArmPose a) noexcept;
 const char* to_string(HeadGesture g) noexcept;
+const char* to_string(Engagement e) noexcept;
 
 struct Person {
   std::int32_t id = 0;
@@ -69,8 +75,12 @@ struct Person {
   // attention_demand is 0.
   bool gestures_gated = false;
   // Scores (Sec. 4.1, chapter 5).
-  float attention = 0.f;       // HP, the smoothed head-pose class (Eq. 4.2), [0, 1]
-  float interest = 0.f;        // [0, 1]
+  float attention = 0.f;  // HP, the smoothed head-pose class (Eq. 4.2), [0, 1]
+  float interest = 0.f;   // [0, 1]
+  // Beyond the thesis: the engagement level and the windowed mean of the
+  // +-1 votes it moves on, [-1, 1] (perception/engagement).
+  Engagement engagement = Engagement::Unknown;
+  float engagement_value = 0.f;
   float human_response = 0.f;  // HR, [0, 1]
 };
 

@@ -7,7 +7,7 @@
 // Moving (Sec. 4.2.1): "the number of pixels in the last frames should be
 // higher (two or three times more) than for one arm that is only raised or
 // extended". Here: the cells a region's arm covered over the last
-// kMotionWindowS, against the cells it covers in a frame on average. A
+// kMotionWindowFrames, against the cells it covers in a frame on average. A
 // still arm covers the same cells (ratio near 1); a waving one sweeps (2-3).
 #pragma once
 
@@ -28,7 +28,9 @@ struct ArmDegrees {
   float sweep_lo = 1.5f, sweep_hi = 2.2f;
 };
 
-inline constexpr double kMotionWindowS = 0.5;
+// In frames, as the thesis counts its windows: 0.53 s at its 15 fps, most
+// of a wave's swing (a hand waves at 1-2 Hz).
+inline constexpr int kMotionWindowFrames = 8;
 inline constexpr int kMaxWindowFrames = 16;
 
 // One arm's degrees this frame (one side of ArmRegions' measurement).

@@ -324,8 +324,9 @@ inline bool well_formed(std::uint8_t command, std::span<const std::uint8_t> payl
 }
 
 // ---- From what the pipeline reports -----------------------------------------
-// The engagement state is not in hal::Person yet (the scores issue): it goes
-// out as unknown. Head motion goes as its hal::HeadGesture code.
+// The engagement state goes as its hal::Engagement code (UNKNOWN as 0, the
+// level not yet known, distinct from 15, no value), head motion as its
+// hal::HeadGesture code.
 inline Scores to_scores(const hal::LinkFrame& f) noexcept {
   Scores s;
   s.sequence = static_cast<std::uint16_t>(f.sequence);
@@ -339,6 +340,7 @@ inline Scores to_scores(const hal::LinkFrame& f) noexcept {
     w.interest = unit_to_wire(p.interest);
     w.human_response = unit_to_wire(p.human_response);
     w.attention_demand = unit_to_wire(p.attention_demand);
+    w.engagement = static_cast<std::uint8_t>(p.engagement);
     if (p.head_motion != hal::kNotAnalysed) w.head_motion = static_cast<std::uint8_t>(p.head_motion & 0x0F);
     w.distance_mm = distance_to_wire(p.distance_m);
     w.angle = angle_to_wire(p.angle_deg);
