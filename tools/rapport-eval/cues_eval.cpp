@@ -34,6 +34,7 @@ void CuesCounts::add(const CuesCounts& o) {
   top_frames += o.top_frames;
   top_agree += o.top_agree;
   arms.add(o.arms);
+  cues_ms.insert(cues_ms.end(), o.cues_ms.begin(), o.cues_ms.end());
 }
 
 std::int64_t CuesCounts::pose_right() const noexcept { return confusion[0][0] + confusion[1][1] + confusion[2][2]; }
@@ -113,6 +114,23 @@ void score_scores(const hal::People& people, const hal::FrameTruth& truth, const
   c.top_agree += mine == top ? 1 : 0;
 }
 
+// Unbounded, keeping the Cues stage's last duration.
+class CuesTiming : public perc::UnboundedBudget {
+ public:
+  std::int64_t end(Part part, int index) noexcept override {
+    const std::int64_t ns = UnboundedBudget::end(part, index);
+    if (part == Part::Cues) cues_ns = ns;
+    return ns;
+  }
+  std::int64_t cues_ns = 0;
+};
+
+double p99(std::vector<double> v) {
+  if (v.empty()) return std::numeric_limits<double>::quiet_NaN();
+  std::sort(v.begin(), v.end());
+  return v[static_cast<std::size_t>(0.99 * static_cast<double>(v.size() - 1))];
+}
+
 ojson num(double v, double scale = 1000.0) {
   return std::isfinite(v) ? ojson(std::round(v * scale) / scale) : ojson(nullptr);
 }
@@ -138,7 +156,7 @@ Result<CuesCounts> evaluate_cues(const std::string& path, const CuesOptions& opt
   ScoreOracle oracle;
   if (Status s = oracle.init(cfg.detection.fuzzy_dir, cfg.cues.smoothing); !s)
     return R::error(path + ": the oracle: " + s.message());
-  perc::UnboundedBudget budget;
+  CuesTiming budget;
   hal::StereoFrame frame;
   frame.allocate(calib.image_size, true);
   CuesCounts c;
@@ -153,6 +171,7 @@ Result<CuesCounts> evaluate_cues(const std::string& path, const CuesOptions& opt
     oracle.update(frame.truth, calib);
     score_scores(r.people, frame.truth, oracle, c);
     score_arms(r.people, frame.truth, calib, c.arms);
+    if (r.people.count > 0) c.cues_ms.push_back(static_cast<double>(budget.cues_ns) / 1e6);
   }
   return c;
 }
@@ -176,6 +195,7 @@ ojson to_json(const CuesCounts& c) {
   j["top_person_frames"] = c.top_frames;
   j["top_person_agreement"] = num(ratio(static_cast<double>(c.top_agree), static_cast<double>(c.top_frames)));
   add_json(c.arms, j);
+  j["cues_ms_p99"] = num(p99(c.cues_ms));
   return j;
 }
 

@@ -21,6 +21,7 @@
 #include <cstdint>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
@@ -56,6 +57,8 @@ struct CuesCounts {
   // person on top.
   std::int64_t top_frames = 0, top_agree = 0;
   ArmsCounts arms;  // arms_eval.hpp
+  // The Cues stage's time per frame with people, ms (unbounded, one core).
+  std::vector<double> cues_ms;
 
   void add(const CuesCounts& o);
   std::int64_t pose_right() const noexcept;
