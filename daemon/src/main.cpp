@@ -159,6 +159,7 @@ int run(const Cli& cli) {
   so.mode = config.status.mode;
   so.max_clients = config.status.max_clients;
   so.release = RAPPORT_VERSION;
+  so.log_notice = [](const std::string& line) { LOG_NOTICE("%s", line.c_str()); };
   StatusServer server(
       so,
       [&pipeline, &client_asked](StatusSnapshot& s) {

@@ -111,6 +111,40 @@ ojson person_json(const hal::Person& p) {
   return j;
 }
 
+ojson activity_json(const perception::scores::Activity& a) {
+  ojson j = ojson::object();
+  j[protocol::key::kClass] = protocol::cls::kActivity;
+  j["active"] = a.running();
+  if (!a.started()) {
+    j["name"] = nullptr;
+    return j;
+  }
+  j["name"] = std::string(a.name());
+  j["start_sequence"] = a.start_sequence();
+  j["start_time"] = iso8601_utc(a.start_wall_ns());
+  if (a.running()) {
+    j["stop_sequence"] = nullptr;
+    j["stop_time"] = nullptr;
+  } else {
+    j["stop_sequence"] = a.stop_sequence();
+    j["stop_time"] = iso8601_utc(a.stop_wall_ns());
+  }
+  j["frames"] = a.frames();
+  j["overflow"] = a.overflow();
+  ojson people = ojson::array();
+  for (const perception::scores::HrStats& s : a.people()) {
+    people.push_back({{"id", s.id},
+                      {"frames", s.frames},
+                      {"ghr", std::round(s.ghr * 1000.0) / 1000.0},
+                      {"mean", std::round(s.mean() * 1000.0) / 1000.0},
+                      {"sd", std::round(s.sd() * 1000.0) / 1000.0},
+                      {"max", std::round(s.max * 1000.0) / 1000.0},
+                      {"min", std::round(s.min * 1000.0) / 1000.0}});
+  }
+  j["people"] = std::move(people);
+  return j;
+}
+
 ojson people_array_json(const hal::People& people) {
   ojson arr = ojson::array();
   for (const hal::Person& p : people.view()) arr.push_back(person_json(p));

@@ -13,6 +13,7 @@
 #include <utility>
 #include <vector>
 
+#include "activity_request.hpp"
 #include "rapport/daemon/status_json.hpp"
 #include "rapport/hal/stereo_frame.hpp"
 #include "status_socket.hpp"
@@ -88,6 +89,11 @@ struct StatusServer::Impl {
   StatusSnapshot snapshot{};
   bool snapshot_fresh = false;  // read at most once per loop iteration
   FrameReport report{};
+  // ?ACTIVITY's: every drained report is added while one runs, so it sees
+  // every frame the pipeline reported, watched or not.
+  perception::scores::Activity activity;
+  std::uint64_t last_sequence = 0;
+  std::int64_t last_wall_ns = 0;
   std::string frame_line;
   std::string scratch;
 
@@ -193,6 +199,10 @@ struct StatusServer::Impl {
     }
     namespace cls = protocol::cls;
     if (name == cls::kWatch) return handle_watch(c, args);
+    if (name == cls::kActivity) {
+      queue_reply(c, serve_activity(activity, args, last_sequence, last_wall_ns, opts.log_notice));
+      return;
+    }
     if (name != cls::kVersion && name != cls::kStatus && name != cls::kPeople && name != cls::kDetections) {
       queue_reply(c, error_json("unknown request: " + quote(req)));
       return;
@@ -324,6 +334,9 @@ struct StatusServer::Impl {
     const bool any_watcher = std::any_of(conns.begin(), conns.end(),
                                          [](const Client& c) { return c.watch && !c.dead; });
     for (int n = 0; n < kMaxDrainPerIteration && pop_report(report); ++n) {
+      last_sequence = report.sequence;
+      last_wall_ns = report.capture_wall_ns;
+      activity.add(report.people);
       if (!any_watcher) continue;
       frame_line.clear();
       append_line(frame_line, frame_json(report));

@@ -286,3 +286,30 @@ TEST_F(RapportctlTest, DaemonErrorIsReported) {
   EXPECT_EQ(r.exit_code, 1);
   EXPECT_NE(r.err.find("closed the connection"), std::string::npos) << r.err;
 }
+
+TEST_F(RapportctlTest, ActivityStartShowAndStop) {
+  CtlRun r = rapportctl({"--socket", path, "activity"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(r.out, "no activity yet\n");
+  r = rapportctl({"--socket", path, "activity", "stop"});
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_NE(r.err.find("no activity is running"), std::string::npos) << r.err;
+  r = rapportctl({"--socket", path, "activity", "start", "greeting"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("activity greeting: running"), std::string::npos) << r.out;
+  r = with_frames([&] {
+    std::this_thread::sleep_for(100ms);
+    return rapportctl({"--socket", path, "activity", "stop", "--json"});
+  });
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const ojson j = ojson::parse(r.out);
+  EXPECT_EQ(j["class"], "ACTIVITY");
+  EXPECT_EQ(j["active"], false);
+  ASSERT_GE(j["frames"].get<int>(), 1);
+  ASSERT_EQ(j["people"].size(), 1u);
+  EXPECT_NEAR(j["people"][0]["mean"].get<double>(), 0.5, 1e-3);  // make_report's HR
+  r = rapportctl({"--socket", path, "activity"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("activity greeting: ended"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("0.500"), std::string::npos) << r.out;
+}

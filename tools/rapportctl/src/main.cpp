@@ -172,6 +172,15 @@ int main(int argc, char** argv) {
   detections->add_flag("--json", detections_json, "Print the raw DETECTIONS object");
   auto* version = app.add_subcommand("version", "Client and daemon versions");
   version->add_flag("--json", version_json, "Print the raw VERSION object");
+  bool activity_json = false;
+  std::string activity_name;
+  auto* activity = app.add_subcommand("activity", "The running or last activity and each person's GHR");
+  activity->add_flag("--json", activity_json, "Print the raw ACTIVITY object");
+  auto* activity_start = activity->add_subcommand("start", "Start an activity: GHR sums from now");
+  activity_start->add_option("name", activity_name, "Its name, 1-32 printable characters")->required();
+  auto* activity_stop = activity->add_subcommand("stop", "Stop it: its summary is printed and logged");
+  activity_start->fallthrough();  // --json after start or stop is activity's
+  activity_stop->fallthrough();
   WatchOptions wo;
   auto* watch_cmd = app.add_subcommand("watch", "Live view, one update per frame, until Ctrl-C");
   watch_cmd->add_flag("--json", wo.json, "Print the raw objects, one per line");
@@ -196,6 +205,13 @@ int main(int argc, char** argv) {
   if (*detections)
     return request(socket, proto::make_request(proto::cls::kDetections), proto::cls::kDetections, detections_json,
                    rapportctl::render_detections);
+  if (*activity) {
+    std::string args;
+    if (*activity_start) args = ojson({{"start", activity_name}}).dump();
+    if (*activity_stop) args = R"({"stop":true})";
+    return request(socket, proto::make_request(proto::cls::kActivity, args), proto::cls::kActivity, activity_json,
+                   rapportctl::render_activity);
+  }
   if (*watch_cmd) return watch(socket, wo);
   // version
   Connection c;

@@ -170,6 +170,24 @@ std::string render_people(const ojson& people) {
   return o;
 }
 
+std::string render_activity(const ojson& a) {
+  const ojson& name = field(a, "name");
+  if (!name.is_string()) return "no activity yet\n";
+  const bool active = field(a, "active").is_boolean() && field(a, "active").get<bool>();
+  std::string o = fmt("activity %s: %s, %llu frames from sequence %llu%s\n", name.get<std::string>().c_str(),
+                      active ? "running" : "ended", count(a, "frames"), count(a, "start_sequence"),
+                      active ? "" : fmt(" to %llu", count(a, "stop_sequence")).c_str());
+  if (count(a, "overflow") > 0)
+    o += fmt("%llu person-frames not counted (more people than it holds)\n", count(a, "overflow"));
+  o += fmt("%4s %7s %8s %6s %6s %6s %6s\n", "id", "frames", "GHR", "mean", "sd", "max", "min");
+  const ojson& people = field(a, "people");
+  if (people.is_array())
+    for (const ojson& p : people)
+      o += fmt("%4lld %7llu %8.3f %6.3f %6.3f %6.3f %6.3f\n", static_cast<long long>(num(p, "id")), count(p, "frames"),
+               num(p, "ghr"), num(p, "mean"), num(p, "sd"), num(p, "max"), num(p, "min"));
+  return o;
+}
+
 std::string frame_line(const ojson& f) {
   std::string o = fmt("FRAME %llu %s frame %.3f ms latency %.3f ms people %zu", count(f, "sequence"),
                       str(f, "time").c_str(), num(f, "frame_ms"), num(f, "latency_ms"),

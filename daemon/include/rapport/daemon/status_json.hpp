@@ -12,6 +12,7 @@
 
 #include "rapport/daemon/protocol.hpp"
 #include "rapport/daemon/snapshot.hpp"
+#include "rapport/perception/scores/activity.hpp"
 
 namespace rapport::daemon {
 
@@ -40,6 +41,8 @@ nlohmann::ordered_json detection_summary_json(const StatusSnapshot& s);
 std::string detection_log_line(std::uint64_t sequence, const DetectionReport& d);
 nlohmann::ordered_json frame_json(const FrameReport& r);
 nlohmann::ordered_json watch_json(bool enable, double max_hz);
+// The running or last activity and every person's GHR (Eq. 5.8-5.9).
+nlohmann::ordered_json activity_json(const perception::scores::Activity& a);
 nlohmann::ordered_json error_json(std::string_view message);
 
 // One wire line: compact JSON + "\r\n". Invalid UTF-8 (e.g. a driver's

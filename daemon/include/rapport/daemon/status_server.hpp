@@ -26,6 +26,9 @@ struct StatusServerOptions {
   std::string release = "0.1.0";                 // VERSION.release
   bool socket_activation = true;                 // adopt a socket passed by systemd
   int poll_timeout_ms = 10;                      // run()'s wake-up period
+  // Where ?ACTIVITY's starts and summaries go (the daemon's log), one line
+  // per call; unset, nowhere.
+  std::function<void(const std::string&)> log_notice;
 };
 
 class StatusServer {
