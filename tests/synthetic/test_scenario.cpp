@@ -47,6 +47,24 @@ TEST(SyntheticScenario, StructuralErrors) {
   EXPECT_THAT(error_of("[camera\nwidth = 3\n"), HasSubstr("bad.toml:1:"));
 }
 
+TEST(SyntheticScenario, ActivitiesForEvaluation) {
+  auto r = parse_scenario("[[activity]]\nname = \"greeting\"\nstart_s = 2.0\nstop_s = 9.5\n"
+                          "[[activity]]\nname = \"game\"\nstart_s = 9.5\nstop_s = 20\n",
+                          "ok.toml", ".");
+  ASSERT_TRUE(r.is_ok()) << r.message();
+  ASSERT_EQ(r.value().activities.size(), 2u);
+  EXPECT_EQ(r.value().activities[0].name, "greeting");
+  EXPECT_EQ(r.value().activities[0].start_s, 2.0);
+  EXPECT_EQ(r.value().activities[1].stop_s, 20.0);
+  EXPECT_THAT(error_of("[[activity]]\nname = \"a\"\nstart_s = 3.0\nstop_s = 1.0\n"),
+              HasSubstr("activity[0].stop_s: must be after start_s"));
+  EXPECT_THAT(error_of("[[activity]]\nname = \"a\"\nstart_s = 3.0\n"),
+              HasSubstr("activity[0]: an activity needs start_s and stop_s"));
+  EXPECT_THAT(error_of("[[activity]]\nstart_s = 1.0\nstop_s = 2.0\n"),
+              HasSubstr("activity[0].name: an activity needs a name"));
+  EXPECT_THAT(error_of("[[activity]]\nname = \"a\"\nbegin = 1.0\n"), HasSubstr("activity[0].begin: unknown key"));
+}
+
 TEST(SyntheticScenario, MissingFileNamesThePath) {
   auto r = load_scenario("/nonexistent/dir/nothing.toml");
   ASSERT_FALSE(r.is_ok());

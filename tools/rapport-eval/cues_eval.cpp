@@ -33,6 +33,8 @@ void CuesCounts::add(const CuesCounts& o) {
   non_occluded_abs_sum += o.non_occluded_abs_sum;
   top_frames += o.top_frames;
   top_agree += o.top_agree;
+  ghr_pairs += o.ghr_pairs;
+  ghr_abs_sum += o.ghr_abs_sum;
   arms.add(o.arms);
   cues_ms.insert(cues_ms.end(), o.cues_ms.begin(), o.cues_ms.end());
 }
@@ -131,6 +133,24 @@ double p99(std::vector<double> v) {
   return v[static_cast<std::size_t>(0.99 * static_cast<double>(v.size() - 1))];
 }
 
+// Sums of HR per activity and truth person, published and oracle, over the
+// frames the person was published and matched in.
+struct GhrSums {
+  std::array<double, hal::kMaxTruthPeople> published{}, oracle{};
+  std::array<std::int64_t, hal::kMaxTruthPeople> frames{};
+};
+
+void add_ghr(const hal::People& people, const hal::FrameTruth& truth, const ScoreOracle& oracle, GhrSums& g) {
+  for (const hal::Person& p : people.view()) {
+    const int t = person_at({p.head_px[0], p.head_px[1]}, truth);
+    if (t < 0 || !oracle.at(t).valid) continue;
+    const auto k = static_cast<std::size_t>(t);
+    g.published[k] += static_cast<double>(p.human_response);
+    g.oracle[k] += oracle.at(t).response.hr;
+    ++g.frames[k];
+  }
+}
+
 ojson num(double v, double scale = 1000.0) {
   return std::isfinite(v) ? ojson(std::round(v * scale) / scale) : ojson(nullptr);
 }
@@ -162,6 +182,7 @@ Result<CuesCounts> evaluate_cues(const std::string& path, const CuesOptions& opt
   CuesCounts c;
   c.genki_faces = sc.value().faces.source == syn::FaceSource::Genki;
   const int n = opt.max_frames > 0 ? std::min(opt.max_frames, sc.value().frame_count()) : sc.value().frame_count();
+  std::vector<GhrSums> ghr(sc.value().activities.size());
   for (int i = 0; i < n; ++i) {
     if (src.render(static_cast<std::uint64_t>(i), frame) != hal::GrabStatus::Ok)
       return R::error(path + ": rendering failed at frame " + std::to_string(i));
@@ -172,6 +193,19 @@ Result<CuesCounts> evaluate_cues(const std::string& path, const CuesOptions& opt
     score_scores(r.people, frame.truth, oracle, c);
     score_arms(r.people, frame.truth, calib, c.arms);
     if (r.people.count > 0) c.cues_ms.push_back(static_cast<double>(budget.cues_ns) / 1e6);
+    const double t = sc.value().time_of(static_cast<std::uint64_t>(i));
+    for (std::size_t a = 0; a < ghr.size(); ++a) {
+      const syn::ActivitySpec& act = sc.value().activities[a];
+      if (t >= act.start_s && t < act.stop_s) add_ghr(r.people, frame.truth, oracle, ghr[a]);
+    }
+  }
+  for (const GhrSums& g : ghr) {
+    for (std::size_t k = 0; k < g.frames.size(); ++k) {
+      if (g.frames[k] == 0) continue;
+      const double f = static_cast<double>(g.frames[k]);
+      c.ghr_abs_sum += std::fabs(g.published[k] / f - g.oracle[k] / f);
+      ++c.ghr_pairs;
+    }
   }
   return c;
 }
@@ -195,6 +229,8 @@ ojson to_json(const CuesCounts& c) {
   j["top_person_frames"] = c.top_frames;
   j["top_person_agreement"] = num(ratio(static_cast<double>(c.top_agree), static_cast<double>(c.top_frames)));
   add_json(c.arms, j);
+  j["ghr_pairs"] = c.ghr_pairs;
+  j["ghr_abs_error"] = num(ratio(c.ghr_abs_sum, static_cast<double>(c.ghr_pairs)));
   j["cues_ms_p99"] = num(p99(c.cues_ms));
   return j;
 }

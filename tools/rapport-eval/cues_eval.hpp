@@ -14,7 +14,7 @@
 // The scores: each published person matched to any in-view truth person
 // (the nearest head) is compared with the oracle's interest and HR for that
 // person (score_oracle.hpp), and AmountNonOccluded with the truth's visible
-// fraction.
+// fraction. GHR per [[activity]] of the scenario likewise (ghr_abs_error).
 #pragma once
 
 #include <array>
@@ -57,6 +57,11 @@ struct CuesCounts {
   // person on top.
   std::int64_t top_frames = 0, top_agree = 0;
   ArmsCounts arms;  // arms_eval.hpp
+  // GHR over the scenario's [[activity]]s: per activity and truth person,
+  // the mean published HR (GHR/N) against the oracle's over the same
+  // frames (those the person was published and matched in).
+  std::int64_t ghr_pairs = 0;
+  double ghr_abs_sum = 0;
   // The Cues stage's time per frame with people, ms (unbounded, one core).
   std::vector<double> cues_ms;
 

@@ -321,7 +321,8 @@ Result<Scenario> parse_scenario(std::string_view text, const std::string& source
   }
   Scenario sc;
   sc.source = source_name;
-  bool ok = p.known(root, "", {"scenario", "camera", "room", "lighting", "faces", "furniture", "poster", "person"});
+  bool ok = p.known(root, "",
+                    {"scenario", "camera", "room", "lighting", "faces", "furniture", "poster", "person", "activity"});
   if (const toml::table* t = subtable(p, root, "scenario", ok); ok && t) {
     double seed = static_cast<double>(sc.seed);
     ok = p.known(*t, "scenario", {"name", "fps", "duration_s", "frames", "loop", "seed"}) &&
@@ -429,6 +430,18 @@ Result<Scenario> parse_scenario(std::string_view text, const std::string& source
     if (sc.people.size() >= static_cast<std::size_t>(hal::kMaxTruthPeople))
       return p.fail(w, "at most " + std::to_string(hal::kMaxTruthPeople) + " people");
     sc.people.push_back(std::move(ps));
+    return true;
+  });
+  tables("activity", [&](const toml::table& t, const std::string& w) {
+    ActivitySpec a;
+    a.start_s = a.stop_s = -1;
+    if (!p.known(t, w, {"name", "start_s", "stop_s"}) || !p.string(t, w, "name", a.name) ||
+        !p.num(t, w, "start_s", a.start_s, 0, 1e6) || !p.num(t, w, "stop_s", a.stop_s, 0, 1e6))
+      return false;
+    if (a.name.empty()) return p.fail(w + ".name", "an activity needs a name");
+    if (a.start_s < 0 || a.stop_s < 0) return p.fail(w, "an activity needs start_s and stop_s");
+    if (a.stop_s <= a.start_s) return p.fail(w + ".stop_s", "must be after start_s");
+    sc.activities.push_back(std::move(a));
     return true;
   });
   if (!ok) return Result<Scenario>::error(p.error);

@@ -97,6 +97,13 @@ struct PersonSpec {
   std::vector<Key<hal::ArmState>> left_arm, right_arm;  // the person's own left / right
 };
 
+// An activity for evaluation ([[activity]]): rapport-eval sums each person's
+// human response over it into GHR, as ?ACTIVITY does in the daemon.
+struct ActivitySpec {
+  std::string name;
+  double start_s = 0, stop_s = 0;  // scenario time, stop > start
+};
+
 struct Scenario {
   std::string name = "unnamed";
   std::string source;  // file it came from ("<default>" when compiled in)
@@ -112,6 +119,7 @@ struct Scenario {
   std::vector<BoxSpec> furniture;
   std::vector<PosterSpec> posters;
   std::vector<PersonSpec> people;
+  std::vector<ActivitySpec> activities;
 
   int frame_count() const noexcept;
   // Scenario time of frame `index` (wrapped when looping).
