@@ -9,7 +9,8 @@ add_library(rapport_status
   ${CMAKE_CURRENT_LIST_DIR}/src/status_server.cpp
   ${CMAKE_CURRENT_LIST_DIR}/src/status_socket.cpp
   ${CMAKE_CURRENT_LIST_DIR}/src/status_json.cpp
-  ${CMAKE_CURRENT_LIST_DIR}/src/activity_request.cpp)
+  ${CMAKE_CURRENT_LIST_DIR}/src/activity_request.cpp
+  ${CMAKE_CURRENT_LIST_DIR}/src/explain_request.cpp)
 target_include_directories(rapport_status PUBLIC ${CMAKE_CURRENT_LIST_DIR}/include)
 target_link_libraries(rapport_status
   PUBLIC rapport_protocol rapport_hal rapport_realtime rapport_frame rapport_scores nlohmann_json::nlohmann_json

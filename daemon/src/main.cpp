@@ -160,6 +160,7 @@ int run(const Cli& cli) {
   so.max_clients = config.status.max_clients;
   so.release = RAPPORT_VERSION;
   so.log_notice = [](const std::string& line) { LOG_NOTICE("%s", line.c_str()); };
+  so.fuzzy_dir = config.detection.fuzzy_dir;
   StatusServer server(
       so,
       [&pipeline, &client_asked](StatusSnapshot& s) {

@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "activity_request.hpp"
+#include "explain_request.hpp"
 #include "rapport/daemon/status_json.hpp"
 #include "rapport/hal/stereo_frame.hpp"
 #include "status_socket.hpp"
@@ -92,6 +93,7 @@ struct StatusServer::Impl {
   // ?ACTIVITY's: every drained report is added while one runs, so it sees
   // every frame the pipeline reported, watched or not.
   perception::scores::Activity activity;
+  Explainer explainer;
   std::uint64_t last_sequence = 0;
   std::int64_t last_wall_ns = 0;
   std::string frame_line;
@@ -199,6 +201,10 @@ struct StatusServer::Impl {
     }
     namespace cls = protocol::cls;
     if (name == cls::kWatch) return handle_watch(c, args);
+    if (name == cls::kExplain) {
+      queue_reply(c, explainer.serve(args, latest()));
+      return;
+    }
     if (name == cls::kActivity) {
       queue_reply(c, serve_activity(activity, args, last_sequence, last_wall_ns, opts.log_notice));
       return;
@@ -416,6 +422,7 @@ StatusServer::~StatusServer() { close(); }
 Status StatusServer::open() {
   Impl& m = *impl_;
   if (m.sock.fd >= 0) return Status::error("status socket already open");
+  if (Status s = m.explainer.init(m.opts.fuzzy_dir); !s) return Status::error("?EXPLAIN: " + s.message());
   if (m.opts.socket_activation) {
     if (Status s = adopt_activated_socket(m.opts.socket_path, m.sock); !s) return s;
     if (m.sock.fd >= 0) return Status::ok();

@@ -12,10 +12,10 @@ target_link_libraries(test_status_server PRIVATE rapport_status GTest::gtest_mai
 rapport_target_warnings(test_status_server)
 gtest_discover_tests(test_status_server PROPERTIES LABELS concurrency)
 
-add_executable(test_status_activity test_status_activity.cpp)
-target_link_libraries(test_status_activity PRIVATE rapport_status GTest::gtest_main Threads::Threads)
-rapport_target_warnings(test_status_activity)
-gtest_discover_tests(test_status_activity PROPERTIES LABELS concurrency)
+add_executable(test_status_requests test_status_requests.cpp)
+target_link_libraries(test_status_requests PRIVATE rapport_status GTest::gtest_main Threads::Threads)
+rapport_target_warnings(test_status_requests)
+gtest_discover_tests(test_status_requests PROPERTIES LABELS concurrency)
 
 add_executable(test_rapportctl test_rapportctl.cpp)
 target_link_libraries(test_rapportctl PRIVATE rapport_status GTest::gtest_main Threads::Threads)

@@ -313,3 +313,15 @@ TEST_F(RapportctlTest, ActivityStartShowAndStop) {
   EXPECT_NE(r.out.find("activity greeting: ended"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("0.500"), std::string::npos) << r.out;
 }
+
+TEST_F(RapportctlTest, ExplainShowsEachSystemsRules) {
+  CtlRun r = rapportctl({"--socket", path, "explain", "1"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("person 1, frame 321"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("Interest: Attention="), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("  rule "), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("RAM:"), std::string::npos) << r.out;
+  r = rapportctl({"--socket", path, "explain", "99"});
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_NE(r.err.find("no person 99"), std::string::npos) << r.err;
+}

@@ -63,6 +63,8 @@ hal::ArmReport arm_report(const ArmEstimate& e) noexcept {
   hal::ArmReport r;
   r.raised = e.raised;
   r.extended = e.extended;
+  r.moving_raised = e.moving_raised;
+  r.moving_extended = e.moving_extended;
   r.moving = std::max(e.moving_raised, e.moving_extended);
   const float best = std::max({r.raised, r.extended, r.moving});
   if (best < 0.5f) r.state = hal::ArmPose::Down;

@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <string_view>
+#include <vector>
 
 #include "rapport/perception/fuzzy/blend.hpp"
 #include "rapport/perception/fuzzy/fcl.hpp"
@@ -94,6 +95,14 @@ Response ScoreSystems::human_response(const ResponseInputs& in) noexcept {
   r.weight_far = w[1];
   r.hr = fuzzy::blend(r.weight_close, r.hrfs2, r.weight_far, r.hrfs1);
   return r;
+}
+
+Result<fuzzy::Explanation> ScoreSystems::explain(std::size_t system, std::array<double, 3> args) const {
+  if (system >= kSystems || !systems_[system].engine) return Result<fuzzy::Explanation>::error("no such rule base");
+  const System& s = systems_[system];
+  std::vector<double> in(s.engine->inputs().size());
+  for (std::size_t k = 0; k < in.size(); ++k) in[static_cast<std::size_t>(s.input[k])] = args[k];
+  return fuzzy::explain(*s.engine, in);
 }
 
 double ScoreSystems::arms_fuzzy(const ArmCounts& a) noexcept {

@@ -181,6 +181,11 @@ int main(int argc, char** argv) {
   auto* activity_stop = activity->add_subcommand("stop", "Stop it: its summary is printed and logged");
   activity_start->fallthrough();  // --json after start or stop is activity's
   activity_stop->fallthrough();
+  bool explain_json = false;
+  long long explain_id = 0;
+  auto* explain = app.add_subcommand("explain", "Why a person's scores are what they are: each fuzzy system's rules");
+  explain->add_option("id", explain_id, "The person's id (rapportctl people)")->required();
+  explain->add_flag("--json", explain_json, "Print the raw EXPLAIN object");
   WatchOptions wo;
   auto* watch_cmd = app.add_subcommand("watch", "Live view, one update per frame, until Ctrl-C");
   watch_cmd->add_flag("--json", wo.json, "Print the raw objects, one per line");
@@ -205,6 +210,9 @@ int main(int argc, char** argv) {
   if (*detections)
     return request(socket, proto::make_request(proto::cls::kDetections), proto::cls::kDetections, detections_json,
                    rapportctl::render_detections);
+  if (*explain)
+    return request(socket, proto::make_request(proto::cls::kExplain, ojson({{"id", explain_id}}).dump()),
+                   proto::cls::kExplain, explain_json, rapportctl::render_explain);
   if (*activity) {
     std::string args;
     if (*activity_start) args = ojson({{"start", activity_name}}).dump();

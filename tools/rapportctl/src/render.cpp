@@ -170,6 +170,30 @@ std::string render_people(const ojson& people) {
   return o;
 }
 
+std::string render_explain(const ojson& e) {
+  std::string o = fmt("person %lld, frame %llu: interest %.3f, human response %.3f, attention demand %.3f\n",
+                      static_cast<long long>(num(e, "id")), count(e, "sequence"), num(e, "interest"),
+                      num(e, "human_response"), num(e, "attention_demand"));
+  const ojson& systems = field(e, "systems");
+  if (!systems.is_array()) return o;
+  for (const ojson& s : systems) {
+    o += str(s, "name") + ":";
+    const ojson& in = field(s, "inputs");
+    if (in.is_object())
+      for (const auto& [k, v] : in.items()) o += fmt(" %s=%.3f", k.c_str(), v.is_number() ? v.get<double>() : 0.0);
+    o += " ->";
+    const ojson& out = field(s, "outputs");
+    if (out.is_object())
+      for (const auto& [k, v] : out.items()) o += fmt(" %s=%.3f", k.c_str(), v.is_number() ? v.get<double>() : 0.0);
+    o += "\n";
+    const ojson& fired = field(s, "fired");
+    if (fired.is_array())
+      for (const ojson& r : fired)
+        o += fmt("  rule %s (%.3f): %s\n", str(r, "rule").c_str(), num(r, "strength"), str(r, "text").c_str());
+  }
+  return o;
+}
+
 std::string render_activity(const ojson& a) {
   const ojson& name = field(a, "name");
   if (!name.is_string()) return "no activity yet\n";

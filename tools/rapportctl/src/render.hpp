@@ -13,6 +13,8 @@ std::string render_status(const nlohmann::ordered_json& status);
 std::string render_people(const nlohmann::ordered_json& people);
 // A DETECTIONS object: timings and one row per face with its FST1/FST2 values.
 std::string render_detections(const nlohmann::ordered_json& detections);
+// EXPLAIN: each fuzzy system's inputs, fired rules and outputs for a person.
+std::string render_explain(const nlohmann::ordered_json& explain);
 // ACTIVITY: the running or last activity and each person's GHR.
 std::string render_activity(const nlohmann::ordered_json& activity);
 // One line per object, for `watch` when stdout is not a terminal.

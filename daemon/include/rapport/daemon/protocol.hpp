@@ -20,7 +20,8 @@ namespace rapport::protocol {
 //        human_response filled in; arms_information, amount_non_occluded);
 //        STATUS.link
 //   1.6  the gestures in PEOPLE and FRAME (arms, attention_demand,
-//        head_motion, gestures_gated), engagement; ?ACTIVITY and GHR
+//        head_motion, gestures_gated), engagement; ?ACTIVITY and GHR;
+//        ?EXPLAIN
 inline constexpr int kProtoMajor = 1;
 inline constexpr int kProtoMinor = 6;
 
@@ -33,6 +34,7 @@ inline constexpr std::string_view kStatus = "STATUS";
 inline constexpr std::string_view kPeople = "PEOPLE";
 inline constexpr std::string_view kDetections = "DETECTIONS";
 inline constexpr std::string_view kActivity = "ACTIVITY";
+inline constexpr std::string_view kExplain = "EXPLAIN";
 inline constexpr std::string_view kWatch = "WATCH";
 inline constexpr std::string_view kFrame = "FRAME";
 inline constexpr std::string_view kError = "ERROR";

@@ -29,6 +29,9 @@ struct StatusServerOptions {
   // Where ?ACTIVITY's starts and summaries go (the daemon's log), one line
   // per call; unset, nowhere.
   std::function<void(const std::string&)> log_notice;
+  // ?EXPLAIN's rule bases (the daemon's [detection] fuzzy_dir; "" built in),
+  // loaded by open().
+  std::string fuzzy_dir;
 };
 
 class StatusServer {

@@ -23,7 +23,9 @@ inline constexpr std::int8_t kNotAnalysed = -1;
 enum class ArmPose : std::uint8_t { Down, Raised, Extended, Moving };
 struct ArmReport {
   ArmPose state = ArmPose::Down;
-  float raised = 0.f, extended = 0.f, moving = 0.f;  // [0, 1]
+  float raised = 0.f, extended = 0.f, moving = 0.f;  // [0, 1]; raised and extended are static
+  // `moving` by region, the inputs of RAM (for ?EXPLAIN); moving is their max.
+  float moving_raised = 0.f, moving_extended = 0.f;
 };
 
 // HeadMotion.fcl's labels (Sec. 4.2.2, Fig. 4.6).

@@ -16,6 +16,7 @@
 
 #include "rapport/hal/status.hpp"
 #include "rapport/perception/fuzzy/engine.hpp"
+#include "rapport/perception/fuzzy/explain.hpp"
 
 namespace rapport::perception::scores {
 
@@ -80,6 +81,16 @@ class ScoreSystems {
   // max(RAP, RAM), before Eq. 5.4's smoothing.
   double arms_fuzzy(const ArmCounts& arms) noexcept;
   double d_max_m() const noexcept { return d_max_m_; }
+
+  // Why rule base `system` (an index of kScoreRuleBases) answers what it
+  // does for `args`, in the order of the functions above (interest's
+  // attention, distance, angle; FLFS1's frontal, arms, occlusion; ...).
+  // Allocates: for ?EXPLAIN, never the per-frame path.
+  Result<fuzzy::Explanation> explain(std::size_t system, std::array<double, 3> args) const;
+  // The engine of that rule base, or null before init().
+  const fuzzy::Engine* engine(std::size_t system) const noexcept {
+    return system < kSystems && systems_[system].engine ? &*systems_[system].engine : nullptr;
+  }
 
  private:
   // One rule base: its inputs and outputs found by name at init(), so a

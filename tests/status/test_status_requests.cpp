@@ -1,11 +1,13 @@
 // ?ACTIVITY on a real socket (daemon/PROTOCOL.md): start, stop and show, and
 // every frame report the status thread drains summed into each person's
-// GHR while an activity runs. The server runs in a thread beside the test.
+// GHR while an activity runs; and ?EXPLAIN on the last frame's people. The
+// server runs in a thread beside the test.
 #include <memory>
 #include <mutex>
 #include <string>
 #include <vector>
 
+#include "rapport/hal/person.hpp"
 #include "status_test_util.hpp"
 
 using namespace status_test;
@@ -76,4 +78,68 @@ TEST(StatusActivity, SumsEveryReportedFramesHumanResponseIntoGhr) {
   ASSERT_GE(logged.size(), 4u);  // start, summary, one line per person
   EXPECT_NE(logged[1].find("activity 'greeting' ended: 4 frames"), std::string::npos) << logged[1];
   EXPECT_NE(logged[2].find("person 1: 4 frames, GHR 2.000"), std::string::npos) << logged[2];
+}
+
+TEST(StatusExplain, EachSystemsInputsFiredRulesAndOutputsForOnePerson) {
+  TempDir dir;
+  FakePipeline pipe;
+  const std::string path = dir.file("status.sock");
+  StatusSnapshot s;
+  s.sequence = 77;
+  s.people.count = 1;
+  rapport::hal::Person& p = s.people.person[0];
+  p.id = 5;
+  p.distance_m = 2.5f;
+  p.angle_deg = 4.f;
+  p.attention = 1.f;
+  p.average_frontal_face = 0.9f;
+  p.average_smile = 0.2f;
+  p.arms_information = 0.5f;
+  p.arms[0].raised = 1.f;
+  pipe.set(s);
+  ServerThread srv(pipe, options(path));
+  const rapport::Status st = srv.start();
+  ASSERT_TRUE(st) << st.message();
+  RawClient c(path);
+  ASSERT_TRUE(c.connected());
+  ASSERT_TRUE(c.json());  // VERSION
+  const auto ask = [&](const std::string& req) {
+    c.send(req);
+    auto j = c.json();
+    EXPECT_TRUE(j) << req;
+    return j ? *j : ojson();
+  };
+  EXPECT_EQ(ask("?EXPLAIN;")["class"], "ERROR");
+  EXPECT_EQ(ask(R"(?EXPLAIN={"id":"five"};)")["class"], "ERROR");
+  const auto missing = ask(R"(?EXPLAIN={"id":6};)");
+  EXPECT_EQ(missing["class"], "ERROR");
+  EXPECT_NE(missing["message"].get<std::string>().find("no person 6"), std::string::npos);
+
+  const auto e = ask(R"(?EXPLAIN={"id":5};)");
+  ASSERT_EQ(e["class"], "EXPLAIN");
+  EXPECT_EQ(e["id"], 5);
+  EXPECT_EQ(e["sequence"], 77);
+  std::vector<std::string> names;
+  for (const auto& sys : e["systems"]) names.push_back(sys["name"]);
+  // No head motion analysed yet: no HeadMotion.
+  EXPECT_EQ(names, (std::vector<std::string>{"Interest", "FLFS1", "FLFS2", "SLFS", "RAP", "RAM"}));
+  const auto& interest = e["systems"][0];
+  EXPECT_DOUBLE_EQ(interest["inputs"]["Attention"].get<double>(), 1.0);
+  EXPECT_DOUBLE_EQ(interest["inputs"]["Distance"].get<double>(), 2.5);
+  EXPECT_DOUBLE_EQ(interest["inputs"]["Angle"].get<double>(), 4.0);
+  ASSERT_FALSE(interest["fired"].empty());
+  for (const auto& r : interest["fired"]) EXPECT_GT(r["strength"].get<double>(), 0.0);
+  const double out = interest["outputs"]["Interest"].get<double>();
+  EXPECT_GT(out, 0.5);  // looking at the robot from 2.5 m, nearly ahead
+  const auto& rap = e["systems"][4];
+  EXPECT_DOUBLE_EQ(rap["inputs"]["RaisedArm"].get<double>(), 1.0);  // the static raised arm
+  EXPECT_DOUBLE_EQ(e["systems"][1]["inputs"]["ArmsInformationFuzzy"].get<double>(), 0.5);
+
+  s.people.person[0].head_motion = static_cast<std::int8_t>(rapport::hal::HeadGesture::Nodding);
+  s.people.person[0].head_motion_hm = 0.9f;
+  pipe.set(s);
+  const auto h = ask(R"(?EXPLAIN={"id":5};)");
+  ASSERT_EQ(h["systems"].size(), 7u);
+  EXPECT_EQ(h["systems"][6]["name"], "HeadMotion");
+  EXPECT_NEAR(h["systems"][6]["outputs"]["NoddingDegree"].get<double>(), 0.8, 1e-3);  // (0.9 - 0.5) / 0.5
 }
