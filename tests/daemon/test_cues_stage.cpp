@@ -170,7 +170,7 @@ TEST_P(ShippedCues, FillThePeople) {
   const daemon::StatusSnapshot s = run(c, cues::cue_table());
   ASSERT_EQ(s.people.count, 2);
   EXPECT_LE(s.totals.cue_skips * 50, s.totals.cue_runs);
-  EXPECT_GT(s.totals.cue_runs, 3u * 150u);  // three cues, two people over most of 220 frames
+  EXPECT_GT(s.totals.cue_runs, 4u * 150u);  // four cues, two people over most of 220 frames
   scores::ScoreSystems systems;
   ASSERT_TRUE(systems.init(""));
   for (const hal::Person& p : s.people.view()) {
@@ -185,6 +185,15 @@ TEST_P(ShippedCues, FillThePeople) {
     EXPECT_LE(p.average_frontal_face, 1.f);
     EXPECT_LE(p.average_smile, p.average_frontal_face + 1e-6f);  // a smile is only counted on a found face
     EXPECT_LT(std::fabs(p.yaw_deg), 90.f);
+    // Head motion: compared two faces by now; its label is the largest of
+    // a partition of unity, so at least 0.5.
+    ASSERT_GE(p.head_motion, 0) << p.id;
+    ASSERT_LE(p.head_motion, 2) << p.id;
+    EXPECT_GE(p.head_motion_degree, 0.5f);
+    EXPECT_LE(p.head_motion_degree, 1.f);
+    EXPECT_GE(p.head_motion_hm, 0.f);
+    EXPECT_LE(p.head_motion_hm, 1.f);
+    EXPECT_FALSE(p.gestures_gated);  // [cues] gate_on_interest is off by default
     // The scores are their systems' outputs for the cues published with them.
     EXPECT_GE(p.attention, 0.f);
     EXPECT_LE(p.attention, 1.f);

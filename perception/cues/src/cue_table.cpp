@@ -3,6 +3,7 @@
 #include <array>
 
 #include "rapport/perception/face/face_cue.hpp"
+#include "rapport/perception/head_motion/head_motion.hpp"
 #include "rapport/perception/scores/score_cues.hpp"
 
 namespace rapport::perception::cues {
@@ -13,9 +14,10 @@ namespace {
 // it reads. The gestures (arms, head motion) go after interest, on which
 // they may be gated (cues::gestures_gated), and before human_response,
 // which reads the arms.
-constexpr std::array<CueEntry, 3> kCues{{
+constexpr std::array<CueEntry, 4> kCues{{
     {"face", &make_cue<face::FaceCue>},
     {"interest", &make_cue<scores::InterestCue>},
+    {"head_motion", &make_cue<head_motion::HeadMotionCue>},
     {"human_response", &make_cue<scores::HumanResponseCue>},
 }};
 
