@@ -1,6 +1,6 @@
 # rapport-eval: perception scored against the synthetic world's truth.
 add_executable(rapport-eval main.cpp truth.cpp detect_eval.cpp track_eval.cpp faces_eval.cpp cues_eval.cpp
-  score_oracle.cpp)
+  head_motion_eval.cpp score_oracle.cpp)
 target_link_libraries(rapport-eval PRIVATE rapport_detection rapport_tracking rapport_baselines rapport_daemon_core
   rapport_synthetic rapport_faces rapport_learning rapport_face_sets opencv_imgcodecs
   nlohmann_json::nlohmann_json CLI11::CLI11)

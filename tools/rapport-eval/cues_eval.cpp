@@ -33,6 +33,7 @@ void CuesCounts::add(const CuesCounts& o) {
   non_occluded_abs_sum += o.non_occluded_abs_sum;
   top_frames += o.top_frames;
   top_agree += o.top_agree;
+  head_motion.add(o.head_motion);
 }
 
 std::int64_t CuesCounts::pose_right() const noexcept { return confusion[0][0] + confusion[1][1] + confusion[2][2]; }
@@ -141,6 +142,7 @@ Result<CuesCounts> evaluate_cues(const std::string& path, const CuesOptions& opt
   hal::StereoFrame frame;
   frame.allocate(calib.image_size, true);
   CuesCounts c;
+  HeadMotionScorer head_motion(sc.value().fps);
   c.genki_faces = sc.value().faces.source == syn::FaceSource::Genki;
   const int n = opt.max_frames > 0 ? std::min(opt.max_frames, sc.value().frame_count()) : sc.value().frame_count();
   for (int i = 0; i < n; ++i) {
@@ -151,7 +153,9 @@ Result<CuesCounts> evaluate_cues(const std::string& path, const CuesOptions& opt
     score(r.people, frame.truth, calib, c);
     oracle.update(frame.truth, calib);
     score_scores(r.people, frame.truth, oracle, c);
+    head_motion.update(r.people, frame.truth);
   }
+  c.head_motion = head_motion.counts();
   return c;
 }
 
@@ -173,18 +177,20 @@ ojson to_json(const CuesCounts& c) {
   j["hr_mae"] = num(ratio(c.hr_abs_sum, scored));
   j["top_person_frames"] = c.top_frames;
   j["top_person_agreement"] = num(ratio(static_cast<double>(c.top_agree), static_cast<double>(c.top_frames)));
+  head_motion_json(c.head_motion, j);
   return j;
 }
 
 void print_cues_header() {
-  std::printf("%-24s %-10s %7s %7s %6s %9s %8s %8s %8s %8s %8s %8s %9s\n", "scenario", "faces", "frames", "matched",
+  std::printf("%-24s %-10s %7s %7s %6s %9s %8s %8s %8s %8s %8s %8s %9s", "scenario", "faces", "frames", "matched",
               "unseen", "pose acc", "yaw MAE", "pitch", "smile", "nonocc", "interest", "HR MAE", "top (n)");
+  print_head_motion_header();
 }
 
 void print_cues_row(const std::string& name, const CuesCounts& c) {
   const double seen = static_cast<double>(c.seen());
   const double scored = static_cast<double>(c.scored);
-  std::printf("%-24s %-10s %7lld %7lld %6lld %9.3f %8.2f %8.2f %8.3f %8.3f %8.3f %8.3f %5.3f (%lld)\n", name.c_str(),
+  std::printf("%-24s %-10s %7lld %7lld %6lld %9.3f %8.2f %8.2f %8.3f %8.3f %8.3f %8.3f %5.3f (%lld)", name.c_str(),
               c.genki_faces ? "genki" : "procedural", static_cast<long long>(c.frames),
               static_cast<long long>(c.matched), static_cast<long long>(c.unseen),
               ratio(static_cast<double>(c.pose_right()), static_cast<double>(c.matched)), ratio(c.yaw_abs_sum, seen),
@@ -192,6 +198,7 @@ void print_cues_row(const std::string& name, const CuesCounts& c) {
               ratio(c.non_occluded_abs_sum, scored), ratio(c.interest_abs_sum, scored), ratio(c.hr_abs_sum, scored),
               ratio(static_cast<double>(c.top_agree), static_cast<double>(c.top_frames)),
               static_cast<long long>(c.top_frames));
+  print_head_motion_columns(c.head_motion);
 }
 
 }  // namespace rapport::eval

@@ -24,6 +24,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "head_motion_eval.hpp"
 #include "rapport/daemon/config.hpp"
 #include "rapport/hal/status.hpp"
 
@@ -54,6 +55,7 @@ struct CuesCounts {
   // than kTopGap at the top, and those where the published HR has the same
   // person on top.
   std::int64_t top_frames = 0, top_agree = 0;
+  HeadMotionCounts head_motion;  // head_motion_eval.hpp
 
   void add(const CuesCounts& o);
   std::int64_t pose_right() const noexcept;
