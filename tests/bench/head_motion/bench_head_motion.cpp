@@ -31,6 +31,15 @@ static void BM_HeadMotionProcess(benchmark::State& state) {
                                                 std::sin(2.0 * 3.14159265 * 1.6 * static_cast<double>(i) / 15.0)));
     frames[i] = tex(cv::Rect(100, 100 - dy, 320, 240)).clone();
   }
+  // The silhouette the crop is anchored on: the head and torso at the depth.
+  const float zc = depth + 0.11f;
+  cv::Mat dmap(240, 320, CV_32FC1, cv::Scalar(5.0)), fg(240, 320, CV_8UC1, cv::Scalar(0));
+  const cv::Size head(static_cast<int>(40.f / zc), static_cast<int>(60.f / zc));
+  for (cv::Mat* m : {&dmap, &fg}) {
+    const cv::Scalar v = m == &dmap ? cv::Scalar(static_cast<double>(depth) + 0.05) : cv::Scalar(255);
+    cv::ellipse(*m, cv::Point(160, 100), head, 0, 0, 360, v, cv::FILLED);
+    cv::ellipse(*m, cv::Point(160, 100 + 3 * head.height), head * 2, 0, 0, 360, v, cv::FILLED);
+  }
   perception::Track track;
   track.head_px = {160.f, 100.f};
   track.depth_m = depth;
@@ -39,6 +48,13 @@ static void BM_HeadMotionProcess(benchmark::State& state) {
   p.track = &track;
   p.out = &out;
   cues::CueFrame f;
+  f.depth = &dmap;
+  f.foreground = &fg;
+  // A whole nod first: the measured frames are the cue's steady state.
+  for (const cv::Mat& g : frames) {
+    f.gray = &g;
+    cue.process(f, p);
+  }
   std::size_t i = 0;
   for (auto _ : state) {
     f.gray = &frames[i++ % frames.size()];
@@ -46,6 +62,7 @@ static void BM_HeadMotionProcess(benchmark::State& state) {
     cue.report(0, out);
     benchmark::DoNotOptimize(out.head_motion_hm);
   }
+  if (out.head_motion != static_cast<std::int8_t>(hal::HeadGesture::Nodding)) state.SkipWithError("not nodding");
 }
 BENCHMARK(BM_HeadMotionProcess)->Arg(10)->Arg(25)->Unit(benchmark::kMicrosecond);
 
