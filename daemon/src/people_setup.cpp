@@ -3,6 +3,7 @@
 #include <cstdio>
 
 #include "rapport/perception/fuzzy/fcl.hpp"
+#include "rapport/perception/head_motion/head_motion.hpp"
 #include "rapport/perception/learning/builtin_models.hpp"
 #include "rapport/perception/learning/face_estimator.hpp"
 #include "rapport/perception/scores/score_systems.hpp"
@@ -58,6 +59,7 @@ std::vector<std::string> people_files(const DetectionSettings& settings, bool tr
     // The score cues' (perception/scores); they run on tracked people.
     for (const std::string_view n : perc::scores::kScoreRuleBases)
       out.push_back(fuzzy::rule_base_origin(settings.fuzzy_dir, n));
+    out.push_back(fuzzy::rule_base_origin(settings.fuzzy_dir, perc::head_motion::kRuleBase));
   }
   out.push_back(settings.perception.faces.cascade_path);
   perc::learning::FaceMethod method{};
@@ -86,6 +88,10 @@ Status check_people_files(const DetectionSettings& settings, bool tracking, cons
     perc::scores::ScoreSystems scores;
     if (Status s = scores.init(settings.fuzzy_dir); !s)
       return Status::error("[detection] fuzzy_dir (the scores' rule bases): " + s.message());
+    perc::head_motion::HeadMotionCue head_motion;
+    perc::cues::CueSetup setup;
+    setup.fuzzy_dir = settings.fuzzy_dir;
+    if (Status s = head_motion.init(setup); !s) return Status::error("[detection] fuzzy_dir: " + s.message());
   }
   perc::learning::FaceMethod method{};
   if (tracking && perc::learning::parse_face_method(cues.face_method, method)) {

@@ -3,12 +3,15 @@
 // it (a step: the texture and the tracked head move together).
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <array>
 #include <cmath>
 #include <numbers>
 #include <vector>
 
 #include <opencv2/imgproc.hpp>
 
+#include "rapport/perception/fuzzy/fcl.hpp"
 #include "rapport/perception/head_motion/head_motion.hpp"
 #include "rapport/realtime/alloc_counter.hpp"
 
@@ -24,7 +27,7 @@ constexpr double kFps = 15.0;
 // A face-sized random texture, blurred to a face's detail, larger than the
 // image so that it can slide.
 cv::Mat texture(std::uint64_t seed) {
-  cv::Mat t(kH + 200, kW + 200, CV_8UC1);
+  cv::Mat t(kH + 300, kW + 300, CV_8UC1);
   cv::RNG rng(seed);
   rng.fill(t, cv::RNG::UNIFORM, 0, 255);
   cv::GaussianBlur(t, t, cv::Size(0, 0), 2.5);
@@ -34,7 +37,7 @@ cv::Mat texture(std::uint64_t seed) {
 
 // The image with the texture moved by (dx, dy) px.
 void frame_of(const cv::Mat& tex, int dx, int dy, cv::Mat& out) {
-  tex(cv::Rect(100 - dx, 100 - dy, kW, kH)).copyTo(out);
+  tex(cv::Rect(150 - dx, 150 - dy, kW, kH)).copyTo(out);
 }
 
 GradientImage crop_of(const cv::Mat& gray, cv::Rect2f r) {
@@ -168,8 +171,14 @@ TEST(HeadMotionCue, NotAnalysedUntilTwoCropsThenHmStartsAtTheFirstValue) {
   EXPECT_EQ(r.out.head_motion, static_cast<std::int8_t>(hal::HeadGesture::Still));
   EXPECT_FLOAT_EQ(r.out.head_motion_hm, 0.5f);  // "the first value of HMcurr"
   EXPECT_FLOAT_EQ(r.out.head_motion_degree, 1.f);
-  r.step(0, -6);  // one U: HM = 0.8 * 0.5 + 0.2 * 1
+  r.step(0, 0);
+  r.step(0, 0);    // three still comparisons: the head has stood long enough
+  r.step(0, -12);  // one U of 5 grid px: HM = 0.8 * 0.5 + 0.2 * 1
   EXPECT_FLOAT_EQ(r.out.head_motion_hm, 0.6f);
+  r.step(0, -9);  // a one-grid-pixel move down after one up: jitter, S
+  EXPECT_FLOAT_EQ(r.out.head_motion_hm, 0.58f);
+  r.step(0, -6);  // and the same move again: D
+  EXPECT_FLOAT_EQ(r.out.head_motion_hm, 0.664f);
   r.cue.start(0);
   r.cue.report(0, r.out);
   EXPECT_EQ(r.out.head_motion, hal::kNotAnalysed);
@@ -207,6 +216,25 @@ TEST(HeadMotionCue, AHeadThatStepsWithoutTurningStaysStill) {
       EXPECT_FLOAT_EQ(r.out.head_motion_hm, 0.5f) << i;
     }
   }
+}
+
+TEST(HeadMotionCue, AWalkingHeadIsNotAnalysedEvenWhenItsSilhouetteLags) {
+  // The silhouette 6 px a frame to the right, the face 9: every comparison
+  // sees the face move right within the head, but the person walks.
+  Rig r;
+  for (int i = 0; i < 12; ++i) {
+    r.step(9 * i, 0, static_cast<float>(6 * i), 0.f);
+    if (i > 0) {
+      EXPECT_FLOAT_EQ(r.out.head_motion_hm, 0.5f) << i;
+    }
+  }
+  // Standing again, the head shakes: seen once it has stood for 3 frames.
+  int shaking = 0;
+  for (int i = 0; i < 30; ++i) {
+    r.step(99 + wave(i, 12, 1.3), 0, 66.f, 0.f);
+    shaking += r.out.head_motion == static_cast<std::int8_t>(hal::HeadGesture::Shaking) ? 1 : 0;
+  }
+  EXPECT_GE(shaking, 15);
 }
 
 TEST(HeadMotionCue, AFaceThatIsLostIsNotComparedAcrossTheGap) {
@@ -258,27 +286,40 @@ TEST(HeadMotionCue, GatingIsReportedNotApplied) {
 TEST(HeadMotionFcl, TheDegreesAreTheLabelsMemberships) {
   // config/fuzzy/README.md's sanity table: HM 0 -> Shaking 1; 0.25 ->
   // 0.5/0.5/0; 0.5 -> Still 1; 0.9 -> Still 0.2, Nodding 0.8; 1 -> Nodding 1.
+  auto e = fuzzy::load_rule_base("", kRuleBase);
+  ASSERT_TRUE(e) << e.message();
+  const fuzzy::Engine& engine = e.value();
+  fuzzy::Workspace ws = engine.make_workspace();
+  const int shaking = engine.output_index("ShakingDegree"), still = engine.output_index("StillDegree"),
+            nodding = engine.output_index("NoddingDegree");
+  ASSERT_GE(std::min({shaking, still, nodding}), 0);
+  struct Row {
+    double hm, shaking, still, nodding;
+  };
+  for (const Row r :
+       {Row{0, 1, 0, 0}, Row{0.25, 0.5, 0.5, 0}, Row{0.5, 0, 1, 0}, Row{0.9, 0, 0.2, 0.8}, Row{1, 0, 0, 1}}) {
+    std::array<double, 3> out{};
+    engine.evaluate(std::span<const double>(&r.hm, 1), out, ws);
+    EXPECT_NEAR(out[static_cast<std::size_t>(shaking)], r.shaking, 1e-9) << r.hm;
+    EXPECT_NEAR(out[static_cast<std::size_t>(still)], r.still, 1e-9) << r.hm;
+    EXPECT_NEAR(out[static_cast<std::size_t>(nodding)], r.nodding, 1e-9) << r.hm;
+  }
+}
+
+TEST(HeadMotionCue, TheLabelIsTheLargestDegreeHeldByAMargin) {
   Rig r;
-  r.step(0, 0);
-  r.step(-6, 0);  // L: HM = 0
-  EXPECT_EQ(r.out.head_motion, static_cast<std::int8_t>(hal::HeadGesture::Shaking));
-  EXPECT_FLOAT_EQ(r.out.head_motion_hm, 0.f);
-  EXPECT_NEAR(r.out.head_motion_degree, 1.f, 1e-6f);
-  Rig n;
-  n.step(0, 0);
-  n.step(0, -6);  // U: HM = 1
-  EXPECT_EQ(n.out.head_motion, static_cast<std::int8_t>(hal::HeadGesture::Nodding));
-  EXPECT_NEAR(n.out.head_motion_degree, 1.f, 1e-6f);
-  // Then still (S, 0.5): 0.9 -> Nodding 0.8, Still 0.2; 0.82; 0.756; 0.7048 -> Still 0.5904.
-  n.step(0, -6);
-  EXPECT_NEAR(n.out.head_motion_hm, 0.9f, 1e-6f);
-  EXPECT_EQ(n.out.head_motion, static_cast<std::int8_t>(hal::HeadGesture::Nodding));
-  EXPECT_NEAR(n.out.head_motion_degree, 0.8f, 1e-5f);
-  n.step(0, -6);
-  n.step(0, -6);
-  EXPECT_EQ(n.out.head_motion, static_cast<std::int8_t>(hal::HeadGesture::Nodding));
-  EXPECT_NEAR(n.out.head_motion_degree, 0.512f, 1e-5f);
-  n.step(0, -6);
-  EXPECT_EQ(n.out.head_motion, static_cast<std::int8_t>(hal::HeadGesture::Still));
-  EXPECT_NEAR(n.out.head_motion_degree, 0.5904f, 1e-5f);
+  for (int i = 0; i < 30; ++i) r.step(0, wave(i, 8, 1.6));
+  ASSERT_EQ(r.out.head_motion, static_cast<std::int8_t>(hal::HeadGesture::Nodding));
+  EXPECT_NEAR(r.out.head_motion_degree, 2.f * r.out.head_motion_hm - 1.f, 1e-5f);  // Nodding's membership
+  // Then still: HM decays towards 0.5; Still takes over once its degree
+  // (2 - 2 HM) beats Nodding's (2 HM - 1) by 0.1, below HM = 0.725.
+  float prev = r.out.head_motion_hm;
+  for (int i = 0; i < 20 && r.out.head_motion != static_cast<std::int8_t>(hal::HeadGesture::Still); ++i) {
+    prev = r.out.head_motion_hm;
+    r.step(0, 0);
+  }
+  ASSERT_EQ(r.out.head_motion, static_cast<std::int8_t>(hal::HeadGesture::Still));
+  EXPECT_LT(r.out.head_motion_hm, 0.725f);
+  EXPECT_GE(prev, 0.725f);
+  EXPECT_NEAR(r.out.head_motion_degree, 2.f - 2.f * r.out.head_motion_hm, 1e-5f);
 }

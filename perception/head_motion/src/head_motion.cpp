@@ -250,10 +250,13 @@ void HeadMotionCue::start(int slot) noexcept {
   State& s = state_[static_cast<std::size_t>(slot)];
   s.have_prev = false;
   s.analysed = false;
+  s.last_direction = Direction::Still;
   s.hm = 0;
   s.face_px = 0;
   s.degree = {};
   s.label = hal::HeadGesture::Still;
+  s.steady_frames = 0;
+  s.missed = 0;
 }
 
 cv::Rect2f HeadMotionCue::crop_rect(cv::Point2f head, float face_px) const noexcept {
@@ -262,6 +265,27 @@ cv::Rect2f HeadMotionCue::crop_rect(cv::Point2f head, float face_px) const noexc
   const float w = kCentreWidth * face_px, h = kCentreHeight * face_px * b.face_height_m / b.face_width_m;
   const cv::Point2f c = head + cv::Point2f(0.f, below);
   return {c.x - 0.5f * w, c.y - 0.5f * h, w, h};
+}
+
+void HeadMotionCue::update(State& s, double hm_curr) noexcept {
+  const double alpha = setup_.smoothing.head_motion_alpha;
+  const bool was_analysed = s.analysed;
+  s.hm = s.analysed ? alpha * s.hm + (1.0 - alpha) * hm_curr : hm_curr;  // Eq. 4.5
+  s.analysed = true;
+  std::array<double, 8> out{};
+  const double in = s.hm;
+  const auto st = engine_->evaluate(std::span<const double>(&in, 1),
+                                    std::span<double>(out.data(), engine_->outputs().size()), ws_);
+  const bool ok = st == fuzzy::EvalStatus::ok || st == fuzzy::EvalStatus::clamped;
+  for (std::size_t k = 0; k < 3; ++k) s.degree[k] = ok ? out[static_cast<std::size_t>(output_[k])] : 0.0;
+  if (!was_analysed) s.label = hal::HeadGesture::Still;
+  // The largest degree, once it beats the published label's by the margin.
+  std::size_t best = 1;
+  for (const std::size_t k : {std::size_t{2}, std::size_t{0}})
+    if (s.degree[k] > s.degree[best]) best = k;
+  const auto held = static_cast<std::size_t>(s.label);
+  if (s.degree[best] > s.degree[held] + (was_analysed ? kLabelHysteresis : 0.0))
+    s.label = static_cast<hal::HeadGesture>(best);
 }
 
 void HeadMotionCue::process(const cues::CueFrame& frame, const cues::CuePerson& person) noexcept {
@@ -276,31 +300,37 @@ void HeadMotionCue::process(const cues::CueFrame& frame, const cues::CuePerson& 
   if (!outline || !frame.gray || !(now >= kMinFacePx) ||
       !gradient_crop(*frame.gray, crop_rect(*outline, s.face_px), cur)) {
     s.have_prev = false;  // the next crop starts over rather than compare across the gap
+    s.last_direction = Direction::Still;
+    // A face out of reach for longer than a moment is no motion seen: the
+    // gesture fades rather than being published for as long as it stays so.
+    if (s.analysed && ++s.missed > kMaxMissedFrames) update(s, hm_curr(Direction::Still));
     return;
   }
+  s.missed = 0;
   if (s.have_prev) {
     const Comparison c = compare(s.grad[static_cast<std::size_t>(s.current)], cur);
-    const double alpha = setup_.smoothing.head_motion_alpha;
-    const bool was_analysed = s.analysed;
-    s.hm = s.analysed ? alpha * s.hm + (1.0 - alpha) * hm_curr(c.direction) : hm_curr(c.direction);
-    s.analysed = true;
-    std::array<double, 8> out{};
-    const double in = s.hm;
-    const auto st = engine_->evaluate(std::span<const double>(&in, 1),
-                                      std::span<double>(out.data(), engine_->outputs().size()), ws_);
-    const bool ok = st == fuzzy::EvalStatus::ok || st == fuzzy::EvalStatus::clamped;
-    for (std::size_t k = 0; k < 3; ++k) s.degree[k] = ok ? out[static_cast<std::size_t>(output_[k])] : 0.0;
-    if (!was_analysed) s.label = hal::HeadGesture::Still;
-    // The largest degree, once it beats the published label's by the margin.
-    std::size_t best = 1;
-    for (const std::size_t k : {std::size_t{2}, std::size_t{0}})
-      if (s.degree[k] > s.degree[best]) best = k;
-    const auto held = static_cast<std::size_t>(s.label);
-    if (s.degree[best] > s.degree[held] + (was_analysed ? kLabelHysteresis : 0.0))
-      s.label = static_cast<hal::HeadGesture>(best);
+    // A one-pixel move that the last frame did not make too is the anchor's
+    // jitter (the silhouette's crown moves by a pixel or so from frame to
+    // frame, most of all while walking), not a gesture: a nod or shake moves
+    // the face the same way for several frames in a row, or by more.
+    const Direction seen = c.direction;
+    Direction dir = c.shift >= 2 || seen == s.last_direction ? seen : Direction::Still;
+    s.last_direction = seen;
+    // The thesis looks for gestures while the person stands (chapter 5:
+    // "whenever the person was standing still"): a walking head's silhouette
+    // lags its face by a varying pixel or two, always the same way, which
+    // reads as a shake. While the head moves in the image or changes size,
+    // and for a few frames after, every frame is S.
+    const float moved = std::hypot(outline->x - s.prev_anchor.x, outline->y - s.prev_anchor.y) / s.face_px;
+    const float grown = std::fabs(s.face_px - s.prev_face_px) / s.face_px;
+    s.steady_frames = moved > kWalkingFaceWidths || grown > kWalkingScale ? 0 : s.steady_frames + 1;
+    if (s.steady_frames < kSteadyFrames) dir = Direction::Still;
+    update(s, hm_curr(dir));
   }
   s.current = next;
   s.have_prev = true;
+  s.prev_anchor = *outline;
+  s.prev_face_px = s.face_px;
 }
 
 void HeadMotionCue::report(int slot, hal::Person& out) const noexcept {

@@ -61,6 +61,17 @@ using GradientImage = std::array<float, static_cast<std::size_t>(kGradW* kGradH)
 // comparisons.
 inline constexpr float kMinFacePx = 24.f;
 
+// A head that moved more than this between two frames (in face widths, or
+// in size) walks; gestures are looked for once it has stood for
+// kSteadyFrames. 0.05 face widths a frame is 0.13 m/s at 15 fps; a nod
+// moves the silhouette's anchor by under 0.03 (measured at 0.9 m).
+inline constexpr float kWalkingFaceWidths = 0.05f, kWalkingScale = 0.015f;
+inline constexpr int kSteadyFrames = 3;
+
+// Frames without a crop (no silhouette, face too small or off the image)
+// after which each frame counts as S, so a gesture is not published stale.
+inline constexpr int kMaxMissedFrames = 5;
+
 // A published label gives way to another only when that one's degree is
 // this much larger (beyond the thesis, which publishes the largest degree):
 // HM hovering at 0.75 would otherwise flicker between Still and Nodding,
@@ -125,7 +136,14 @@ class HeadMotionCue final : public cues::Cue {
     float face_px = 0;               // smoothed face width in the image
     std::array<double, 3> degree{};  // Shaking, Still, Nodding
     hal::HeadGesture label = hal::HeadGesture::Still;
+    Direction last_direction = Direction::Still;  // the last comparison's winner
+    cv::Point2f prev_anchor{};                    // the last crop's head centre
+    float prev_face_px = 0;
+    int steady_frames = 0;  // comparisons since the head last moved in the image
+    int missed = 0;         // frames in a row without a crop
   };
+  // Eq. 4.5 with this frame's HMcurr, HeadMotion.fcl, the published label.
+  void update(State& s, double hm_curr) noexcept;
   cues::CueSetup setup_;
   std::optional<fuzzy::Engine> engine_;
   fuzzy::Workspace ws_;
