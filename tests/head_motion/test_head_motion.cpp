@@ -173,11 +173,13 @@ TEST(HeadMotionCue, NotAnalysedUntilTwoCropsThenHmStartsAtTheFirstValue) {
   EXPECT_FLOAT_EQ(r.out.head_motion_degree, 1.f);
   r.step(0, 0);
   r.step(0, 0);    // three still comparisons: the head has stood long enough
-  r.step(0, -12);  // one U of 5 grid px: HM = 0.8 * 0.5 + 0.2 * 1
+  r.step(0, -12);  // up by 5 grid px, but a head that looks up once does not nod: S
+  EXPECT_FLOAT_EQ(r.out.head_motion_hm, 0.5f);
+  r.step(0, 0);  // and back down: D, HM = 0.8 * 0.5 + 0.2 * 1
   EXPECT_FLOAT_EQ(r.out.head_motion_hm, 0.6f);
-  r.step(0, -9);  // a one-grid-pixel move down after one up: jitter, S
+  r.step(0, -3);  // up by one grid pixel after a move down: jitter, S
   EXPECT_FLOAT_EQ(r.out.head_motion_hm, 0.58f);
-  r.step(0, -6);  // and the same move again: D
+  r.step(0, -6);  // and the same move again: U
   EXPECT_FLOAT_EQ(r.out.head_motion_hm, 0.664f);
   r.cue.start(0);
   r.cue.report(0, r.out);
@@ -235,6 +237,16 @@ TEST(HeadMotionCue, AWalkingHeadIsNotAnalysedEvenWhenItsSilhouetteLags) {
     shaking += r.out.head_motion == static_cast<std::int8_t>(hal::HeadGesture::Shaking) ? 1 : 0;
   }
   EXPECT_GE(shaking, 15);
+}
+
+TEST(HeadMotionCue, AHeadThatTurnsAwayDoesNotShake) {
+  // The face slides 4 px a frame one way inside a still head for a second.
+  Rig r;
+  for (int i = 0; i < 15; ++i) {
+    r.step(-4 * i, 0);
+    EXPECT_NE(r.out.head_motion, static_cast<std::int8_t>(hal::HeadGesture::Shaking)) << i;
+  }
+  EXPECT_GE(r.out.head_motion_hm, 0.5f);
 }
 
 TEST(HeadMotionCue, AFaceThatIsLostIsNotComparedAcrossTheGap) {

@@ -42,6 +42,17 @@ float sad(const GradientImage& prev, const GradientImage& cur, int dx, int dy) n
   return s;
 }
 
+Direction opposite(Direction d) noexcept {
+  switch (d) {
+    case Direction::Up: return Direction::Down;
+    case Direction::Down: return Direction::Up;
+    case Direction::Left: return Direction::Right;
+    case Direction::Right: return Direction::Left;
+    case Direction::Still: break;
+  }
+  return Direction::Still;
+}
+
 }  // namespace
 
 bool gradient_crop(const cv::Mat& gray, const cv::Rect2f& face, GradientImage& out) noexcept {
@@ -257,6 +268,7 @@ void HeadMotionCue::start(int slot) noexcept {
   s.label = hal::HeadGesture::Still;
   s.steady_frames = 0;
   s.missed = 0;
+  s.since.fill(kReversalFrames + 1);
 }
 
 cv::Rect2f HeadMotionCue::crop_rect(cv::Point2f head, float face_px) const noexcept {
@@ -325,6 +337,13 @@ void HeadMotionCue::process(const cues::CueFrame& frame, const cues::CuePerson& 
     const float grown = std::fabs(s.face_px - s.prev_face_px) / s.face_px;
     s.steady_frames = moved > kWalkingFaceWidths || grown > kWalkingScale ? 0 : s.steady_frames + 1;
     if (s.steady_frames < kSteadyFrames) dir = Direction::Still;
+    // A nod and a shake go back and forth; a head that turns away (or looks
+    // down) goes one way. A move counts once the opposite move on its axis
+    // was seen within the last kReversalFrames comparisons.
+    for (auto& age : s.since) age = std::min(age + 1, kReversalFrames + 1);
+    if (seen != Direction::Still) s.since[static_cast<std::size_t>(seen)] = 0;
+    if (dir != Direction::Still && s.since[static_cast<std::size_t>(opposite(dir))] > kReversalFrames)
+      dir = Direction::Still;
     update(s, hm_curr(dir));
   }
   s.current = next;

@@ -72,6 +72,11 @@ inline constexpr int kSteadyFrames = 3;
 // after which each frame counts as S, so a gesture is not published stale.
 inline constexpr int kMaxMissedFrames = 5;
 
+// A move counts when the opposite move was seen at most this many
+// comparisons before: a nod (1.6 Hz) or shake (1.3 Hz) turns back within 5-6
+// frames at 15 fps; a head turning away does not.
+inline constexpr int kReversalFrames = 10;
+
 // A published label gives way to another only when that one's degree is
 // this much larger (beyond the thesis, which publishes the largest degree):
 // HM hovering at 0.75 would otherwise flicker between Still and Nodding,
@@ -139,8 +144,9 @@ class HeadMotionCue final : public cues::Cue {
     Direction last_direction = Direction::Still;  // the last comparison's winner
     cv::Point2f prev_anchor{};                    // the last crop's head centre
     float prev_face_px = 0;
-    int steady_frames = 0;  // comparisons since the head last moved in the image
-    int missed = 0;         // frames in a row without a crop
+    int steady_frames = 0;       // comparisons since the head last moved in the image
+    int missed = 0;              // frames in a row without a crop
+    std::array<int, 5> since{};  // comparisons since each Direction was last seen
   };
   // Eq. 4.5 with this frame's HMcurr, HeadMotion.fcl, the published label.
   void update(State& s, double hm_curr) noexcept;
