@@ -21,7 +21,15 @@
 //   approaching or leaving: the crop is resampled to a fixed size from the
 //     track's depth (smoothed), so the face keeps its size in the grid;
 //   a track that loses its face (too small, off the image) compares nothing,
-//     and the next crop is not compared across the gap.
+//     and the next crop is not compared across the gap;
+//   what still moves the face within the silhouette without a gesture, each
+//     a rule on the winning direction before Eq. 4.4 (else it is S): the
+//     anchor's jitter (a one-pixel move not repeated), a walking head's lag
+//     behind its silhouette (no gestures until the head has stood for
+//     kSteadyFrames, as the thesis analyses people standing still), a head
+//     turning away or looking down (a move counts only once the opposite
+//     move was seen within kReversalFrames);
+//   HM hovering at a label's border: the label is held by a margin.
 #pragma once
 
 #include <array>
