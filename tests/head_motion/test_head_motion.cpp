@@ -54,6 +54,7 @@ struct Rig {
   perception::Track track;
   hal::Person out;
   cv::Mat tex = texture(7), gray, depth, foreground;
+  float base_y = 100.f;  // the head centre's row at rest
 
   Rig() {
     setup.calib = hal::StereoCalibration::ideal(cv::Size(kW, kH), 400.0, 0.12);
@@ -84,8 +85,8 @@ struct Rig {
   void step(int dx, int dy, float hx = 0.f, float hy = 0.f) {
     frame_of(tex, dx, dy, gray);
     // The tracker follows the face's features; the silhouette, the head.
-    track.head_px = {160.f + hx + 0.5f * static_cast<float>(dx - hx), 100.f + hy + 0.5f * static_cast<float>(dy - hy)};
-    silhouette({160.f + hx, 100.f + hy});
+    track.head_px = {160.f + hx + 0.5f * static_cast<float>(dx - hx), base_y + hy + 0.5f * static_cast<float>(dy - hy)};
+    silhouette({160.f + hx, base_y + hy});
     cues::CueFrame f;
     f.gray = &gray;
     f.depth = &depth;
@@ -247,6 +248,23 @@ TEST(HeadMotionCue, AHeadThatTurnsAwayDoesNotShake) {
     EXPECT_NE(r.out.head_motion, static_cast<std::int8_t>(hal::HeadGesture::Shaking)) << i;
   }
   EXPECT_GE(r.out.head_motion_hm, 0.5f);
+}
+
+TEST(HeadMotionCue, AHeadCutByTheImagesTopStillNods) {
+  // The head centre 30 px from the top: its crown (54 px above) is outside
+  // the image, so the cue keeps the head's row and centres its columns.
+  Rig r;
+  r.base_y = 30.f;
+  r.step(0, 0);
+  int nodding = 0;
+  for (int i = 0; i < 30; ++i) {
+    r.step(0, wave(i, 8, 1.6));
+    nodding += r.out.head_motion == static_cast<std::int8_t>(hal::HeadGesture::Nodding) ? 1 : 0;
+  }
+  EXPECT_GE(nodding, 15);
+  // It walks off sideways, then stands: still.
+  for (int i = 1; i <= 20; ++i) r.step(i < 10 ? 5 * i : 45, 0, static_cast<float>(i < 10 ? 5 * i : 45), 0.f);
+  EXPECT_EQ(r.out.head_motion, static_cast<std::int8_t>(hal::HeadGesture::Still));
 }
 
 TEST(HeadMotionCue, AFaceThatIsLostIsNotComparedAcrossTheGap) {

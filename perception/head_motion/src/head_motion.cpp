@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <string>
 
 #include "rapport/perception/fuzzy/fcl.hpp"
@@ -196,8 +197,21 @@ std::optional<cv::Point2f> silhouette_anchor(const cues::CueFrame& frame, cv::Po
   const float need = 0.5f * w;
   float unused = 0.f;
   int above = row(y0, unused);
-  if (static_cast<float>(above) >= need) return std::nullopt;  // the head starts above the search
   float crown = -1.f;
+  if (static_cast<float>(above) >= need) {
+    // The head starts above the search: above the image (a near person, a
+    // low camera), or the guess is far too low. The image's top edge is no
+    // crown; the columns still centre the head, the row is left unknown (NaN).
+    if (y0 > 0) return std::nullopt;
+    float sum_x = 0.f;
+    int n = 0;
+    const int r1 = std::min(y1, static_cast<int>(guess.y + 0.3f * h));
+    for (int y = 0; y <= r1; ++y) n += row(y, sum_x);
+    if (static_cast<float>(n) < 0.35f * w * static_cast<float>(r1 + 1)) return std::nullopt;
+    const float x = sum_x / static_cast<float>(n);
+    if (std::fabs(x - guess.x) > 0.5f * w) return std::nullopt;
+    return cv::Point2f(x, std::numeric_limits<float>::quiet_NaN());
+  }
   for (int y = y0 + 1; y < y1; ++y) {
     const int n = row(y, unused);
     if (static_cast<float>(n) >= need) {
@@ -307,8 +321,17 @@ void HeadMotionCue::process(const cues::CueFrame& frame, const cues::CuePerson& 
   s.face_px = s.face_px > 0.f ? kFaceSizeSmoothing * s.face_px + (1.f - kFaceSizeSmoothing) * now : now;
   const int next = 1 - s.current;
   GradientImage& cur = s.grad[static_cast<std::size_t>(next)];
-  const std::optional<cv::Point2f> outline = silhouette_anchor(frame, t.head_px, t.depth_m, t.label, setup_.body,
-                                                               setup_.calib);
+  std::optional<cv::Point2f> outline = silhouette_anchor(frame, t.head_px, t.depth_m, t.label, setup_.body,
+                                                         setup_.calib);
+  if (outline && std::isnan(outline->y)) {
+    // The crown is above the image: the head keeps last frame's row while it
+    // stands (a standing head does not rise or sink), and takes the tracker's
+    // (which follows the face, so a nod would move it) when it walks, when
+    // gestures are not read anyway.
+    const bool steady = s.have_prev && std::fabs(outline->x - s.prev_anchor.x) <= kWalkingFaceWidths * s.face_px &&
+                        std::fabs(s.face_px - s.prev_face_px) <= kWalkingScale * s.face_px;
+    outline->y = steady ? s.prev_anchor.y : t.head_px.y;
+  }
   if (!outline || !frame.gray || !(now >= kMinFacePx) ||
       !gradient_crop(*frame.gray, crop_rect(*outline, s.face_px), cur)) {
     s.have_prev = false;  // the next crop starts over rather than compare across the gap

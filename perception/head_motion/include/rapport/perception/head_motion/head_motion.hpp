@@ -124,7 +124,8 @@ double hm_curr(Direction d) noexcept;
 // span half a head width) half a head height above it, and the mean column
 // of the person's pixels in the head's rows. A person's pixel is foreground,
 // at the face's depth (or unmatched) and not another person's in the
-// occlusion map (label 0 or `self`). Empty when the silhouette is not a head.
+// occlusion map (label 0 or `self`). Empty when the silhouette is not a head;
+// y is NaN when the head reaches above the image (no crown to see).
 std::optional<cv::Point2f> silhouette_anchor(const cues::CueFrame& frame, cv::Point2f guess, float face_depth_m,
                                              std::uint8_t self, const BodyModel& body,
                                              const hal::StereoCalibration& calib) noexcept;
