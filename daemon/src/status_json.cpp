@@ -105,7 +105,43 @@ ojson person_json(const hal::Person& p) {
   j["amount_non_occluded"] = rounded(1.f - p.occluded_fraction, 1000.0);
   j["attention"] = rounded(p.attention, 1000.0);
   j["interest"] = rounded(p.interest, 1000.0);
+  j["engagement"] = hal::to_string(p.engagement);
+  j["engagement_value"] = rounded(p.engagement_value, 1000.0);
   j["human_response"] = rounded(p.human_response, 1000.0);
+  return j;
+}
+
+ojson activity_json(const perception::scores::Activity& a) {
+  ojson j = ojson::object();
+  j[protocol::key::kClass] = protocol::cls::kActivity;
+  j["active"] = a.running();
+  if (!a.started()) {
+    j["name"] = nullptr;
+    return j;
+  }
+  j["name"] = std::string(a.name());
+  j["start_sequence"] = a.start_sequence();
+  j["start_time"] = iso8601_utc(a.start_wall_ns());
+  if (a.running()) {
+    j["stop_sequence"] = nullptr;
+    j["stop_time"] = nullptr;
+  } else {
+    j["stop_sequence"] = a.stop_sequence();
+    j["stop_time"] = iso8601_utc(a.stop_wall_ns());
+  }
+  j["frames"] = a.frames();
+  j["overflow"] = a.overflow();
+  ojson people = ojson::array();
+  for (const perception::scores::HrStats& s : a.people()) {
+    people.push_back({{"id", s.id},
+                      {"frames", s.frames},
+                      {"ghr", std::round(s.ghr * 1000.0) / 1000.0},
+                      {"mean", std::round(s.mean() * 1000.0) / 1000.0},
+                      {"sd", std::round(s.sd() * 1000.0) / 1000.0},
+                      {"max", std::round(s.max * 1000.0) / 1000.0},
+                      {"min", std::round(s.min * 1000.0) / 1000.0}});
+  }
+  j["people"] = std::move(people);
   return j;
 }
 

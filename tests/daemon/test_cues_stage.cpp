@@ -170,7 +170,7 @@ TEST_P(ShippedCues, FillThePeople) {
   const daemon::StatusSnapshot s = run(c, cues::cue_table());
   ASSERT_EQ(s.people.count, 2);
   EXPECT_LE(s.totals.cue_skips * 50, s.totals.cue_runs);
-  EXPECT_GT(s.totals.cue_runs, 4u * 150u);  // four cues, two people over most of 220 frames
+  EXPECT_GT(s.totals.cue_runs, 6u * 150u);  // six cues, two people over most of 220 frames
   scores::ScoreSystems systems;
   ASSERT_TRUE(systems.init(""));
   for (const hal::Person& p : s.people.view()) {

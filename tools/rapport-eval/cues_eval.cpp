@@ -33,6 +33,10 @@ void CuesCounts::add(const CuesCounts& o) {
   non_occluded_abs_sum += o.non_occluded_abs_sum;
   top_frames += o.top_frames;
   top_agree += o.top_agree;
+  ghr_pairs += o.ghr_pairs;
+  ghr_abs_sum += o.ghr_abs_sum;
+  arms.add(o.arms);
+  cues_ms.insert(cues_ms.end(), o.cues_ms.begin(), o.cues_ms.end());
   head_motion.add(o.head_motion);
 }
 
@@ -113,6 +117,41 @@ void score_scores(const hal::People& people, const hal::FrameTruth& truth, const
   c.top_agree += mine == top ? 1 : 0;
 }
 
+// Unbounded, keeping the Cues stage's last duration.
+class CuesTiming : public perc::UnboundedBudget {
+ public:
+  std::int64_t end(Part part, int index) noexcept override {
+    const std::int64_t ns = UnboundedBudget::end(part, index);
+    if (part == Part::Cues) cues_ns = ns;
+    return ns;
+  }
+  std::int64_t cues_ns = 0;
+};
+
+double p99(std::vector<double> v) {
+  if (v.empty()) return std::numeric_limits<double>::quiet_NaN();
+  std::sort(v.begin(), v.end());
+  return v[static_cast<std::size_t>(0.99 * static_cast<double>(v.size() - 1))];
+}
+
+// Sums of HR per activity and truth person, published and oracle, over the
+// frames the person was published and matched in.
+struct GhrSums {
+  std::array<double, hal::kMaxTruthPeople> published{}, oracle{};
+  std::array<std::int64_t, hal::kMaxTruthPeople> frames{};
+};
+
+void add_ghr(const hal::People& people, const hal::FrameTruth& truth, const ScoreOracle& oracle, GhrSums& g) {
+  for (const hal::Person& p : people.view()) {
+    const int t = person_at({p.head_px[0], p.head_px[1]}, truth);
+    if (t < 0 || !oracle.at(t).valid) continue;
+    const auto k = static_cast<std::size_t>(t);
+    g.published[k] += static_cast<double>(p.human_response);
+    g.oracle[k] += oracle.at(t).response.hr;
+    ++g.frames[k];
+  }
+}
+
 ojson num(double v, double scale = 1000.0) {
   return std::isfinite(v) ? ojson(std::round(v * scale) / scale) : ojson(nullptr);
 }
@@ -138,13 +177,14 @@ Result<CuesCounts> evaluate_cues(const std::string& path, const CuesOptions& opt
   ScoreOracle oracle;
   if (Status s = oracle.init(cfg.detection.fuzzy_dir, cfg.cues.smoothing); !s)
     return R::error(path + ": the oracle: " + s.message());
-  perc::UnboundedBudget budget;
+  CuesTiming budget;
   hal::StereoFrame frame;
   frame.allocate(calib.image_size, true);
   CuesCounts c;
   HeadMotionScorer head_motion(sc.value().fps);
   c.genki_faces = sc.value().faces.source == syn::FaceSource::Genki;
   const int n = opt.max_frames > 0 ? std::min(opt.max_frames, sc.value().frame_count()) : sc.value().frame_count();
+  std::vector<GhrSums> ghr(sc.value().activities.size());
   for (int i = 0; i < n; ++i) {
     if (src.render(static_cast<std::uint64_t>(i), frame) != hal::GrabStatus::Ok)
       return R::error(path + ": rendering failed at frame " + std::to_string(i));
@@ -154,6 +194,21 @@ Result<CuesCounts> evaluate_cues(const std::string& path, const CuesOptions& opt
     oracle.update(frame.truth, calib);
     score_scores(r.people, frame.truth, oracle, c);
     head_motion.update(r.people, frame.truth);
+    score_arms(r.people, frame.truth, calib, c.arms);
+    if (r.people.count > 0) c.cues_ms.push_back(static_cast<double>(budget.cues_ns) / 1e6);
+    const double t = sc.value().time_of(static_cast<std::uint64_t>(i));
+    for (std::size_t a = 0; a < ghr.size(); ++a) {
+      const syn::ActivitySpec& act = sc.value().activities[a];
+      if (t >= act.start_s && t < act.stop_s) add_ghr(r.people, frame.truth, oracle, ghr[a]);
+    }
+  }
+  for (const GhrSums& g : ghr) {
+    for (std::size_t k = 0; k < g.frames.size(); ++k) {
+      if (g.frames[k] == 0) continue;
+      const double f = static_cast<double>(g.frames[k]);
+      c.ghr_abs_sum += std::fabs(g.published[k] / f - g.oracle[k] / f);
+      ++c.ghr_pairs;
+    }
   }
   c.head_motion = head_motion.counts();
   return c;
@@ -177,27 +232,31 @@ ojson to_json(const CuesCounts& c) {
   j["hr_mae"] = num(ratio(c.hr_abs_sum, scored));
   j["top_person_frames"] = c.top_frames;
   j["top_person_agreement"] = num(ratio(static_cast<double>(c.top_agree), static_cast<double>(c.top_frames)));
+  add_json(c.arms, j);
+  j["ghr_pairs"] = c.ghr_pairs;
+  j["ghr_abs_error"] = num(ratio(c.ghr_abs_sum, static_cast<double>(c.ghr_pairs)));
+  j["cues_ms_p99"] = num(p99(c.cues_ms));
   head_motion_json(c.head_motion, j);
   return j;
 }
 
 void print_cues_header() {
-  std::printf("%-24s %-10s %7s %7s %6s %9s %8s %8s %8s %8s %8s %8s %9s", "scenario", "faces", "frames", "matched",
-              "unseen", "pose acc", "yaw MAE", "pitch", "smile", "nonocc", "interest", "HR MAE", "top (n)");
+  std::printf("%-24s %-10s %7s %7s %6s %9s %8s %8s %8s %8s %8s %8s %9s %9s", "scenario", "faces", "frames", "matched",
+              "unseen", "pose acc", "yaw MAE", "pitch", "smile", "nonocc", "interest", "HR MAE", "top (n)", "arms (n)");
   print_head_motion_header();
 }
 
 void print_cues_row(const std::string& name, const CuesCounts& c) {
   const double seen = static_cast<double>(c.seen());
   const double scored = static_cast<double>(c.scored);
-  std::printf("%-24s %-10s %7lld %7lld %6lld %9.3f %8.2f %8.2f %8.3f %8.3f %8.3f %8.3f %5.3f (%lld)", name.c_str(),
-              c.genki_faces ? "genki" : "procedural", static_cast<long long>(c.frames),
-              static_cast<long long>(c.matched), static_cast<long long>(c.unseen),
-              ratio(static_cast<double>(c.pose_right()), static_cast<double>(c.matched)), ratio(c.yaw_abs_sum, seen),
-              ratio(c.pitch_abs_sum, seen), ratio(static_cast<double>(c.smile_right), seen),
-              ratio(c.non_occluded_abs_sum, scored), ratio(c.interest_abs_sum, scored), ratio(c.hr_abs_sum, scored),
-              ratio(static_cast<double>(c.top_agree), static_cast<double>(c.top_frames)),
-              static_cast<long long>(c.top_frames));
+  std::printf(
+      "%-24s %-10s %7lld %7lld %6lld %9.3f %8.2f %8.2f %8.3f %8.3f %8.3f %8.3f %5.3f (%lld) %5.3f (%lld)", name.c_str(),
+      c.genki_faces ? "genki" : "procedural", static_cast<long long>(c.frames), static_cast<long long>(c.matched),
+      static_cast<long long>(c.unseen), ratio(static_cast<double>(c.pose_right()), static_cast<double>(c.matched)),
+      ratio(c.yaw_abs_sum, seen), ratio(c.pitch_abs_sum, seen), ratio(static_cast<double>(c.smile_right), seen),
+      ratio(c.non_occluded_abs_sum, scored), ratio(c.interest_abs_sum, scored), ratio(c.hr_abs_sum, scored),
+      ratio(static_cast<double>(c.top_agree), static_cast<double>(c.top_frames)), static_cast<long long>(c.top_frames),
+      ratio(static_cast<double>(c.arms.right), static_cast<double>(c.arms.arms)), static_cast<long long>(c.arms.arms));
   print_head_motion_columns(c.head_motion);
 }
 

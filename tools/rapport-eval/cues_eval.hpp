@@ -14,16 +14,18 @@
 // The scores: each published person matched to any in-view truth person
 // (the nearest head) is compared with the oracle's interest and HR for that
 // person (score_oracle.hpp), and AmountNonOccluded with the truth's visible
-// fraction.
+// fraction. GHR per [[activity]] of the scenario likewise (ghr_abs_error).
 #pragma once
 
 #include <array>
 #include <cstdint>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
+#include "arms_eval.hpp"
 #include "head_motion_eval.hpp"
 #include "rapport/daemon/config.hpp"
 #include "rapport/hal/status.hpp"
@@ -55,7 +57,15 @@ struct CuesCounts {
   // than kTopGap at the top, and those where the published HR has the same
   // person on top.
   std::int64_t top_frames = 0, top_agree = 0;
+  ArmsCounts arms;               // arms_eval.hpp
   HeadMotionCounts head_motion;  // head_motion_eval.hpp
+  // GHR over the scenario's [[activity]]s: per activity and truth person,
+  // the mean published HR (GHR/N) against the oracle's over the same
+  // frames (those the person was published and matched in).
+  std::int64_t ghr_pairs = 0;
+  double ghr_abs_sum = 0;
+  // The Cues stage's time per frame with people, ms (unbounded, one core).
+  std::vector<double> cues_ms;
 
   void add(const CuesCounts& o);
   std::int64_t pose_right() const noexcept;

@@ -143,9 +143,9 @@ char arm_letter(const ojson& arms, const char* side) {
 
 std::string render_people(const ojson& people) {
   if (!people.is_array() || people.empty()) return "no people\n";
-  std::string o = fmt("%4s %7s %7s %20s %11s %5s %5s %6s %4s %6s %6s %5s %5s %5s %4s %5s %5s %7s %5s %8s %5s\n", "id",
-                      "dist_m", "angle", "position_m (x,y,z)", "head_px", "conf", "occl", "age", "pose", "yaw", "pitch",
-                      "smile", "AFF", "AS", "arms", "AD", "AI", "head", "att", "interest", "HR");
+  std::string o = fmt("%4s %7s %7s %20s %11s %5s %5s %6s %4s %6s %6s %5s %5s %5s %4s %5s %5s %7s %5s %8s %11s %5s\n",
+                      "id", "dist_m", "angle", "position_m (x,y,z)", "head_px", "conf", "occl", "age", "pose", "yaw",
+                      "pitch", "smile", "AFF", "AS", "arms", "AD", "AI", "head", "att", "interest", "engagement", "HR");
   for (const ojson& p : people) {
     const ojson& pos = field(p, "position_m");
     const ojson& head = field(p, "head_px");
@@ -157,15 +157,34 @@ std::string render_people(const ojson& people) {
     const std::string gesture = motion.is_object() ? str(motion, "gesture") : "-";
     o += fmt(
         "%4lld %7.2f %7.1f %20s %11s %5.2f %5.2f %6llu %4s %6.1f %6.1f %5.2f %5.2f %5.2f %4s %5.2f %5.2f %7s %5.2f %8.2f "
-        "%5.2f\n",
+        "%11s %5.2f\n",
         static_cast<long long>(num(p, "id")), num(p, "distance_m"), num(p, "angle_deg"),
         fmt("%.2f,%.2f,%.2f", at(pos, 0), at(pos, 1), at(pos, 2)).c_str(),
         fmt("%.0f,%.0f", at(head, 0), at(head, 1)).c_str(), num(p, "confidence"), num(p, "occluded_fraction"),
         count(p, "age_frames"), pose.empty() ? "-" : pose.c_str(), num(p, "yaw_deg"), num(p, "pitch_deg"),
         num(p, "smile"), num(p, "average_frontal_face"), num(p, "average_smile"),
         fmt("%c/%c", arm_letter(arms, "left"), arm_letter(arms, "right")).c_str(), num(p, "attention_demand"),
-        num(p, "arms_information"), gesture.c_str(), num(p, "attention"), num(p, "interest"), num(p, "human_response"));
+        num(p, "arms_information"), gesture.c_str(), num(p, "attention"), num(p, "interest"),
+        str(p, "engagement").c_str(), num(p, "human_response"));
   }
+  return o;
+}
+
+std::string render_activity(const ojson& a) {
+  const ojson& name = field(a, "name");
+  if (!name.is_string()) return "no activity yet\n";
+  const bool active = field(a, "active").is_boolean() && field(a, "active").get<bool>();
+  std::string o = fmt("activity %s: %s, %llu frames from sequence %llu%s\n", name.get<std::string>().c_str(),
+                      active ? "running" : "ended", count(a, "frames"), count(a, "start_sequence"),
+                      active ? "" : fmt(" to %llu", count(a, "stop_sequence")).c_str());
+  if (count(a, "overflow") > 0)
+    o += fmt("%llu person-frames not counted (more people than it holds)\n", count(a, "overflow"));
+  o += fmt("%4s %7s %8s %6s %6s %6s %6s\n", "id", "frames", "GHR", "mean", "sd", "max", "min");
+  const ojson& people = field(a, "people");
+  if (people.is_array())
+    for (const ojson& p : people)
+      o += fmt("%4lld %7llu %8.3f %6.3f %6.3f %6.3f %6.3f\n", static_cast<long long>(num(p, "id")), count(p, "frames"),
+               num(p, "ghr"), num(p, "mean"), num(p, "sd"), num(p, "max"), num(p, "min"));
   return o;
 }
 
