@@ -37,6 +37,7 @@ void CuesCounts::add(const CuesCounts& o) {
   ghr_abs_sum += o.ghr_abs_sum;
   arms.add(o.arms);
   cues_ms.insert(cues_ms.end(), o.cues_ms.begin(), o.cues_ms.end());
+  head_motion.add(o.head_motion);
 }
 
 std::int64_t CuesCounts::pose_right() const noexcept { return confusion[0][0] + confusion[1][1] + confusion[2][2]; }
@@ -180,6 +181,7 @@ Result<CuesCounts> evaluate_cues(const std::string& path, const CuesOptions& opt
   hal::StereoFrame frame;
   frame.allocate(calib.image_size, true);
   CuesCounts c;
+  HeadMotionScorer head_motion(sc.value().fps);
   c.genki_faces = sc.value().faces.source == syn::FaceSource::Genki;
   const int n = opt.max_frames > 0 ? std::min(opt.max_frames, sc.value().frame_count()) : sc.value().frame_count();
   std::vector<GhrSums> ghr(sc.value().activities.size());
@@ -191,6 +193,7 @@ Result<CuesCounts> evaluate_cues(const std::string& path, const CuesOptions& opt
     score(r.people, frame.truth, calib, c);
     oracle.update(frame.truth, calib);
     score_scores(r.people, frame.truth, oracle, c);
+    head_motion.update(r.people, frame.truth);
     score_arms(r.people, frame.truth, calib, c.arms);
     if (r.people.count > 0) c.cues_ms.push_back(static_cast<double>(budget.cues_ns) / 1e6);
     const double t = sc.value().time_of(static_cast<std::uint64_t>(i));
@@ -207,6 +210,7 @@ Result<CuesCounts> evaluate_cues(const std::string& path, const CuesOptions& opt
       ++c.ghr_pairs;
     }
   }
+  c.head_motion = head_motion.counts();
   return c;
 }
 
@@ -232,27 +236,28 @@ ojson to_json(const CuesCounts& c) {
   j["ghr_pairs"] = c.ghr_pairs;
   j["ghr_abs_error"] = num(ratio(c.ghr_abs_sum, static_cast<double>(c.ghr_pairs)));
   j["cues_ms_p99"] = num(p99(c.cues_ms));
+  head_motion_json(c.head_motion, j);
   return j;
 }
 
 void print_cues_header() {
-  std::printf("%-24s %-10s %7s %7s %6s %9s %8s %8s %8s %8s %8s %8s %9s %9s\n", "scenario", "faces", "frames", "matched",
+  std::printf("%-24s %-10s %7s %7s %6s %9s %8s %8s %8s %8s %8s %8s %9s %9s", "scenario", "faces", "frames", "matched",
               "unseen", "pose acc", "yaw MAE", "pitch", "smile", "nonocc", "interest", "HR MAE", "top (n)", "arms (n)");
+  print_head_motion_header();
 }
 
 void print_cues_row(const std::string& name, const CuesCounts& c) {
   const double seen = static_cast<double>(c.seen());
   const double scored = static_cast<double>(c.scored);
-  std::printf("%-24s %-10s %7lld %7lld %6lld %9.3f %8.2f %8.2f %8.3f %8.3f %8.3f %8.3f %5.3f (%lld) %5.3f (%lld)\n",
-              name.c_str(), c.genki_faces ? "genki" : "procedural", static_cast<long long>(c.frames),
-              static_cast<long long>(c.matched), static_cast<long long>(c.unseen),
-              ratio(static_cast<double>(c.pose_right()), static_cast<double>(c.matched)), ratio(c.yaw_abs_sum, seen),
-              ratio(c.pitch_abs_sum, seen), ratio(static_cast<double>(c.smile_right), seen),
-              ratio(c.non_occluded_abs_sum, scored), ratio(c.interest_abs_sum, scored), ratio(c.hr_abs_sum, scored),
-              ratio(static_cast<double>(c.top_agree), static_cast<double>(c.top_frames)),
-              static_cast<long long>(c.top_frames),
-              ratio(static_cast<double>(c.arms.right), static_cast<double>(c.arms.arms)),
-              static_cast<long long>(c.arms.arms));
+  std::printf(
+      "%-24s %-10s %7lld %7lld %6lld %9.3f %8.2f %8.2f %8.3f %8.3f %8.3f %8.3f %5.3f (%lld) %5.3f (%lld)", name.c_str(),
+      c.genki_faces ? "genki" : "procedural", static_cast<long long>(c.frames), static_cast<long long>(c.matched),
+      static_cast<long long>(c.unseen), ratio(static_cast<double>(c.pose_right()), static_cast<double>(c.matched)),
+      ratio(c.yaw_abs_sum, seen), ratio(c.pitch_abs_sum, seen), ratio(static_cast<double>(c.smile_right), seen),
+      ratio(c.non_occluded_abs_sum, scored), ratio(c.interest_abs_sum, scored), ratio(c.hr_abs_sum, scored),
+      ratio(static_cast<double>(c.top_agree), static_cast<double>(c.top_frames)), static_cast<long long>(c.top_frames),
+      ratio(static_cast<double>(c.arms.right), static_cast<double>(c.arms.arms)), static_cast<long long>(c.arms.arms));
+  print_head_motion_columns(c.head_motion);
 }
 
 }  // namespace rapport::eval

@@ -26,6 +26,7 @@
 #include <nlohmann/json.hpp>
 
 #include "arms_eval.hpp"
+#include "head_motion_eval.hpp"
 #include "rapport/daemon/config.hpp"
 #include "rapport/hal/status.hpp"
 
@@ -56,7 +57,8 @@ struct CuesCounts {
   // than kTopGap at the top, and those where the published HR has the same
   // person on top.
   std::int64_t top_frames = 0, top_agree = 0;
-  ArmsCounts arms;  // arms_eval.hpp
+  ArmsCounts arms;               // arms_eval.hpp
+  HeadMotionCounts head_motion;  // head_motion_eval.hpp
   // GHR over the scenario's [[activity]]s: per activity and truth person,
   // the mean published HR (GHR/N) against the oracle's over the same
   // frames (those the person was published and matched in).

@@ -5,6 +5,7 @@
 #include "rapport/perception/arms/arms_cue.hpp"
 #include "rapport/perception/engagement/engagement_cue.hpp"
 #include "rapport/perception/face/face_cue.hpp"
+#include "rapport/perception/head_motion/head_motion.hpp"
 #include "rapport/perception/scores/score_cues.hpp"
 
 namespace rapport::perception::cues {
@@ -15,9 +16,10 @@ namespace {
 // it reads. The gestures (arms, head motion) go after interest, on which
 // they may be gated (cues::gestures_gated), and before human_response,
 // which reads the arms.
-constexpr std::array<CueEntry, 5> kCues{{
+constexpr std::array<CueEntry, 6> kCues{{
     {"face", &make_cue<face::FaceCue>},
     {"interest", &make_cue<scores::InterestCue>},
+    {"head_motion", &make_cue<head_motion::HeadMotionCue>},
     {"engagement", &make_cue<engagement::EngagementCue>},
     {"arms", &make_cue<arms::ArmsCue>},
     {"human_response", &make_cue<scores::HumanResponseCue>},
