@@ -113,10 +113,10 @@ TEST(StatusExplain, EachSystemsInputsFiredRulesAndOutputsForOnePerson) {
   EXPECT_EQ(ask(R"(?EXPLAIN={"id":"five"};)")["class"], "ERROR");
   const auto missing = ask(R"(?EXPLAIN={"id":6};)");
   EXPECT_EQ(missing["class"], "ERROR");
-  EXPECT_NE(missing["message"].get<std::string>().find("no person 6"), std::string::npos);
+  EXPECT_NE(missing["message"].get<std::string>().find("no person 6"), std::string::npos) << missing.dump();
 
   const auto e = ask(R"(?EXPLAIN={"id":5};)");
-  ASSERT_EQ(e["class"], "EXPLAIN");
+  ASSERT_EQ(e["class"], "EXPLAIN") << e.dump();
   EXPECT_EQ(e["id"], 5);
   EXPECT_EQ(e["sequence"], 77);
   std::vector<std::string> names;
