@@ -220,7 +220,7 @@ ojson to_json(const CuesCounts& c) {
   j["frames"] = c.frames;
   j["matched"] = c.matched;
   j["unseen"] = c.unseen;
-  j["pose_accuracy"] = num(ratio(static_cast<double>(c.pose_right()), static_cast<double>(c.matched)));
+  j["head_pose_accuracy"] = num(ratio(static_cast<double>(c.pose_right()), static_cast<double>(c.matched)));
   j["confusion"] = c.confusion;
   j["yaw_mae_deg"] = num(ratio(c.yaw_abs_sum, static_cast<double>(c.seen())), 100.0);
   j["pitch_mae_deg"] = num(ratio(c.pitch_abs_sum, static_cast<double>(c.seen())), 100.0);
