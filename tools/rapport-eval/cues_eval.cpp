@@ -117,17 +117,6 @@ void score_scores(const hal::People& people, const hal::FrameTruth& truth, const
   c.top_agree += mine == top ? 1 : 0;
 }
 
-// Unbounded, keeping the Cues stage's last duration.
-class CuesTiming : public perc::UnboundedBudget {
- public:
-  std::int64_t end(Part part, int index) noexcept override {
-    const std::int64_t ns = UnboundedBudget::end(part, index);
-    if (part == Part::Cues) cues_ns = ns;
-    return ns;
-  }
-  std::int64_t cues_ns = 0;
-};
-
 double p99(std::vector<double> v) {
   if (v.empty()) return std::numeric_limits<double>::quiet_NaN();
   std::sort(v.begin(), v.end());
@@ -177,7 +166,7 @@ Result<CuesCounts> evaluate_cues(const std::string& path, const CuesOptions& opt
   ScoreOracle oracle;
   if (Status s = oracle.init(cfg.detection.fuzzy_dir, cfg.cues.smoothing); !s)
     return R::error(path + ": the oracle: " + s.message());
-  CuesTiming budget;
+  perc::UnboundedBudget budget;
   hal::StereoFrame frame;
   frame.allocate(calib.image_size, true);
   CuesCounts c;
@@ -195,7 +184,8 @@ Result<CuesCounts> evaluate_cues(const std::string& path, const CuesOptions& opt
     score_scores(r.people, frame.truth, oracle, c);
     head_motion.update(r.people, frame.truth);
     score_arms(r.people, frame.truth, calib, c.arms);
-    if (r.people.count > 0) c.cues_ms.push_back(static_cast<double>(budget.cues_ns) / 1e6);
+    if (r.people.count > 0)
+      c.cues_ms.push_back(static_cast<double>(budget.last_ns(perc::FrameBudget::Part::Cues)) / 1e6);
     const double t = sc.value().time_of(static_cast<std::uint64_t>(i));
     for (std::size_t a = 0; a < ghr.size(); ++a) {
       const syn::ActivitySpec& act = sc.value().activities[a];

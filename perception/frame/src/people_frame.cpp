@@ -23,7 +23,11 @@ Result<PeopleRuleBases> load_people_rule_bases(const std::string& dir) {
 }
 
 void UnboundedBudget::begin(Part, int) noexcept { start_ns_ = hal::mono_ns(); }
-std::int64_t UnboundedBudget::end(Part, int) noexcept { return hal::mono_ns() - start_ns_; }
+std::int64_t UnboundedBudget::end(Part part, int) noexcept {
+  const std::int64_t ns = hal::mono_ns() - start_ns_;
+  last_ns_[static_cast<std::size_t>(part)] = ns;
+  return ns;
+}
 std::int64_t UnboundedBudget::now_ns() const noexcept { return hal::mono_ns(); }
 
 PeopleFrame::PeopleFrame() = default;

@@ -30,17 +30,6 @@ using namespace rapport;
 namespace syn = rapport::drivers::synthetic;
 namespace perc = rapport::perception;
 
-// Unbounded, as rapport-eval runs, keeping the Cues stage's last duration.
-class CuesTiming : public perc::UnboundedBudget {
- public:
-  std::int64_t end(Part part, int index) noexcept override {
-    const std::int64_t ns = UnboundedBudget::end(part, index);
-    if (part == Part::Cues) cues_ns = ns;
-    return ns;
-  }
-  std::int64_t cues_ns = 0;
-};
-
 struct Clip {
   syn::Scenario scenario;
   hal::StereoCalibration calib;
@@ -100,7 +89,7 @@ void BM_CuesAndFrame(benchmark::State& state) {
     state.SkipWithError(s.message().c_str());
     return;
   }
-  CuesTiming budget;
+  perc::UnboundedBudget budget;
   std::vector<double> cues_ms, frame_ms, per_person_ms;
   double people_sum = 0;
   std::uint64_t allocs = 0, timed = 0;
@@ -117,7 +106,7 @@ void BM_CuesAndFrame(benchmark::State& state) {
       ++timed;
     }
     if (r.people.count > 0) {
-      cues_ms.push_back(static_cast<double>(budget.cues_ns) / 1e6);
+      cues_ms.push_back(static_cast<double>(budget.last_ns(perc::FrameBudget::Part::Cues)) / 1e6);
       frame_ms.push_back(static_cast<double>(ns) / 1e6);
       per_person_ms.push_back(cues_ms.back() / r.people.count);
       people_sum += r.people.count;

@@ -4,6 +4,7 @@
 // records the parts' times.
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <limits>
 
@@ -37,9 +38,12 @@ class UnboundedBudget : public FrameBudget {
   std::int64_t remaining_ns() const noexcept override { return std::numeric_limits<std::int64_t>::max(); }
   void note_cut() noexcept override {}
   std::int64_t now_ns() const noexcept override;
+  // The last duration of `part` (of the last tracker slot for Track).
+  std::int64_t last_ns(Part part) const noexcept { return last_ns_[static_cast<std::size_t>(part)]; }
 
  private:
   std::int64_t start_ns_ = 0;
+  std::array<std::int64_t, 3> last_ns_{};  // per Part
 };
 
 }  // namespace rapport::perception
