@@ -27,7 +27,7 @@ const cv::Point2f kHead(160.f, 80.f);
 // tests (copies are deep, so each test draws on its own). Pixel of a body point x metres to the image's right, y metres up.
 struct Scene {
   hal::StereoCalibration calib = hal::StereoCalibration::ideal({320, 240}, 400.0, 0.12);
-  cv::Mat depth{240, 320, CV_32FC1, cv::Scalar(std::numeric_limits<float>::quiet_NaN())};
+  cv::Mat depth{240, 320, CV_32FC1, cv::Scalar(std::numeric_limits<double>::quiet_NaN())};
   cv::Mat foreground{240, 320, CV_8UC1, cv::Scalar(0)};
 
   cv::Point px(float x, float y) const {
@@ -35,7 +35,7 @@ struct Scene {
     return {static_cast<int>(std::lround(kHead.x + x * s)), static_cast<int>(std::lround(kHead.y - y * s))};
   }
   void box(float x0, float y0, float x1, float y1, float z) {
-    cv::rectangle(depth, cv::Rect(px(x0, y1), px(x1, y0)), cv::Scalar(z), cv::FILLED);
+    cv::rectangle(depth, cv::Rect(px(x0, y1), px(x1, y0)), cv::Scalar(static_cast<double>(z)), cv::FILLED);
     cv::rectangle(foreground, cv::Rect(px(x0, y1), px(x1, y0)), cv::Scalar(255), cv::FILLED);
   }
   // An arm from the shoulder at angle `deg` from straight up, toward the
@@ -46,7 +46,7 @@ struct Scene {
     const cv::Point from = px(sx * 0.19f, -0.23f),
                     to = px(sx * (0.19f + 0.55f * std::sin(a)), -0.23f + 0.55f * std::cos(a));
     const int width = static_cast<int>(0.11f * static_cast<float>(calib.fx) / kZ);
-    cv::line(depth, from, to, cv::Scalar(z), width);
+    cv::line(depth, from, to, cv::Scalar(static_cast<double>(z)), width);
     cv::line(foreground, from, to, cv::Scalar(255), width);
   }
   Scene(const Scene& o) : calib(o.calib), depth(o.depth.clone()), foreground(o.foreground.clone()) {}
@@ -135,8 +135,9 @@ TEST(ArmWindow, StillCellsAreAStaticArmAndSweptCellsAMovingOne) {
   for (CellWindow* w : {&still, &sweep, &none}) w->set_capacity(8);
   for (int f = 0; f < 8; ++f) {
     Cells a, b;
-    for (int k = 0; k < 8; ++k) a.set(static_cast<std::size_t>(10 + k));
-    for (int k = 0; k < 6; ++k) b.set(static_cast<std::size_t>(6 * f + k));  // moves 6 cells a frame
+    for (int k = 0; k < 8; ++k) a.set(10 + static_cast<std::size_t>(k));
+    for (int k = 0; k < 6; ++k)
+      b.set(6 * static_cast<std::size_t>(f) + static_cast<std::size_t>(k));  // moves 6 cells a frame
     still.push(a);
     sweep.push(b);
     none.push(Cells{});

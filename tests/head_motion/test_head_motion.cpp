@@ -71,7 +71,7 @@ struct Rig {
   // the face's depth, a wall at 5 m behind.
   void silhouette(cv::Point2f head) {
     depth.create(kH, kW, CV_32FC1);
-    depth.setTo(5.f);
+    depth.setTo(5.0);
     foreground.create(kH, kW, CV_8UC1);
     foreground.setTo(0);
     const cv::Point c(static_cast<int>(std::lround(head.x)), static_cast<int>(std::lround(head.y)));
