@@ -54,6 +54,11 @@ endif()
 # The CAN link's layout for the controller's tools (candump, cantools, ...):
 # a description, not read by the daemon, so data rather than a conffile.
 install(FILES ${_cfg}/rapport.dbc DESTINATION ${RAPPORT_PKGDATADIR})
+# The two protocols a client is written against, the status socket's and
+# the robot link's, beside the DBC (not under /usr/share/doc, which
+# dh_compress gzips, so the manual pages can name them).
+install(FILES ${PROJECT_SOURCE_DIR}/daemon/PROTOCOL.md DESTINATION ${RAPPORT_PKGDATADIR} RENAME PROTOCOL.status.md)
+install(FILES ${PROJECT_SOURCE_DIR}/drivers/link/PROTOCOL.md DESTINATION ${RAPPORT_PKGDATADIR} RENAME PROTOCOL.link.md)
 
 # Trained models, when the tree has them.
 if(IS_DIRECTORY ${_cfg}/models)

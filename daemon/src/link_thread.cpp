@@ -70,9 +70,40 @@ bool LinkThread::offer(const hal::LinkFrame& frame) noexcept {
   // bell moved and returns at once. Either way no wake-up is lost.
   // notify_one() makes a syscall (FUTEX_WAKE, which never blocks) only when
   // the thread is asleep: libstdc++ counts waiters.
+  ring();
+  return true;
+}
+
+void LinkThread::ring() noexcept {
   bell_.fetch_add(1, std::memory_order_release);
   bell_.notify_one();
   if (serviced_) wake_.release();
+}
+
+bool LinkThread::take_request(hal::ActivityRequest& out) noexcept {
+  // size_approx() from the producer's side can only overstate the queue
+  // (the consumer's pops may not be visible yet): the room is really there.
+  if (replies_.size_approx() + 2 > kQueueReplies) return false;
+  return requests_.try_pop(out);
+}
+
+void LinkThread::answer(const hal::ActivityRequest& request, hal::RequestResult result) noexcept {
+  LinkReply r;
+  r.request = request;
+  r.result = result;
+  (void)replies_.try_push(r);  // take_request() left room for it
+  ring();
+}
+
+bool LinkThread::send_summary(const hal::ActivitySummary& summary) noexcept {
+  LinkReply r;
+  r.is_summary = true;
+  r.summary = summary;
+  if (!replies_.try_push(r)) {
+    bump(summaries_full_);
+    return false;
+  }
+  ring();
   return true;
 }
 
@@ -84,6 +115,12 @@ LinkCounters LinkThread::counters() const noexcept {
   c.dropped = full_.load(std::memory_order_relaxed) + lost_.load(std::memory_order_relaxed);
   c.errors = errors_.load(std::memory_order_relaxed);
   c.opens = opens_.load(std::memory_order_relaxed);
+  c.requests = requests_in_.load(std::memory_order_relaxed);
+  c.requests_busy = requests_busy_.load(std::memory_order_relaxed);
+  c.answers_lost = answers_lost_.load(std::memory_order_relaxed);
+  c.summaries_sent = summaries_sent_.load(std::memory_order_relaxed);
+  c.summaries_lost = summaries_replaced_.load(std::memory_order_relaxed) +
+                     summaries_full_.load(std::memory_order_relaxed);
   c.state = state_.load(std::memory_order_relaxed);
   return c;
 }
@@ -131,8 +168,10 @@ bool LinkThread::pump() noexcept {
         return false;
       }
       bump(published_);
+      if (!exchange()) return false;
       if (stopping()) return true;
     }
+    if (!exchange()) return false;
     if (stopping()) return true;
     if (period.count() <= 0) {
       bell_.wait(seen, std::memory_order_acquire);
@@ -141,7 +180,7 @@ bool LinkThread::pump() noexcept {
     // A serviced link needs a wait with a timeout, which the bell lacks: the
     // semaphore is rung beside it. Its count only says "look again".
     if (const auto now = clock::now(); now >= next_service) {
-      if (!check(link_->service(), "service")) return false;
+      if (!check(link_->service(), "service") || !exchange()) return false;
       next_service = now + period;
     }
     if (wake_.try_acquire_for(next_service - clock::now()))
@@ -173,10 +212,50 @@ bool LinkThread::wait_retry() noexcept {
   return false;
 }
 
+bool LinkThread::exchange() noexcept {
+  // A summary kept while the link was down goes first: it is older.
+  if (has_pending_summary_) {
+    if (!check(link_->send_summary(pending_summary_.summary), "send_summary")) return false;
+    has_pending_summary_ = false;
+    bump(summaries_sent_);
+  }
+  hal::ActivityRequest r;
+  while (link_->next_request(r)) {
+    bump(requests_in_);
+    if (requests_.try_push(r)) continue;
+    bump(requests_busy_);
+    if (!check(link_->answer(r, hal::RequestResult::Busy), "answer")) return false;
+  }
+  while (replies_.try_pop(reply_)) {
+    if (!reply_.is_summary) {
+      if (!check(link_->answer(reply_.request, reply_.result), "answer")) return false;
+      continue;
+    }
+    if (!check(link_->send_summary(reply_.summary), "send_summary")) {
+      keep_summary();  // sent again once the link is back
+      return false;
+    }
+    bump(summaries_sent_);
+  }
+  return true;
+}
+
+void LinkThread::keep_summary() noexcept {
+  if (has_pending_summary_) bump(summaries_replaced_);
+  pending_summary_ = reply_;
+  has_pending_summary_ = true;
+}
+
 void LinkThread::discard_queued() noexcept {
   while (queue_.front()) {
     queue_.pop();
     bump(lost_);
+  }
+  // An answer belongs to the connection that asked; a summary waits for the
+  // next one.
+  while (replies_.try_pop(reply_)) {
+    if (reply_.is_summary) keep_summary();
+    else bump(answers_lost_);
   }
 }
 

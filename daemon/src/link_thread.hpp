@@ -9,6 +9,13 @@
 // also given service() that often, frames or not; the thread then sleeps on a
 // semaphore with a timeout instead of the bell alone.
 //
+// The controller's activity requests go the other way, to the status
+// thread, which keeps the activity (as for ?ACTIVITY), and its answers and
+// the summary of every activity that stops come back:
+//
+//   driver --next_request()--> link thread --SpscQueue<ActivityRequest>--> status thread
+//   status thread --SpscQueue<LinkReply>--> link thread --answer(), send_summary()--> controller
+//
 // A failed open(), publish() or service() is counted; the link is closed and reopened
 // every retry_s. While it is down the frames offered meanwhile are thrown
 // away (counted), so a link that comes back starts on fresh people rather
@@ -23,6 +30,7 @@
 #include <string_view>
 #include <thread>
 
+#include "rapport/daemon/status_server.hpp"
 #include "rapport/hal/robot_link.hpp"
 #include "rapport/realtime/spsc_queue.hpp"
 
@@ -45,17 +53,37 @@ struct LinkCounters {
   std::uint64_t dropped = 0;
   std::uint64_t errors = 0;  // failed open() and publish() calls
   std::uint64_t opens = 0;   // successful open() calls (1 + reopens)
+  // The controller's activity requests: handed to the daemon, answered Busy
+  // here (the daemon's queue was full), answers lost (the link went down or
+  // the reply queue was full), summaries sent and lost (a newer one replaced
+  // it while the link was down, or the reply queue was full).
+  std::uint64_t requests = 0, requests_busy = 0, answers_lost = 0;
+  std::uint64_t summaries_sent = 0, summaries_lost = 0;
   LinkState state = LinkState::Idle;
 };
 
-class LinkThread {
+// What the status thread sends back to the link: an answer to one of the
+// controller's requests, or an activity's summary.
+struct LinkReply {
+  bool is_summary = false;
+  hal::ActivityRequest request{};
+  hal::RequestResult result = hal::RequestResult::Done;
+  hal::ActivitySummary summary{};
+};
+
+class LinkThread final : public ActivityPort {
  public:
   // How far the link may fall behind the pipeline: about a second at 15 fps.
   static constexpr std::size_t kQueueFrames = 16;
+  // Requests waiting for the status thread; each makes at most two replies
+  // (the answer and, for a stop, the summary), so the reply queue holds
+  // two per request and room for summaries of stops from the status socket.
+  static constexpr std::size_t kQueueRequests = 4;
+  static constexpr std::size_t kQueueReplies = 16;
 
   // `retry_s` <= 0: a failed link stays down until stop.
   LinkThread(std::unique_ptr<hal::RobotLink> link, double retry_s);
-  ~LinkThread();  // request_stop() and join()
+  ~LinkThread() override;  // request_stop() and join()
   LinkThread(const LinkThread&) = delete;
   LinkThread& operator=(const LinkThread&) = delete;
 
@@ -72,6 +100,15 @@ class LinkThread {
   // blocks, never allocates, takes no lock.
   bool offer(const hal::LinkFrame& frame) noexcept;
 
+  // Status thread only (the consumer of requests, the producer of replies).
+  // take_request() gives a request only while the reply queue has room for
+  // its answer and summary, so a request taken is always answered.
+  bool take_request(hal::ActivityRequest& out) noexcept override;
+  void answer(const hal::ActivityRequest& request, hal::RequestResult result) noexcept override;
+  // Every activity that stops, whoever stopped it; false (counted) when the
+  // reply queue is full.
+  bool send_summary(const hal::ActivitySummary& summary) noexcept override;
+
   // Any thread. Each value is one the counter held; the set is not one
   // atomic snapshot (exact once joined).
   LinkCounters counters() const noexcept;
@@ -85,6 +122,9 @@ class LinkThread {
   bool check(const Status& s, const char* what) noexcept;  // counts and logs a failure
   bool wait_retry() noexcept;                              // false when stopped first
   void discard_queued() noexcept;
+  bool exchange() noexcept;      // requests to the status thread, its replies to the link; false on a failure
+  void ring() noexcept;          // wakes the link thread
+  void keep_summary() noexcept;  // reply_ (a summary) waits for the link to be up
   bool stopping() const noexcept { return stop_.load(std::memory_order_acquire); }
   void set_state(LinkState s) noexcept { state_.store(s, std::memory_order_relaxed); }
 
@@ -93,6 +133,13 @@ class LinkThread {
   std::thread thread_;
   realtime::SpscQueue<hal::LinkFrame, kQueueFrames> queue_;
   hal::LinkFrame frame_{};  // link thread: the frame being published
+  realtime::SpscQueue<hal::ActivityRequest, kQueueRequests> requests_;
+  realtime::SpscQueue<LinkReply, kQueueReplies> replies_;
+  LinkReply reply_{};  // link thread: the reply being sent
+  // Link thread: a summary that arrived while the link was down, sent when
+  // it is up again (a newer one replaces it).
+  LinkReply pending_summary_{};
+  bool has_pending_summary_ = false;
 
   // The futex word the link thread sleeps on when the queue is empty; every
   // offer() and the stop request bump it (see offer()).
@@ -111,6 +158,9 @@ class LinkThread {
   std::atomic<std::uint64_t> lost_{0};       // link thread: failed publish, link down, stop
   std::atomic<std::uint64_t> errors_{0};     // link thread
   std::atomic<std::uint64_t> opens_{0};      // link thread
+  std::atomic<std::uint64_t> requests_in_{0}, requests_busy_{0}, answers_lost_{0}, summaries_sent_{0};  // link thread
+  std::atomic<std::uint64_t> summaries_replaced_{0};                                                    // link thread
+  std::atomic<std::uint64_t> summaries_full_{0};                                                        // status thread
 };
 
 }  // namespace rapport::daemon

@@ -161,6 +161,7 @@ int run(const Cli& cli) {
   so.release = RAPPORT_VERSION;
   so.log_notice = [](const std::string& line) { LOG_NOTICE("%s", line.c_str()); };
   so.fuzzy_dir = config.detection.fuzzy_dir;
+  so.activity_port = link_thread ? &*link_thread : nullptr;
   StatusServer server(
       so,
       [&pipeline, &client_asked](StatusSnapshot& s) {

@@ -315,6 +315,11 @@ void Pipeline::Impl::write_snapshot(std::int64_t now) {
     s.link.dropped = k.dropped;
     s.link.errors = k.errors;
     s.link.opens = k.opens;
+    s.link.requests = k.requests;
+    s.link.requests_busy = k.requests_busy;
+    s.link.answers_lost = k.answers_lost;
+    s.link.summaries_sent = k.summaries_sent;
+    s.link.summaries_lost = k.summaries_lost;
     s.link.driver_count = static_cast<std::uint32_t>(link->driver_counters(s.link.driver));
   }
   snapshots.publish();

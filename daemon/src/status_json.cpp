@@ -171,7 +171,13 @@ ojson link_json(const LinkReport& l) {
              {"published", l.published},
              {"dropped", l.dropped},
              {"errors", l.errors},
-             {"reconnects", l.opens > 0 ? l.opens - 1 : 0}};
+             {"reconnects", l.opens > 0 ? l.opens - 1 : 0},
+             {"activity",
+              {{"requests", l.requests},
+               {"busy", l.requests_busy},
+               {"answers_lost", l.answers_lost},
+               {"summaries_sent", l.summaries_sent},
+               {"summaries_lost", l.summaries_lost}}}};
   ojson driver = ojson::object();
   for (std::size_t i = 0; i < std::min<std::size_t>(l.driver_count, l.driver.size()); ++i)
     if (l.driver[i].name && *l.driver[i].name) driver[l.driver[i].name] = l.driver[i].value;

@@ -93,6 +93,7 @@ struct StatusServer::Impl {
   // ?ACTIVITY's: every drained report is added while one runs, so it sees
   // every frame the pipeline reported, watched or not.
   perception::scores::Activity activity;
+  std::uint16_t activity_number = hal::kActivityByName;  // as the controller started it
   Explainer explainer;
   std::uint64_t last_sequence = 0;
   std::int64_t last_wall_ns = 0;
@@ -206,7 +207,10 @@ struct StatusServer::Impl {
       return;
     }
     if (name == cls::kActivity) {
+      const bool was_running = activity.running();
       queue_reply(c, serve_activity(activity, args, last_sequence, last_wall_ns, opts.log_notice));
+      if (!was_running && activity.running()) activity_number = hal::kActivityByName;
+      if (was_running && !activity.running()) send_summary();
       return;
     }
     if (name != cls::kVersion && name != cls::kStatus && name != cls::kPeople && name != cls::kDetections) {
@@ -356,6 +360,26 @@ struct StatusServer::Impl {
     }
   }
 
+  // After the frames drained this iteration, so a request acts on the
+  // activity as of the latest frame, as ?ACTIVITY does.
+  void serve_link_requests() {
+    ActivityPort* port = opts.activity_port;
+    if (!port) return;
+    hal::ActivityRequest r;
+    while (port->take_request(r)) {
+      const hal::RequestResult result = serve_link_activity(activity, activity_number, r, last_sequence, last_wall_ns,
+                                                            opts.log_notice);
+      port->answer(r, result);
+      if (result == hal::RequestResult::Done && r.kind == hal::ActivityRequest::Kind::Stop) send_summary();
+    }
+  }
+
+  void send_summary() {
+    if (opts.activity_port && !opts.activity_port->send_summary(summarise(activity, activity_number)) &&
+        opts.log_notice)
+      opts.log_notice("activity summary not sent to the robot link: its queue is full");
+  }
+
   void close_client(Client& c) {
     if (c.fd >= 0) ::close(c.fd);
     c.fd = -1;
@@ -384,6 +408,7 @@ struct StatusServer::Impl {
       if (pfds[0].revents & POLLIN) accept_clients();
     }
     dispatch_reports();
+    serve_link_requests();
     for (Client& c : conns) {
       if (c.dead) continue;
       process_input(c);

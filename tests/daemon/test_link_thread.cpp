@@ -8,6 +8,7 @@
 #include <chrono>
 #include <mutex>
 #include <thread>
+#include <utility>
 #include <vector>
 
 #include "link_thread.hpp"
@@ -30,10 +31,28 @@ struct Probe {
   std::atomic<int> opens{0}, closes{0};
   std::mutex mutex;
   std::vector<std::uint64_t> sequences;  // published, in order
+  // The controller's side: requests the link "reads" (next_request() hands
+  // them out), and the answers and summaries it was given to send.
+  std::vector<hal::ActivityRequest> incoming;
+  std::vector<std::pair<std::uint8_t, hal::RequestResult>> answers;  // tag, result
+  std::vector<std::uint16_t> summaries;                              // their numbers
+  std::atomic<int> summary_failures{0};
 
   std::vector<std::uint64_t> published() {
     std::lock_guard<std::mutex> lock(mutex);
     return sequences;
+  }
+  void request(std::uint8_t tag) {
+    hal::ActivityRequest r;
+    r.kind = hal::ActivityRequest::Kind::Stop;
+    r.tag = tag;
+    std::lock_guard<std::mutex> lock(mutex);
+    incoming.push_back(r);
+  }
+  template <typename T>
+  std::vector<T> copy(const std::vector<T>& v) {
+    std::lock_guard<std::mutex> lock(mutex);
+    return v;
   }
 };
 
@@ -62,6 +81,27 @@ class TestLink final : public hal::RobotLink {
     return Status::ok();
   }
   void close() noexcept override { p_->closes.fetch_add(1); }
+  bool next_request(hal::ActivityRequest& out) noexcept override {
+    std::lock_guard<std::mutex> lock(p_->mutex);
+    if (p_->incoming.empty()) return false;
+    out = p_->incoming.front();
+    p_->incoming.erase(p_->incoming.begin());
+    return true;
+  }
+  Status answer(const hal::ActivityRequest& r, hal::RequestResult result) noexcept override {
+    std::lock_guard<std::mutex> lock(p_->mutex);
+    p_->answers.emplace_back(r.tag, result);
+    return Status::ok();
+  }
+  Status send_summary(const hal::ActivitySummary& s) noexcept override {
+    if (p_->summary_failures.load() > 0) {
+      p_->summary_failures.fetch_sub(1);
+      return Status::error("write timed out");
+    }
+    std::lock_guard<std::mutex> lock(p_->mutex);
+    p_->summaries.push_back(s.number);
+    return Status::ok();
+  }
 
  private:
   Probe* p_;
@@ -263,3 +303,74 @@ TEST_F(LinkThreadTest, StopIsPromptWhenIdle) {
 }
 
 }  // namespace
+
+// This thread plays the status thread too: it takes the requests and answers.
+TEST_F(LinkThreadTest, RequestsReachTheStatusSideAndItsAnswersAndSummariesTheLink) {
+  auto t = make(0.02);
+  t->start();
+  ASSERT_TRUE(eventually([&] { return up(*t); }));
+  // More than the daemon's queue holds: the rest are answered Busy at once.
+  for (std::uint8_t tag = 1; tag <= LinkThread::kQueueRequests + 2; ++tag) probe.request(tag);
+  ASSERT_TRUE(t->offer(frame(1)));  // the link reads the line when it publishes
+  ASSERT_TRUE(eventually([&] { return probe.copy(probe.answers).size() == 2; }));
+  EXPECT_EQ(probe.copy(probe.answers)[0], std::make_pair(std::uint8_t{5}, hal::RequestResult::Busy));
+  hal::ActivityRequest r;
+  std::vector<std::uint8_t> taken;
+  ASSERT_TRUE(eventually([&] {
+    while (t->take_request(r)) taken.push_back(r.tag);
+    return taken.size() == LinkThread::kQueueRequests;
+  }));
+  EXPECT_EQ(taken, (std::vector<std::uint8_t>{1, 2, 3, 4}));
+  for (const std::uint8_t tag : taken) {
+    r.tag = tag;
+    t->answer(r, tag == 1 ? hal::RequestResult::Done : hal::RequestResult::Refused);
+  }
+  hal::ActivitySummary s;
+  s.number = 77;
+  ASSERT_TRUE(t->send_summary(s));
+  ASSERT_TRUE(eventually([&] { return probe.copy(probe.summaries).size() == 1; }));
+  const auto answers = probe.copy(probe.answers);
+  ASSERT_EQ(answers.size(), 6u);
+  EXPECT_EQ(answers[2], std::make_pair(std::uint8_t{1}, hal::RequestResult::Done));
+  EXPECT_EQ(answers[5], std::make_pair(std::uint8_t{4}, hal::RequestResult::Refused));
+  EXPECT_EQ(probe.copy(probe.summaries)[0], 77);
+  t->request_stop();
+  t->join();
+  const LinkCounters c = t->counters();
+  EXPECT_EQ(c.requests, 6u);
+  EXPECT_EQ(c.requests_busy, 2u);
+  EXPECT_EQ(c.summaries_sent, 1u);
+  EXPECT_EQ(c.answers_lost + c.summaries_lost, 0u);
+}
+
+TEST_F(LinkThreadTest, ASummaryWaitsForTheLinkToComeBackAndTheNewestWins) {
+  auto t = make(0.05);
+  t->start();
+  ASSERT_TRUE(eventually([&] { return up(*t); }));
+  // The summary's send fails: the link closes, and the summary is kept.
+  probe.summary_failures = 1;
+  probe.open_failures = 1'000'000;
+  hal::ActivitySummary s;
+  s.number = 1;
+  ASSERT_TRUE(t->send_summary(s));
+  ASSERT_TRUE(eventually([&] { return t->counters().state == LinkState::Down; }));
+  s.number = 2;
+  ASSERT_TRUE(t->send_summary(s));
+  s.number = 3;
+  ASSERT_TRUE(t->send_summary(s));
+  hal::ActivityRequest r;
+  r.tag = 9;
+  t->answer(r, hal::RequestResult::Done);  // for a connection that is gone
+  ASSERT_TRUE(eventually([&] { return t->counters().answers_lost == 1; }));
+  probe.open_failures = 0;
+  ASSERT_TRUE(eventually([&] { return up(*t); }));
+  ASSERT_TRUE(t->offer(frame(1)));
+  ASSERT_TRUE(eventually([&] { return !probe.copy(probe.summaries).empty(); }));
+  t->request_stop();
+  t->join();
+  EXPECT_EQ(probe.copy(probe.summaries), std::vector<std::uint16_t>{3});
+  EXPECT_TRUE(probe.copy(probe.answers).empty());
+  const LinkCounters c = t->counters();
+  EXPECT_EQ(c.summaries_sent, 1u);
+  EXPECT_EQ(c.summaries_lost, 2u);  // 1 and 2, replaced while the link was down
+}

@@ -203,9 +203,23 @@ TEST(CanLink, AcknowledgesRequestsAndCountsMalformedFramesByKind) {
   const std::uint8_t odd[5] = {1, 2, 3, 4, 5};
   bus.write_bytes(odd, sizeof odd);  // not a can_frame record
   ASSERT_TRUE(link.service());
+  // The ping is the link's to answer; the activities are the daemon's.
+  hal::ActivityRequest r[3], none;
+  for (auto& q : r) ASSERT_TRUE(link.next_request(q));
+  EXPECT_FALSE(link.next_request(none));
+  EXPECT_EQ(r[0].kind, hal::ActivityRequest::Kind::Start);
+  EXPECT_EQ(r[0].number, 7);
+  EXPECT_EQ(r[0].name_len, 0);
+  EXPECT_EQ(r[1].number, hal::kActivityByName);
+  EXPECT_EQ(std::string(r[1].name, r[1].name_len), "hi");
+  EXPECT_EQ(r[2].kind, hal::ActivityRequest::Kind::Stop);
+  ASSERT_TRUE(link.answer(r[0], hal::RequestResult::Done));
+  ASSERT_TRUE(link.answer(r[1], hal::RequestResult::Refused));
+  ASSERT_TRUE(link.answer(r[2], hal::RequestResult::Busy));
   const auto acks = with_id(bus.read(50ms), 0x126);
   ASSERT_EQ(acks.size(), 4u);
-  const std::uint8_t want[4][4] = {{1, 0x30, 11, 0}, {1, 0x31, 12, 1}, {1, 0x31, 13, 1}, {1, 0x32, 14, 1}};
+  // version, request id, tag, result (0 ok, 1 refused, 2 busy)
+  const std::uint8_t want[4][4] = {{1, 0x30, 11, 0}, {1, 0x31, 12, 0}, {1, 0x31, 13, 1}, {1, 0x32, 14, 2}};
   for (int i = 0; i < 4; ++i) {
     ASSERT_EQ(acks[i].can_dlc, 4);
     for (int b = 0; b < 4; ++b) EXPECT_EQ(acks[i].data[b], want[i][b]) << i << " " << b;
@@ -227,6 +241,42 @@ TEST(CanLink, AcknowledgesRequestsAndCountsMalformedFramesByKind) {
   const auto beats = with_id(bus.read(50ms), 0x125);
   ASSERT_FALSE(beats.empty());
   EXPECT_EQ(beats.back().data[7], 2 + 3 + 1 + 1);
+}
+
+TEST(CanLink, SendsASummaryAsAHeaderAndOneFramePerPerson) {
+  CanBus bus;
+  CanLink link(options(0x120), bus.opener());
+  ASSERT_TRUE(link.open());
+  (void)bus.read(20ms);  // the heartbeat at open
+  hal::ActivitySummary s;
+  s.number = 513;
+  s.duration_s = 30.06;
+  s.people_total = 3;
+  s.count = 3;
+  for (int i = 0; i < 3; ++i) s.person[i] = {40 + i, 450 - 10 * i, 0.5 * (450 - 10 * i), 0.5, 0.1, 0.8, 0.2};
+  ASSERT_TRUE(link.send_summary(s));
+  const auto frames = bus.read(50ms);
+  ASSERT_EQ(frames.size(), 4u);
+  // base + 0x07: version, activity (u16), duration (u16, 0.1 s), count, total.
+  EXPECT_EQ(frames[0].can_id, 0x127u);
+  ASSERT_EQ(frames[0].can_dlc, 7);
+  EXPECT_EQ(frames[0].data[0], 1);
+  EXPECT_EQ(le16(frames[0], 1), 513u);
+  EXPECT_EQ(le16(frames[0], 3), 301u);
+  EXPECT_EQ(frames[0].data[5], 3);
+  EXPECT_EQ(frames[0].data[6], 3);
+  for (int i = 0; i < 3; ++i) {
+    const can_frame& f = frames[1 + static_cast<std::size_t>(i)];
+    EXPECT_EQ(f.can_id, 0x128u + static_cast<unsigned>(i));
+    ASSERT_EQ(f.can_dlc, 8);
+    EXPECT_EQ(f.data[0], 40 + i);
+    EXPECT_EQ(le16(f, 1), static_cast<unsigned>(450 - 10 * i));
+    EXPECT_EQ(le16(f, 3), 32767u);  // 0.5 in 1/65534
+    EXPECT_EQ(f.data[5], 25);
+    EXPECT_EQ(f.data[6], 200);
+    EXPECT_EQ(f.data[7], 50);
+  }
+  EXPECT_EQ(link.counters().summaries_sent, 1u);
 }
 
 TEST(CanLink, CountsErrorFramesAndFailsOnBusOff) {

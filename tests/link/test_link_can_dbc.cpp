@@ -170,7 +170,7 @@ TEST(CanDbc, CandiedDecodesWhatTheLinkSentFromTheDbcAlone) {
 
   // The link, driven through a short life: a heartbeat before any frame,
   // three frames (one with every kind of unknown and saturation, one empty),
-  // two requests, and the heartbeat at close.
+  // two requests and their answers, a summary, and the heartbeat at close.
   CanBus bus;
   CanOptions o;
   o.interface = "test0";  // base_id: the default, the DBC's
@@ -215,7 +215,37 @@ TEST(CanDbc, CandiedDecodesWhatTheLinkSentFromTheDbcAlone) {
   bus.write(frame_of(0x399, {1, 44}));  // another node's: neither answered nor counted as an error
   ASSERT_TRUE(link.service());
   want.push_back({"RAPPORT_ACK", {{"Version", raw(1)}, {"Request", raw(0x30)}, {"Tag", raw(42)}, {"Result", raw(0)}}});
+  hal::ActivityRequest start;
+  ASSERT_TRUE(link.next_request(start));
+  ASSERT_TRUE(link.answer(start, hal::RequestResult::Refused));
   want.push_back({"RAPPORT_ACK", {{"Version", raw(1)}, {"Request", raw(0x31)}, {"Tag", raw(43)}, {"Result", raw(1)}}});
+  // A summary: two people listed of three, and every kind of saturation.
+  hal::ActivitySummary summary;
+  summary.number = 9;
+  summary.duration_s = 7000.0;  // past 6553.5 s
+  summary.people_total = 3;
+  summary.count = 2;
+  summary.person[0] = {260, 70'000, 0.0, 0.75, 0.125, 1.0, 0.0};  // samples saturate
+  summary.person[1] = {5, 451, 451 * 0.3333, 0.3333, 0.2, 0.6, 0.1};
+  ASSERT_TRUE(link.send_summary(summary));
+  const Want fine = near(0.3333, 0.5 / 65534 + 1e-12), unit02 = near(0.2, 0.002 + 1e-9);
+  want.push_back(
+      {"RAPPORT_SUMMARY",
+       {{"Version", raw(1)}, {"Activity", raw(9)}, {"Duration", raw(65535)}, {"Count", raw(2)}, {"Total", raw(3)}}});
+  want.push_back({"RAPPORT_SUMMARY_PERSON_0",
+                  {{"Id", raw(4)},
+                   {"Samples", raw(65535)},
+                   {"Mean", near(0.75, 0.5 / 65534 + 1e-12)},
+                   {"Sd", near(0.125, 0.002 + 1e-9)},
+                   {"Max", raw(250)},
+                   {"Min", raw(0)}}});
+  want.push_back({"RAPPORT_SUMMARY_PERSON_1",
+                  {{"Id", raw(5)},
+                   {"Samples", raw(451)},
+                   {"Mean", fine},
+                   {"Sd", unit02},
+                   {"Max", near(0.6, 0.002 + 1e-9)},
+                   {"Min", near(0.1, 0.002 + 1e-9)}}});
   link.close();
   want.push_back({"RAPPORT_HEARTBEAT",
                   {{"Version", raw(1)},

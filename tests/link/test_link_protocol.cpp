@@ -7,6 +7,7 @@
 #include <cstdint>
 #include <cstring>
 #include <random>
+#include <string>
 #include <vector>
 
 #include "rapport/drivers/link/arcos.hpp"
@@ -153,6 +154,45 @@ TEST(Protocol, ScoresRoundTripWithDocumentedScalesAndUnknowns) {
   EXPECT_FALSE(decode({payload, n + 1}, back));
 }
 
+TEST(Protocol, SummaryKeepsGhrAndTheMostSeenPeopleAndRequestsMapToTheDaemons) {
+  hal::ActivitySummary a;
+  a.number = hal::kActivityByName;
+  a.duration_s = 1.25;
+  a.people_total = 40;
+  a.count = hal::kMaxSummaryPeople;
+  for (int i = 0; i < a.count; ++i) {
+    const double mean = 0.0137 * (i + 1);
+    a.person[i] = {i, 65535 - i, mean * (65535 - i), mean, 0.3, 1.2, -0.1};
+  }
+  const ActivitySummary w = to_wire(a);
+  EXPECT_EQ(w.activity, kActivityByName);
+  EXPECT_EQ(w.duration_ds, 13);  // 12.5 rounded away from zero
+  EXPECT_EQ(w.total, 40);
+  for (int i = 0; i < w.count; ++i) {
+    const double ghr = fine_unit_from_wire(w.person[i].mean) * w.person[i].samples;
+    EXPECT_NEAR(ghr, a.person[i].ghr, w.person[i].samples * 8e-6) << i;
+    EXPECT_EQ(w.person[i].max, 250);  // clamped into [0, 1]
+    EXPECT_EQ(w.person[i].min, 0);
+  }
+  a.person[0].mean = NAN;
+  EXPECT_EQ(to_wire(a).person[0].mean, kUnknownU16);
+
+  Request q;
+  q.command = Command::ActivityStart, q.tag = 5, q.activity = 12, q.name_len = 2;
+  std::memcpy(q.name, "hi", 2);
+  hal::ActivityRequest r;
+  ASSERT_TRUE(to_activity_request(q, r));
+  EXPECT_EQ(r.kind, hal::ActivityRequest::Kind::Start);
+  EXPECT_EQ(r.number, 12);
+  EXPECT_EQ(std::string(r.name, r.name_len), "hi");
+  const Ack ack = to_ack(r, hal::RequestResult::Refused);
+  EXPECT_EQ(ack.command, Command::ActivityStart);
+  EXPECT_EQ(ack.tag, 5);
+  EXPECT_EQ(ack.result, AckResult::Refused);
+  q.command = Command::Ping;
+  EXPECT_FALSE(to_activity_request(q, r));
+}
+
 TEST(Protocol, ControlMessagesRoundTrip) {
   std::uint8_t buf[kMaxPayload];
   Request start;
@@ -173,23 +213,27 @@ TEST(Protocol, ControlMessagesRoundTrip) {
   buf[4] = kMaxActivityName + 1;                                  // name length impossible
   EXPECT_FALSE(decode(Command::ActivityStart, {buf, n}, q));
 
-  Ack a{Command::ActivityStop, 77, AckResult::NotYet}, b;
+  Ack a{Command::ActivityStop, 77, AckResult::Busy}, b;
   n = encode(a, buf);
   ASSERT_TRUE(decode({buf, n}, b));
   EXPECT_EQ(b.command, Command::ActivityStop);
   EXPECT_EQ(b.tag, 77);
-  EXPECT_EQ(b.result, AckResult::NotYet);
+  EXPECT_EQ(b.result, AckResult::Busy);
 
   ActivitySummary s, t;
-  s.activity = 2, s.duration_ds = 600, s.count = 4;
-  for (int i = 0; i < 4; ++i) s.person[i] = {static_cast<std::uint8_t>(i + 1), 900, 100, 20, 200, 10};
+  s.activity = 2, s.duration_ds = 600, s.count = kMaxSummaryPeople, s.total = 11;
+  for (int i = 0; i < kMaxSummaryPeople; ++i) s.person[i] = {static_cast<std::uint8_t>(i + 1), 900, 40000, 20, 200, 10};
   n = encode(s, buf);
   EXPECT_EQ(n, kMaxPayload);
   ASSERT_TRUE(decode({buf, n}, t));
-  EXPECT_EQ(t.person[3].id, 4);
-  EXPECT_EQ(t.person[3].samples, 900);
-  EXPECT_EQ(t.person[3].max, 200);
+  EXPECT_EQ(t.total, 11);
+  EXPECT_EQ(t.person[7].id, 8);
+  EXPECT_EQ(t.person[7].samples, 900);
+  EXPECT_EQ(t.person[7].mean, 40000);
+  EXPECT_EQ(t.person[7].max, 200);
   EXPECT_LE(n + 3, kMaxCount);
+  buf[6] = 7;  // fewer people in the activity than listed
+  EXPECT_FALSE(decode({buf, n}, t));
 
   Heartbeat h{LinkDaemonState::Stalled, 0xDEADBEEF, 7, 8}, g;
   n = encode(h, buf);

@@ -111,3 +111,78 @@ TEST(RapportdSerialLink, ScoresForEveryPublishedFrameInOrderAndPingsAnswered) {
   EXPECT_EQ(le32(beats.back().payload, 2) & 0xFFFF, le16(scores.back().payload, 1));
   std::filesystem::remove_all(dir);
 }
+
+// The controller starts and stops an activity over the line: its ACKs, and
+// an ACTIVITY_SUMMARY whose figures are those ?ACTIVITY; gives on the
+// status socket.
+TEST(RapportdSerialLink, ActivityStartAndStopFromTheControllerGiveTheSummaryTheSocketShows) {
+  constexpr unsigned kFrames = 240;
+  Pty pty;
+  const std::string dir = temp_dir("link-activity");
+  const std::string config = dir + "/rapportd.toml";
+  std::ofstream(config) << "[detection]\nfuzzy_dir = \"" RAPPORT_SOURCE_DIR "/config/fuzzy\"\n"
+                        << "[link]\nkind = \"serial\"\n[link.serial]\ndevice = \"" << pty.device()
+                        << "\"\nbaud = 9600\n";
+  const std::string scenario = RAPPORT_SOURCE_DIR "/tests/scenarios/daemon_people.toml";
+  Daemon d({RAPPORTD_BIN, "--config", config, "--scenario", scenario, "--frames", std::to_string(kFrames),
+            "--status-socket", dir + "/status.sock"});
+  std::vector<Msg> got;
+  int with_people = 0;
+  bool started = false, stopped = false;
+  std::optional<nlohmann::json> activity;
+  const auto until = Clock::now() + 60s;
+  while (d.running() && Clock::now() < until && !activity) {
+    auto more = pty.read(50ms);
+    for (const Msg& m : more)
+      if (m.id == kScores && m.payload.size() > 8 && m.payload[7] > 0) ++with_people;
+    got.insert(got.end(), more.begin(), more.end());
+    if (!started && with_people > 0) {
+      pty.write(spec_frame(kStart, {1, 7, 21, 0, 0}));  // number 21, no name
+      started = true;
+    }
+    if (started && !stopped && with_people > 30) {
+      pty.write(spec_frame(kStop, {1, 8}));
+      stopped = true;
+    }
+    if (stopped && !only(got, kSummary).empty()) {
+      StatusClient c;
+      if (c.connect(dir + "/status.sock", 2s)) activity = c.query("?ACTIVITY;", "ACTIVITY");
+    }
+  }
+  ASSERT_TRUE(activity) << "no ACTIVITY_SUMMARY on the line\n" << d.log();
+  (void)d.wait(30s);
+
+  const auto acks = only(got, kAck);
+  ASSERT_EQ(acks.size(), 2u) << d.log();
+  EXPECT_EQ(acks[0].payload, (Bytes{1, kStart, 7, 0}));
+  EXPECT_EQ(acks[1].payload, (Bytes{1, kStop, 8, 0}));
+  const auto sums = only(got, kSummary);
+  ASSERT_EQ(sums.size(), 1u);
+  // The stop's ACK comes first, then its summary.
+  EXPECT_LE(acks[1].at, sums[0].at);
+  const Bytes& p = sums[0].payload;
+  ASSERT_GE(p.size(), 7u);
+  EXPECT_EQ(le16(p, 1), 21u);
+  EXPECT_EQ(activity->value("name", ""), "activity-21");
+  EXPECT_EQ(activity->value("active", true), false);
+  const auto& people = (*activity)["people"];
+  const unsigned count = p[5];
+  ASSERT_EQ(p.size(), 7u + 8u * count);
+  EXPECT_EQ(p[6], people.size());
+  ASSERT_GT(count, 0u) << activity->dump();
+  for (unsigned i = 0; i < count; ++i) {
+    const std::size_t at = 7 + 8 * i;
+    const unsigned id = p[at], samples = le16(p, at + 1);
+    const nlohmann::json* match = nullptr;
+    for (const auto& q : people)
+      if (q["id"].get<unsigned>() % 256 == id) match = &q;
+    ASSERT_NE(match, nullptr) << "person " << id << " is not in " << activity->dump();
+    EXPECT_EQ(samples, (*match)["frames"].get<unsigned>());
+    const double ghr = le16(p, at + 3) / 65534.0 * samples;
+    EXPECT_NEAR(ghr, (*match)["ghr"].get<double>(), 5e-4 + samples * 8e-6) << i;
+    EXPECT_NEAR(p[at + 5] / 250.0, (*match)["sd"].get<double>(), 0.0026) << i;
+    EXPECT_NEAR(p[at + 6] / 250.0, (*match)["max"].get<double>(), 0.0026) << i;
+    EXPECT_NEAR(p[at + 7] / 250.0, (*match)["min"].get<double>(), 0.0026) << i;
+  }
+  std::filesystem::remove_all(dir);
+}

@@ -124,6 +124,77 @@ TEST(SerialLink, PublishesEveryFrameAndHeartbeatsAt2HzOnAPty) {
   EXPECT_EQ(c.scores_decimated + c.scores_tx_full, 0u);
 }
 
+TEST(SerialLink, AnswersBusyWhenTheDaemonHasNotTakenItsRequestsAndSendsSummaries) {
+  Pty pty;
+  drivers::link::SerialOptions o;
+  o.device = pty.device();
+  drivers::link::SerialLink link(o);
+  ASSERT_TRUE(link.open());
+  // More stops than the link keeps for the daemon between two of its calls.
+  Bytes line;
+  for (std::uint8_t tag = 1; tag <= 6; ++tag) {
+    const Bytes stop = spec_frame(kStop, {1, tag});
+    line.insert(line.end(), stop.begin(), stop.end());
+  }
+  pty.write(line);
+  std::vector<Msg> acks;
+  ASSERT_TRUE(eventually([&] {
+    EXPECT_TRUE(link.service());
+    auto m = only(pty.read(5ms), kAck);
+    acks.insert(acks.end(), m.begin(), m.end());
+    return acks.size() >= 2;
+  }));
+  ASSERT_EQ(acks.size(), 2u);  // the two the link had no room for, at once
+  EXPECT_EQ(acks[0].payload, (Bytes{1, kStop, 5, 2}));
+  EXPECT_EQ(acks[1].payload, (Bytes{1, kStop, 6, 2}));
+  EXPECT_EQ(link.counters().requests_busy, 2u);
+  hal::ActivityRequest r;
+  for (std::uint8_t tag = 1; tag <= 4; ++tag) {
+    ASSERT_TRUE(link.next_request(r));
+    EXPECT_EQ(r.tag, tag);
+  }
+  EXPECT_FALSE(link.next_request(r));
+
+  // A summary of ten people carries the eight with the most frames.
+  hal::ActivitySummary s;
+  s.number = 7;
+  s.duration_s = 12.34;
+  s.people_total = 10;
+  s.count = hal::kMaxSummaryPeople;
+  for (int i = 0; i < s.count; ++i) {
+    const double mean = 0.1 * i + 0.01234;
+    s.person[i] = {300 + i, 1000 - i, mean * (1000 - i), mean, 0.05, 0.9, 0.02};
+  }
+  ASSERT_TRUE(link.send_summary(s));
+  std::vector<Msg> sums;
+  ASSERT_TRUE(eventually([&] {
+    auto m = only(pty.read(5ms), 0x22);
+    sums.insert(sums.end(), m.begin(), m.end());
+    return !sums.empty();
+  }));
+  ASSERT_EQ(sums.size(), 1u);
+  const Bytes& p = sums[0].payload;
+  // As drivers/link/PROTOCOL.md lays it out: 7 + 8 x count bytes.
+  ASSERT_EQ(p.size(), 7u + 8u * 8u);
+  EXPECT_EQ(p[0], 1);
+  EXPECT_EQ(le16(p, 1), 7u);
+  EXPECT_EQ(le16(p, 3), 123u);  // 0.1 s
+  EXPECT_EQ(p[5], 8);
+  EXPECT_EQ(p[6], 10);
+  for (int i = 0; i < 8; ++i) {
+    const std::size_t at = 7 + 8 * static_cast<std::size_t>(i);
+    EXPECT_EQ(p[at], (300 + i) % 256);
+    EXPECT_EQ(le16(p, at + 1), static_cast<unsigned>(1000 - i));
+    // GHR = mean x samples, to the fine scale's precision.
+    const double ghr = le16(p, at + 3) / 65534.0 * le16(p, at + 1);
+    EXPECT_NEAR(ghr, s.person[i].ghr, le16(p, at + 1) * 8e-6) << i;
+    EXPECT_EQ(p[at + 5], 13);   // sd 0.05 x 250 = 12.5, rounded away
+    EXPECT_EQ(p[at + 6], 225);  // max
+    EXPECT_EQ(p[at + 7], 5);    // min
+  }
+  EXPECT_EQ(link.counters().summaries_sent, 1u);
+}
+
 TEST(SerialLink, AcknowledgesRequestsAndCountsBadInputByKind) {
   Pty pty;
   drivers::link::SerialOptions o;
@@ -151,12 +222,30 @@ TEST(SerialLink, AcknowledgesRequestsAndCountsBadInputByKind) {
     EXPECT_TRUE(link.service());
     auto m = only(pty.read(5ms), kAck);
     acks.insert(acks.end(), m.begin(), m.end());
+    return !acks.empty();
+  }));
+  // The ping is the link's to answer; the activities are the daemon's.
+  hal::ActivityRequest start_req, stop_req, none;
+  ASSERT_TRUE(link.next_request(start_req));
+  ASSERT_TRUE(link.next_request(stop_req));
+  EXPECT_FALSE(link.next_request(none));
+  EXPECT_EQ(start_req.kind, hal::ActivityRequest::Kind::Start);
+  EXPECT_EQ(start_req.tag, 12);
+  EXPECT_EQ(start_req.number, hal::kActivityByName);
+  EXPECT_EQ(std::string(start_req.name, start_req.name_len), "greet");
+  EXPECT_EQ(stop_req.kind, hal::ActivityRequest::Kind::Stop);
+  EXPECT_EQ(stop_req.tag, 13);
+  ASSERT_TRUE(link.answer(start_req, hal::RequestResult::Done));
+  ASSERT_TRUE(link.answer(stop_req, hal::RequestResult::Refused));
+  ASSERT_TRUE(eventually([&] {
+    auto m = only(pty.read(5ms), kAck);
+    acks.insert(acks.end(), m.begin(), m.end());
     return acks.size() >= 3;
   }));
   ASSERT_EQ(acks.size(), 3u);
-  // version, request id, the request's tag, result (0 ok, 1 not acted on yet)
+  // version, request id, the request's tag, result (0 ok, 1 refused, 2 busy)
   EXPECT_EQ(acks[0].payload, (Bytes{1, kPing, 11, 0}));
-  EXPECT_EQ(acks[1].payload, (Bytes{1, kStart, 12, 1}));
+  EXPECT_EQ(acks[1].payload, (Bytes{1, kStart, 12, 0}));
   EXPECT_EQ(acks[2].payload, (Bytes{1, kStop, 13, 1}));
   const auto c = link.counters();
   EXPECT_EQ(c.pings, 1u);

@@ -96,6 +96,7 @@ expected=(/usr/sbin/rapportd /usr/bin/rapportctl
   /etc/rapportd/rapportd.toml /etc/rapportd/calibration.yml
   /usr/share/rapportd/defaults/rapportd.toml /usr/share/rapportd/defaults/calibration.yml
   /usr/share/rapportd/scenarios/default.toml /usr/share/rapportd/rapport.dbc
+  /usr/share/rapportd/PROTOCOL.link.md /usr/share/rapportd/PROTOCOL.status.md
   /lib/systemd/system/rapportd.service /lib/systemd/system/rapportd.socket
   /usr/share/man/man8/rapportd.8.gz /usr/share/man/man5/rapportd.toml.5.gz
   /usr/share/man/man1/rapportctl.1.gz /usr/share/doc/rapportd/copyright)

@@ -222,7 +222,7 @@ TEST_F(RapportctlTest, DetectionsHumanAndJson) {
 TEST_F(RapportctlTest, Version) {
   CtlRun r = rapportctl({"--socket", path, "version"});
   ASSERT_EQ(r.exit_code, 0) << r.err;
-  EXPECT_NE(r.out.find("rapportd 9.9.9-test (protocol 1.6)"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("rapportd 9.9.9-test (protocol 1.7)"), std::string::npos) << r.out;
   EXPECT_EQ(r.out.rfind("rapportctl ", 0), 0u) << r.out;
 }
 

@@ -2,9 +2,13 @@
 // every frame report the status thread drains summed into each person's
 // GHR while an activity runs; and ?EXPLAIN on the last frame's people. The
 // server runs in a thread beside the test.
+#include <algorithm>
+#include <chrono>
 #include <memory>
 #include <mutex>
 #include <string>
+#include <thread>
+#include <utility>
 #include <vector>
 
 #include "rapport/hal/person.hpp"
@@ -78,6 +82,146 @@ TEST(StatusActivity, SumsEveryReportedFramesHumanResponseIntoGhr) {
   ASSERT_GE(logged.size(), 4u);  // start, summary, one line per person
   EXPECT_NE(logged[1].find("activity 'greeting' ended: 4 frames"), std::string::npos) << logged[1];
   EXPECT_NE(logged[2].find("person 1: 4 frames, GHR 2.000"), std::string::npos) << logged[2];
+}
+
+namespace {
+
+// The robot link's side, as the link thread is: the controller's requests
+// in, the daemon's answers and summaries out.
+class FakePort final : public ActivityPort {
+ public:
+  void request(rapport::hal::ActivityRequest r) {
+    const std::lock_guard<std::mutex> lock(m_);
+    in_.push_back(r);
+  }
+  bool take_request(rapport::hal::ActivityRequest& out) noexcept override {
+    const std::lock_guard<std::mutex> lock(m_);
+    if (in_.empty()) return false;
+    out = in_.front();
+    in_.erase(in_.begin());
+    return true;
+  }
+  void answer(const rapport::hal::ActivityRequest& r, rapport::hal::RequestResult result) noexcept override {
+    const std::lock_guard<std::mutex> lock(m_);
+    answers_.emplace_back(r.tag, result);
+  }
+  bool send_summary(const rapport::hal::ActivitySummary& s) noexcept override {
+    const std::lock_guard<std::mutex> lock(m_);
+    summaries_.push_back(s);
+    return true;
+  }
+  std::vector<std::pair<std::uint8_t, rapport::hal::RequestResult>> answers() {
+    const std::lock_guard<std::mutex> lock(m_);
+    return answers_;
+  }
+  std::vector<rapport::hal::ActivitySummary> summaries() {
+    const std::lock_guard<std::mutex> lock(m_);
+    return summaries_;
+  }
+
+ private:
+  std::mutex m_;
+  std::vector<rapport::hal::ActivityRequest> in_;
+  std::vector<std::pair<std::uint8_t, rapport::hal::RequestResult>> answers_;
+  std::vector<rapport::hal::ActivitySummary> summaries_;
+};
+
+rapport::hal::ActivityRequest link_request(std::uint8_t tag, bool start, std::uint16_t number = 0xFFFF,
+                                           const std::string& name = "") {
+  rapport::hal::ActivityRequest r;
+  r.kind = start ? rapport::hal::ActivityRequest::Kind::Start : rapport::hal::ActivityRequest::Kind::Stop;
+  r.tag = tag;
+  r.number = number;
+  r.name_len = static_cast<std::uint8_t>(name.size());
+  std::copy(name.begin(), name.end(), r.name);
+  return r;
+}
+
+}  // namespace
+
+TEST(StatusActivity, TheRobotControllerStartsAndStopsTheSameActivityAndGetsEverySummary) {
+  using rapport::hal::RequestResult;
+  TempDir dir;
+  FakePipeline pipe;
+  FakePort port;
+  const std::string path = dir.file("status.sock");
+  StatusServerOptions o = options(path);
+  o.activity_port = &port;
+  ServerThread srv(pipe, std::move(o));
+  const rapport::Status st = srv.start();
+  ASSERT_TRUE(st) << st.message();
+  RawClient c(path);
+  ASSERT_TRUE(c.connected());
+  ASSERT_TRUE(c.json());  // VERSION
+  const auto ask = [&](const std::string& req) {
+    c.send(req);
+    auto j = c.json();
+    EXPECT_TRUE(j) << req;
+    return j ? *j : ojson();
+  };
+  const auto answered = [&](std::size_t n) {
+    for (int i = 0; i < 500 && port.answers().size() < n; ++i)
+      std::this_thread::sleep_for(std::chrono::milliseconds(2));
+    return port.answers().size() == n;
+  };
+
+  const std::int64_t t0 = 1'797'106'669'000'000'000LL;
+  pipe.push(make_report(1, t0, 1));
+  ASSERT_TRUE(pipe.wait_drained());
+  port.request(link_request(1, true, 3));  // by number alone
+  ASSERT_TRUE(answered(1));
+  EXPECT_EQ(port.answers()[0], std::make_pair(std::uint8_t{1}, RequestResult::Done));
+  EXPECT_EQ(ask("?ACTIVITY;")["name"], "activity-3");
+  port.request(link_request(2, true, 0xFFFF, "wave"));  // one at a time
+  ASSERT_TRUE(answered(2));
+  EXPECT_EQ(port.answers()[1].second, RequestResult::Refused);
+  for (int i = 1; i <= 3; ++i) {
+    auto r = make_report(static_cast<std::uint64_t>(1 + i), t0 + i * 100'000'000LL, 2);
+    r.people.person[0].human_response = 0.25f * static_cast<float>(i);
+    r.people.person[1].human_response = 0.5f;
+    pipe.push(r);
+  }
+  ASSERT_TRUE(pipe.wait_drained());
+  // Stopped on the socket: the controller gets the summary too.
+  const auto done = ask(R"(?ACTIVITY={"stop":true};)");
+  ASSERT_EQ(done["people"].size(), 2u);
+  auto sums = port.summaries();
+  ASSERT_EQ(sums.size(), 1u);
+  EXPECT_EQ(sums[0].number, 3);
+  EXPECT_NEAR(sums[0].duration_s, 0.3, 1e-9);
+  ASSERT_EQ(sums[0].count, 2);
+  EXPECT_EQ(sums[0].people_total, 2);
+  for (int i = 0; i < 2; ++i) {
+    const auto& want = done["people"][static_cast<std::size_t>(i)];
+    const auto& got = sums[0].person[i];
+    EXPECT_EQ(got.id, want["id"]);
+    EXPECT_EQ(got.frames, want["frames"]);
+    EXPECT_NEAR(got.ghr, want["ghr"].get<double>(), 1e-3);
+    EXPECT_NEAR(got.mean, want["mean"].get<double>(), 1e-3);
+    EXPECT_NEAR(got.sd, want["sd"].get<double>(), 1e-3);
+    EXPECT_NEAR(got.max, want["max"].get<double>(), 1e-3);
+    EXPECT_NEAR(got.min, want["min"].get<double>(), 1e-3);
+  }
+  port.request(link_request(3, false));  // nothing runs
+  ASSERT_TRUE(answered(3));
+  EXPECT_EQ(port.answers()[2].second, RequestResult::Refused);
+
+  // Started on the socket, stopped by the controller: by name, no number.
+  EXPECT_EQ(ask(R"(?ACTIVITY={"start":"greeting"};)")["active"], true);
+  pipe.push(make_report(5, t0 + 4 * 100'000'000LL, 1));
+  ASSERT_TRUE(pipe.wait_drained());
+  port.request(link_request(4, false));
+  ASSERT_TRUE(answered(4));
+  EXPECT_EQ(port.answers()[3].second, RequestResult::Done);
+  EXPECT_EQ(ask("?ACTIVITY;")["active"], false);
+  sums = port.summaries();
+  ASSERT_EQ(sums.size(), 2u);
+  EXPECT_EQ(sums[1].number, 0xFFFF);
+  EXPECT_EQ(sums[1].person[0].frames, 1);
+
+  port.request(link_request(5, true, 0xFFFF, std::string("b\x01d", 3)));  // not printable
+  ASSERT_TRUE(answered(5));
+  EXPECT_EQ(port.answers()[4].second, RequestResult::Refused);
 }
 
 TEST(StatusExplain, EachSystemsInputsFiredRulesAndOutputsForOnePerson) {

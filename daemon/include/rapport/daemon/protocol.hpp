@@ -22,8 +22,9 @@ namespace rapport::protocol {
 //   1.6  the gestures in PEOPLE and FRAME (arms, attention_demand,
 //        head_motion, gestures_gated), engagement; ?ACTIVITY and GHR;
 //        ?EXPLAIN
+//   1.7  STATUS.link.activity: the robot controller's activity requests
 inline constexpr int kProtoMajor = 1;
-inline constexpr int kProtoMinor = 6;
+inline constexpr int kProtoMinor = 7;
 
 // The "class" of every object the daemon sends. A request "?NAME;" (or
 // "?NAME=JSON;") is answered by the object of class NAME; FRAME and ERROR

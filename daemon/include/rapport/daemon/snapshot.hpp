@@ -46,6 +46,8 @@ struct LinkReport {
   char kind[16] = {};   // "" when there is no link
   char state[12] = {};  // idle, opening, up, down, stopped
   std::uint64_t offered = 0, published = 0, dropped = 0, errors = 0, opens = 0;
+  // The controller's activity requests (LinkCounters has the meanings).
+  std::uint64_t requests = 0, requests_busy = 0, answers_lost = 0, summaries_sent = 0, summaries_lost = 0;
   std::uint32_t driver_count = 0;
   std::array<hal::LinkCounter, hal::kMaxLinkCounters> driver{};
 };

@@ -14,9 +14,22 @@
 #include <string>
 
 #include "rapport/daemon/snapshot.hpp"
+#include "rapport/hal/robot_link.hpp"
 #include "rapport/hal/status.hpp"
 
 namespace rapport::daemon {
+
+// The robot link's side of the activity (the link thread implements it):
+// the controller's requests, served beside ?ACTIVITY on the same activity,
+// their answers, and the summary of every activity that stops, whoever
+// stopped it. Called on the status thread only.
+class ActivityPort {
+ public:
+  virtual ~ActivityPort() = default;
+  virtual bool take_request(hal::ActivityRequest& out) noexcept = 0;
+  virtual void answer(const hal::ActivityRequest& request, hal::RequestResult result) noexcept = 0;
+  virtual bool send_summary(const hal::ActivitySummary& summary) noexcept = 0;
+};
 
 struct StatusServerOptions {
   std::string socket_path;                       // e.g. /run/rapportd/status.sock
@@ -32,6 +45,9 @@ struct StatusServerOptions {
   // ?EXPLAIN's rule bases (the daemon's [detection] fuzzy_dir; "" built in),
   // loaded by open().
   std::string fuzzy_dir;
+  // The robot link's activity requests and summaries; null without a link.
+  // Must outlive run().
+  ActivityPort* activity_port = nullptr;
 };
 
 class StatusServer {

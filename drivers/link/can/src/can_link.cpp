@@ -37,7 +37,12 @@ double can_bus_load(int bitrate, int people, double fps) noexcept {
   return (scores + heartbeat) / bitrate;
 }
 
-Result<int> open_socketcan(const CanOptions& o) {
+namespace {
+
+// A raw socket on o.interface that receives the standard data frames of one
+// half of the link's id range, from `first` (base + 0x00 or base + 0x10),
+// and every error class.
+Result<int> open_socketcan_half(const CanOptions& o, std::uint32_t first) {
   const int fd = ::socket(PF_CAN, SOCK_RAW | SOCK_CLOEXEC, CAN_RAW);
   if (fd < 0) return Result<int>::error("socket(PF_CAN, SOCK_RAW, CAN_RAW): " + errno_text(errno));
   auto fail = [&](const std::string& what) {
@@ -47,10 +52,10 @@ Result<int> open_socketcan(const CanOptions& o) {
   };
   const unsigned index = if_nametoindex(o.interface.c_str());
   if (index == 0) return fail("no such interface");
-  // Only the controller's half of the id range, standard data frames only
-  // (the flags in the mask must match, and they are clear in the id).
+  // Only one half of the id range, standard data frames only (the flags in
+  // the mask must match, and they are clear in the id).
   can_filter filter{};
-  filter.can_id = o.base_id + kCanFromController;
+  filter.can_id = o.base_id + first;
   filter.can_mask = (CAN_SFF_MASK & ~(kCanIdSpan - kCanFromController - 1)) | CAN_EFF_FLAG | CAN_RTR_FLAG;
   if (setsockopt(fd, SOL_CAN_RAW, CAN_RAW_FILTER, &filter, sizeof filter) != 0) return fail("CAN_RAW_FILTER");
   // Every error class, bus-off above all: the link counts them and reopens.
@@ -62,6 +67,12 @@ Result<int> open_socketcan(const CanOptions& o) {
   if (bind(fd, reinterpret_cast<const sockaddr*>(&address), sizeof address) != 0) return fail("bind");
   return fd;
 }
+
+}  // namespace
+
+Result<int> open_socketcan(const CanOptions& o) { return open_socketcan_half(o, kCanFromController); }
+
+Result<int> open_socketcan_controller_side(const CanOptions& o) { return open_socketcan_half(o, 0); }
 
 CanLink::CanLink(CanOptions options, CanOpener opener) : options_(std::move(options)), opener_(std::move(opener)) {}
 
@@ -78,6 +89,7 @@ Status CanLink::open() {
   fd_ = fd.value();
   next_heartbeat_ = Clock::now();  // the first heartbeat at once: "up"
   any_frame_ = false;
+  inbox_.clear();
   bump(c_.opens);
   return Status::ok();
 }
@@ -209,15 +221,46 @@ Status CanLink::on_frame(const can_frame& f) noexcept {
   }
   const Command c = q.command;
   bump(c == Command::Ping ? c_.pings : (c == Command::ActivityStart ? c_.activity_starts : c_.activity_stops));
-  // Activities are decoded and acknowledged, not acted on, until the
-  // activity logic of the scores issue exists.
-  const Ack a{c, q.tag, c == Command::Ping ? AckResult::Ok : AckResult::NotYet};
+  // Activities are the daemon's to act on: it answers through answer().
+  if (hal::ActivityRequest r; to_activity_request(q, r)) {
+    if (inbox_.push(r)) return Status::ok();
+    bump(c_.requests_busy);
+    return send_ack(to_ack(r, hal::RequestResult::Busy));
+  }
+  return send_ack({c, q.tag, AckResult::Ok});
+}
+
+Status CanLink::send_ack(const Ack& a) noexcept {
   switch (send(can_encode(a, options_.base_id))) {
     case Sent::Ok: bump(c_.acks_sent); return Status::ok();
     case Sent::Dropped: return Status::ok();
     case Sent::Failed: break;
   }
   return failure("send", send_errno_);
+}
+
+bool CanLink::next_request(hal::ActivityRequest& out) noexcept { return inbox_.pop(out); }
+
+Status CanLink::answer(const hal::ActivityRequest& request, hal::RequestResult result) noexcept {
+  if (fd_ < 0) return failure("not open", 0);
+  return send_ack(to_ack(request, result));
+}
+
+Status CanLink::send_summary(const hal::ActivitySummary& summary) noexcept {
+  if (fd_ < 0) return failure("not open", 0);
+  can_frame frames[1 + kMaxSummaryPeople];
+  const std::size_t n = can_encode(to_wire(summary), options_.base_id, frames);
+  for (std::size_t i = 0; i < n; ++i) {
+    const Sent s = send(frames[i]);
+    if (s == Sent::Failed) return failure("send", send_errno_);
+    if (s == Sent::Dropped) {
+      // As for SCORES: the controller sees fewer person frames than announced.
+      bump(c_.summaries_dropped);
+      return Status::ok();
+    }
+  }
+  bump(c_.summaries_sent);
+  return Status::ok();
 }
 
 CanCounters CanLink::counters() const noexcept {
@@ -229,6 +272,9 @@ CanCounters CanLink::counters() const noexcept {
   k.scores_dropped = c_.scores_dropped.load(r);
   k.heartbeats_sent = c_.heartbeats_sent.load(r);
   k.acks_sent = c_.acks_sent.load(r);
+  k.summaries_sent = c_.summaries_sent.load(r);
+  k.summaries_dropped = c_.summaries_dropped.load(r);
+  k.requests_busy = c_.requests_busy.load(r);
   k.pings = c_.pings.load(r);
   k.activity_starts = c_.activity_starts.load(r);
   k.activity_stops = c_.activity_stops.load(r);
@@ -253,6 +299,9 @@ std::size_t CanLink::report_counters(std::span<hal::LinkCounter> out) const noex
                                  {"scores_dropped", k.scores_dropped},
                                  {"heartbeats_sent", k.heartbeats_sent},
                                  {"acks_sent", k.acks_sent},
+                                 {"summaries_sent", k.summaries_sent},
+                                 {"summaries_dropped", k.summaries_dropped},
+                                 {"requests_busy", k.requests_busy},
                                  {"pings", k.pings},
                                  {"activity_starts", k.activity_starts},
                                  {"activity_stops", k.activity_stops},

@@ -59,38 +59,42 @@ Status SerialLink::failure(const char* what, int err) const {
                        (err ? ": " + std::error_code(err, std::generic_category()).message() : ""));
 }
 
-Status SerialLink::open() {
-  close();
+Result<int> open_raw_tty(const SerialOptions& o) {
+  const auto fail = [&](const char* what, int fd, int err) {
+    if (fd >= 0) ::close(fd);
+    return Result<int>::error(o.device + ": " + what + ": " + std::error_code(err, std::generic_category()).message());
+  };
   // O_NONBLOCK: neither a modem line without carrier nor a full transmit
-  // queue may hold the link thread.
-  const int fd = ::open(options_.device.c_str(), O_RDWR | O_NOCTTY | O_NONBLOCK | O_CLOEXEC);
-  if (fd < 0) return failure("open", errno);
+  // queue may hold the caller.
+  const int fd = ::open(o.device.c_str(), O_RDWR | O_NOCTTY | O_NONBLOCK | O_CLOEXEC);
+  if (fd < 0) return fail("open", -1, errno);
   termios t{};
-  if (!isatty(fd) || tcgetattr(fd, &t) != 0) {
-    const int err = errno;
-    ::close(fd);
-    return failure("not a terminal", err);
-  }
+  if (!isatty(fd) || tcgetattr(fd, &t) != 0) return fail("not a terminal", fd, errno);
   cfmakeraw(&t);
   t.c_cflag |= CLOCAL | CREAD;  // no modem control: a bare PeopleBot port has no DCD
   t.c_cflag &= ~static_cast<tcflag_t>(CSTOPB | CRTSCTS | PARENB | PARODD);
-  if (options_.parity != SerialOptions::Parity::None) {
+  if (o.parity != SerialOptions::Parity::None) {
     t.c_cflag |= PARENB;
-    if (options_.parity == SerialOptions::Parity::Odd) t.c_cflag |= PARODD;
+    if (o.parity == SerialOptions::Parity::Odd) t.c_cflag |= PARODD;
     t.c_iflag |= INPCK;  // a parity error then is a bad byte, which the checksum catches
   }
   t.c_cc[VMIN] = 0;
   t.c_cc[VTIME] = 0;
-  cfsetispeed(&t, to_speed(options_.baud));
-  cfsetospeed(&t, to_speed(options_.baud));
-  if (tcsetattr(fd, TCSANOW, &t) != 0) {
-    const int err = errno;
-    ::close(fd);
-    return failure("tcsetattr", err);
-  }
+  cfsetispeed(&t, to_speed(o.baud));
+  cfsetospeed(&t, to_speed(o.baud));
+  if (tcsetattr(fd, TCSANOW, &t) != 0) return fail("tcsetattr", fd, errno);
+  return fd;
+}
+
+Status SerialLink::open() {
+  close();
+  auto opened = open_raw_tty(options_);
+  if (!opened) return Status::error(opened.message());
+  const int fd = opened.value();
   (void)tcflush(fd, TCIOFLUSH);  // what an earlier user left on the line
   fd_ = fd;
   decoder_.reset();
+  inbox_.clear();
   tx_len_ = 0;
   tokens_ = kBurstBytes;
   refilled_ = next_heartbeat_ = Clock::now();  // the first heartbeat at once: "up"
@@ -217,11 +221,37 @@ void SerialLink::on_message(const ArcosFrame& f) noexcept {
   }
   if (!decode(c, f.payload, q)) return;  // well_formed() already refused it
   bump(c == Command::Ping ? c_.pings : (c == Command::ActivityStart ? c_.activity_starts : c_.activity_stops));
-  // Activities are decoded and acknowledged, not acted on, until the
-  // activity logic of the scores issue exists.
-  const Ack a{c, q.tag, c == Command::Ping ? AckResult::Ok : AckResult::NotYet};
+  // Activities are the daemon's to act on: it answers through answer().
+  if (hal::ActivityRequest r; to_activity_request(q, r)) {
+    if (inbox_.push(r)) return;
+    bump(c_.requests_busy);
+    send_ack(to_ack(r, hal::RequestResult::Busy));
+    return;
+  }
+  send_ack({c, q.tag, AckResult::Ok});
+}
+
+void SerialLink::send_ack(const Ack& a) noexcept {
   std::uint8_t payload[kAckBytes];
   if (queue(Command::Ack, {payload, encode(a, payload)}, false)) bump(c_.acks_sent);
+}
+
+bool SerialLink::next_request(hal::ActivityRequest& out) noexcept { return inbox_.pop(out); }
+
+Status SerialLink::answer(const hal::ActivityRequest& request, hal::RequestResult result) noexcept {
+  if (fd_ < 0) return Status::error(options_.device + ": not open");
+  send_ack(to_ack(request, result));
+  return flush(Clock::now() + kWriteWait);
+}
+
+Status SerialLink::send_summary(const hal::ActivitySummary& summary) noexcept {
+  if (fd_ < 0) return Status::error(options_.device + ": not open");
+  const ActivitySummary a = to_wire(summary);
+  std::uint8_t payload[kMaxPayload];
+  // Like a heartbeat, outside the SCORES budget: rare and not to be lost.
+  if (queue(Command::ActivitySummary, {payload, encode(a, payload)}, false)) bump(c_.summaries_sent);
+  else bump(c_.summaries_tx_full);
+  return flush(Clock::now() + kWriteWait);
 }
 
 Status SerialLink::flush(Clock::time_point until) noexcept {
@@ -254,6 +284,9 @@ SerialCounters SerialLink::counters() const noexcept {
   k.scores_tx_full = c_.scores_tx_full.load(r);
   k.heartbeats_sent = c_.heartbeats_sent.load(r);
   k.acks_sent = c_.acks_sent.load(r);
+  k.summaries_sent = c_.summaries_sent.load(r);
+  k.summaries_tx_full = c_.summaries_tx_full.load(r);
+  k.requests_busy = c_.requests_busy.load(r);
   k.pings = c_.pings.load(r);
   k.activity_starts = c_.activity_starts.load(r);
   k.activity_stops = c_.activity_stops.load(r);
@@ -277,6 +310,9 @@ std::size_t SerialLink::report_counters(std::span<hal::LinkCounter> out) const n
                                  {"scores_tx_full", k.scores_tx_full},
                                  {"heartbeats_sent", k.heartbeats_sent},
                                  {"acks_sent", k.acks_sent},
+                                 {"summaries_sent", k.summaries_sent},
+                                 {"summaries_tx_full", k.summaries_tx_full},
+                                 {"requests_busy", k.requests_busy},
                                  {"pings", k.pings},
                                  {"activity_starts", k.activity_starts},
                                  {"activity_stops", k.activity_stops},

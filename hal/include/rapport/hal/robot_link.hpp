@@ -21,6 +21,43 @@ struct LinkFrame {
   People people;
 };
 
+// A controller's request that the daemon acts on, not the driver: starting
+// or stopping an activity (the status socket's ?ACTIVITY does the same).
+// The driver answers everything else (a ping) itself.
+inline constexpr std::size_t kMaxRequestName = 16;
+inline constexpr std::uint16_t kActivityByName = 0xFFFF;
+struct ActivityRequest {
+  enum class Kind : std::uint8_t { Start, Stop };
+  Kind kind = Kind::Start;
+  std::uint8_t tag = 0;  // the controller's, echoed in the answer
+  // Start only: the activity's number, or kActivityByName; the name may be
+  // empty when a number is given.
+  std::uint16_t number = kActivityByName;
+  std::uint8_t name_len = 0;
+  char name[kMaxRequestName] = {};
+};
+enum class RequestResult : std::uint8_t {
+  Done,     // started, or stopped (its summary follows)
+  Refused,  // understood, not possible now: already running, none running, a bad name
+  Busy,     // not taken: the daemon's request queue was full; ask again
+};
+
+// An activity's summary when it stops (thesis Eq. 5.8-5.9), for the
+// controller: the people with the most frames first.
+inline constexpr int kMaxSummaryPeople = 8;
+struct ActivityPersonSummary {
+  std::int32_t id = 0;
+  std::int64_t frames = 0;
+  double ghr = 0, mean = 0, sd = 0, max = 0, min = 0;
+};
+struct ActivitySummary {
+  std::uint16_t number = kActivityByName;  // as started; kActivityByName if by name
+  double duration_s = 0;
+  int people_total = 0;  // people in the activity; the first `count` are listed
+  int count = 0;
+  ActivityPersonSummary person[kMaxSummaryPeople]{};
+};
+
 // One of a driver's own counters, for STATUS: frames sent, errors by kind.
 // `name` is a string literal (it outlives every snapshot that copies it).
 struct LinkCounter {
@@ -54,6 +91,26 @@ class RobotLink {
   // by the same rules as publish(); a failure closes and reopens the link.
   virtual std::chrono::milliseconds service_period() const noexcept { return std::chrono::milliseconds(0); }
   virtual Status service() noexcept { return Status::ok(); }
+
+  // The controller's activity requests, which the driver collects while it
+  // reads the line (publish(), service()) and the link thread takes after
+  // each call, to hand to the daemon. A driver keeps a few; one that has no
+  // room answers Busy itself. Link thread only, no allocation.
+  virtual bool next_request(ActivityRequest& out) noexcept {
+    (void)out;
+    return false;
+  }
+  // The daemon's answer to a request next_request() gave, and a stopped
+  // activity's summary: the driver sends them to the controller. Same rules
+  // as publish().
+  virtual Status answer(const ActivityRequest& request, RequestResult result) noexcept {
+    (void)request, (void)result;
+    return Status::ok();
+  }
+  virtual Status send_summary(const ActivitySummary& summary) noexcept {
+    (void)summary;
+    return Status::ok();
+  }
 
   // Any thread, any time (STATUS asks from the pipeline thread): the
   // driver's own counters into `out`, returning how many it wrote. Must not

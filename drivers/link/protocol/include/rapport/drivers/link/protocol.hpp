@@ -13,6 +13,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <cstring>
+#include <limits>
 #include <span>
 
 #include "rapport/hal/robot_link.hpp"
@@ -101,24 +102,41 @@ struct Heartbeat {
 };
 inline constexpr std::size_t kHeartbeatBytes = 10;
 
-// Sent when an activity stops: per person the GHR statistics (unit scale).
+// Sent when an activity stops: per person the HR statistics (unit scale),
+// the people with the most frames first. The mean has 16 bits so that the
+// controller's GHR = mean x samples stays within samples x 8e-6 of the
+// daemon's (Eq. 5.8-5.9).
+inline constexpr int kMaxSummaryPeople = hal::kMaxSummaryPeople;
+inline constexpr double kFineUnitScale = 65534.0;  // u16 unit values: 0..65534; 65535 unknown
+inline constexpr std::uint16_t kUnknownU16 = 0xFFFF;
 struct SummaryPerson {
   std::uint8_t id = 0;
-  std::uint16_t samples = 0;
-  std::uint8_t mean = kUnknownU8, sd = kUnknownU8, max = kUnknownU8, min = kUnknownU8;
+  std::uint16_t samples = 0;  // frames the person was reported in, saturates at 65535
+  std::uint16_t mean = kUnknownU16;
+  std::uint8_t sd = kUnknownU8, max = kUnknownU8, min = kUnknownU8;
 };
 struct ActivitySummary {
-  std::uint16_t activity = 0;
-  std::uint16_t duration_ds = 0;  // tenths of a second
-  std::uint8_t count = 0;
-  SummaryPerson person[hal::kMaxPeople]{};
+  std::uint16_t activity = 0;     // the number it was started with, or kActivityByName
+  std::uint16_t duration_ds = 0;  // tenths of a second, saturates at 65535
+  std::uint8_t count = 0;         // <= kMaxSummaryPeople
+  std::uint8_t total = 0;         // people in the activity, listed or not, saturates at 255
+  SummaryPerson person[kMaxSummaryPeople]{};
 };
-inline constexpr std::size_t kSummaryHeaderBytes = 6;
-inline constexpr std::size_t kSummaryPersonBytes = 7;
+inline constexpr std::size_t kSummaryHeaderBytes = 7;
+inline constexpr std::size_t kSummaryPersonBytes = 8;
+
+inline std::uint16_t fine_unit_to_wire(double x) noexcept {
+  if (!std::isfinite(x)) return kUnknownU16;
+  const double c = x < 0.0 ? 0.0 : (x > 1.0 ? 1.0 : x);
+  return static_cast<std::uint16_t>(std::lround(c * kFineUnitScale));
+}
+inline double fine_unit_from_wire(std::uint16_t v) noexcept {
+  return v > 65534 ? std::numeric_limits<double>::quiet_NaN() : static_cast<double>(v) / kFineUnitScale;
+}
 
 // Controller -> robot. `tag` is the controller's, echoed in the ACK.
-inline constexpr std::size_t kMaxActivityName = 16;
-inline constexpr std::uint16_t kActivityByName = 0xFFFF;
+inline constexpr std::size_t kMaxActivityName = hal::kMaxRequestName;
+inline constexpr std::uint16_t kActivityByName = hal::kActivityByName;
 struct Request {
   Command command = Command::Ping;
   std::uint8_t tag = 0;
@@ -129,8 +147,9 @@ struct Request {
 };
 
 enum class AckResult : std::uint8_t {
-  Ok = 0,
-  NotYet = 1,  // understood; the daemon does not act on it yet (activities)
+  Ok = 0,       // done (a ping, a start; a stop, whose ACTIVITY_SUMMARY follows)
+  Refused = 1,  // understood, not possible now: already running, none running, a bad name
+  Busy = 2,     // not taken, the daemon's request queue is full: ask again
 };
 struct Ack {
   Command command = Command::Ping;  // the request acknowledged
@@ -139,8 +158,8 @@ struct Ack {
 };
 inline constexpr std::size_t kAckBytes = 4;
 
-// The largest payload of any message (ACTIVITY_SUMMARY with four people).
-inline constexpr std::size_t kMaxPayload = kSummaryHeaderBytes + hal::kMaxPeople * kSummaryPersonBytes;
+// The largest payload of any message (ACTIVITY_SUMMARY with every person).
+inline constexpr std::size_t kMaxPayload = kSummaryHeaderBytes + kMaxSummaryPeople * kSummaryPersonBytes;
 
 // ---- Little-endian cursor ---------------------------------------------------
 class Writer {
@@ -204,11 +223,11 @@ inline std::size_t encode(const Heartbeat& h, std::span<std::uint8_t> out) noexc
 
 inline std::size_t encode(const ActivitySummary& a, std::span<std::uint8_t> out) noexcept {
   Writer w(out);
-  const int n = a.count > hal::kMaxPeople ? hal::kMaxPeople : a.count;
-  w.u8(kVersion), w.u16(a.activity), w.u16(a.duration_ds), w.u8(static_cast<std::uint8_t>(n));
+  const int n = a.count > kMaxSummaryPeople ? kMaxSummaryPeople : a.count;
+  w.u8(kVersion), w.u16(a.activity), w.u16(a.duration_ds), w.u8(static_cast<std::uint8_t>(n)), w.u8(a.total);
   for (int i = 0; i < n; ++i) {
     const SummaryPerson& p = a.person[i];
-    w.u8(p.id), w.u16(p.samples), w.u8(p.mean), w.u8(p.sd), w.u8(p.max), w.u8(p.min);
+    w.u8(p.id), w.u16(p.samples), w.u16(p.mean), w.u8(p.sd), w.u8(p.max), w.u8(p.min);
   }
   return w.size();
 }
@@ -260,11 +279,13 @@ inline bool decode(std::span<const std::uint8_t> in, Heartbeat& h) noexcept {
 inline bool decode(std::span<const std::uint8_t> in, ActivitySummary& a) noexcept {
   Reader r(in);
   if (r.u8() != kVersion) return false;
-  a.activity = r.u16(), a.duration_ds = r.u16(), a.count = r.u8();
-  if (a.count > hal::kMaxPeople || in.size() != kSummaryHeaderBytes + a.count * kSummaryPersonBytes) return false;
+  a.activity = r.u16(), a.duration_ds = r.u16(), a.count = r.u8(), a.total = r.u8();
+  if (a.count > kMaxSummaryPeople || a.count > a.total ||
+      in.size() != kSummaryHeaderBytes + a.count * kSummaryPersonBytes)
+    return false;
   for (int i = 0; i < a.count; ++i) {
     SummaryPerson& p = a.person[i];
-    p.id = r.u8(), p.samples = r.u16(), p.mean = r.u8(), p.sd = r.u8(), p.max = r.u8(), p.min = r.u8();
+    p.id = r.u8(), p.samples = r.u16(), p.mean = r.u16(), p.sd = r.u8(), p.max = r.u8(), p.min = r.u8();
   }
   return r.exact();
 }
@@ -346,6 +367,47 @@ inline Scores to_scores(const hal::LinkFrame& f) noexcept {
     w.angle = angle_to_wire(p.angle_deg);
   }
   return s;
+}
+
+inline ActivitySummary to_wire(const hal::ActivitySummary& a) noexcept {
+  ActivitySummary w;
+  w.activity = a.number;
+  const double ds = std::isfinite(a.duration_s) ? std::round(a.duration_s * 10.0) : 0.0;
+  w.duration_ds = static_cast<std::uint16_t>(ds < 0.0 ? 0.0 : (ds > 65535.0 ? 65535.0 : ds));
+  const int n = a.count < 0 ? 0 : (a.count > kMaxSummaryPeople ? kMaxSummaryPeople : a.count);
+  w.count = static_cast<std::uint8_t>(n);
+  w.total = static_cast<std::uint8_t>(a.people_total < n ? n : (a.people_total > 255 ? 255 : a.people_total));
+  for (int i = 0; i < n; ++i) {
+    const hal::ActivityPersonSummary& p = a.person[i];
+    SummaryPerson& q = w.person[i];
+    q.id = static_cast<std::uint8_t>(p.id);
+    q.samples = static_cast<std::uint16_t>(p.frames < 0 ? 0 : (p.frames > 65535 ? 65535 : p.frames));
+    q.mean = fine_unit_to_wire(p.mean);
+    q.sd = unit_to_wire(static_cast<float>(p.sd));
+    q.max = unit_to_wire(static_cast<float>(p.max));
+    q.min = unit_to_wire(static_cast<float>(p.min));
+  }
+  return w;
+}
+
+// An ACTIVITY_START or ACTIVITY_STOP as the daemon takes it; false for a ping.
+inline bool to_activity_request(const Request& q, hal::ActivityRequest& out) noexcept {
+  if (q.command != Command::ActivityStart && q.command != Command::ActivityStop) return false;
+  out = hal::ActivityRequest{};
+  out.kind = q.command == Command::ActivityStart ? hal::ActivityRequest::Kind::Start : hal::ActivityRequest::Kind::Stop;
+  out.tag = q.tag;
+  out.number = q.activity;
+  out.name_len = q.name_len > kMaxActivityName ? static_cast<std::uint8_t>(kMaxActivityName) : q.name_len;
+  std::memcpy(out.name, q.name, out.name_len);
+  return true;
+}
+
+inline Ack to_ack(const hal::ActivityRequest& r, hal::RequestResult result) noexcept {
+  const Command c = r.kind == hal::ActivityRequest::Kind::Start ? Command::ActivityStart : Command::ActivityStop;
+  const AckResult a = result == hal::RequestResult::Done      ? AckResult::Ok
+                      : result == hal::RequestResult::Refused ? AckResult::Refused
+                                                              : AckResult::Busy;
+  return {c, r.tag, a};
 }
 
 }  // namespace rapport::drivers::link

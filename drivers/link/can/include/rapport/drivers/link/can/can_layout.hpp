@@ -26,6 +26,8 @@ inline constexpr std::uint32_t kCanFrameStart = 0x00;  // SCORES header
 inline constexpr std::uint32_t kCanPerson0 = 0x01;     // SCORES person i: kCanPerson0 + i
 inline constexpr std::uint32_t kCanHeartbeat = 0x05;
 inline constexpr std::uint32_t kCanAck = 0x06;
+inline constexpr std::uint32_t kCanSummary = 0x07;         // ACTIVITY_SUMMARY header
+inline constexpr std::uint32_t kCanSummaryPerson0 = 0x08;  // its person i: kCanSummaryPerson0 + i
 inline constexpr std::uint32_t kCanFromController = 0x10;
 inline constexpr std::uint32_t kCanPing = 0x10;
 inline constexpr std::uint32_t kCanActivityStart = 0x11;
@@ -34,6 +36,7 @@ inline constexpr std::uint32_t kCanIdSpan = 0x20;
 inline constexpr std::uint32_t kCanMaxBaseId = CAN_SFF_MASK + 1 - kCanIdSpan;  // 0x7E0
 inline constexpr std::uint32_t kCanDefaultBaseId = 0x300;                      // the DBC's ids
 static_assert(kCanPerson0 + hal::kMaxPeople <= kCanHeartbeat);
+static_assert(kCanSummaryPerson0 + kMaxSummaryPeople <= kCanFromController);
 
 // ACTIVITY_START keeps the protocol's payload, so a name must fit the frame.
 inline constexpr std::size_t kCanMaxActivityName = CAN_MAX_DLEN - 5;
@@ -57,6 +60,7 @@ struct CanMessageSpec {
 
 inline constexpr double kCanUnitFactor = 1.0 / static_cast<double>(kUnitScale);
 inline constexpr double kCanAngleFactor = static_cast<double>(kAngleStepDeg);
+inline constexpr double kCanFineUnitFactor = 1.0 / kFineUnitScale;
 
 inline constexpr CanSignalSpec kCanFrameStartSignals[] = {
     {"Version", 0, 8, false, 1.0, ""},
@@ -93,6 +97,18 @@ inline constexpr CanSignalSpec kCanActivityStartSignals[] = {
     {"NameLength", 32, 8, false, 1.0, ""}, {"Name0", 40, 8, false, 1.0, ""}, {"Name1", 48, 8, false, 1.0, ""},
     {"Name2", 56, 8, false, 1.0, ""},
 };
+inline constexpr CanSignalSpec kCanSummarySignals[] = {
+    {"Version", 0, 8, false, 1.0, ""}, {"Activity", 8, 16, false, 1.0, ""}, {"Duration", 24, 16, false, 0.1, "s"},
+    {"Count", 40, 8, false, 1.0, ""},  {"Total", 48, 8, false, 1.0, ""},
+};
+inline constexpr CanSignalSpec kCanSummaryPersonSignals[] = {
+    {"Id", 0, 8, false, 1.0, ""},
+    {"Samples", 8, 16, false, 1.0, ""},
+    {"Mean", 24, 16, false, kCanFineUnitFactor, ""},
+    {"Sd", 40, 8, false, kCanUnitFactor, ""},
+    {"Max", 48, 8, false, kCanUnitFactor, ""},
+    {"Min", 56, 8, false, kCanUnitFactor, ""},
+};
 inline constexpr CanMessageSpec kCanMessages[] = {
     {"RAPPORT_FRAME_START", kCanFrameStart, 8, true, kCanFrameStartSignals},
     {"RAPPORT_PERSON_0", kCanPerson0 + 0, 8, true, kCanPersonSignals},
@@ -101,6 +117,15 @@ inline constexpr CanMessageSpec kCanMessages[] = {
     {"RAPPORT_PERSON_3", kCanPerson0 + 3, 8, true, kCanPersonSignals},
     {"RAPPORT_HEARTBEAT", kCanHeartbeat, 8, true, kCanHeartbeatSignals},
     {"RAPPORT_ACK", kCanAck, static_cast<int>(kAckBytes), true, kCanAckSignals},
+    {"RAPPORT_SUMMARY", kCanSummary, static_cast<int>(kSummaryHeaderBytes), true, kCanSummarySignals},
+    {"RAPPORT_SUMMARY_PERSON_0", kCanSummaryPerson0 + 0, 8, true, kCanSummaryPersonSignals},
+    {"RAPPORT_SUMMARY_PERSON_1", kCanSummaryPerson0 + 1, 8, true, kCanSummaryPersonSignals},
+    {"RAPPORT_SUMMARY_PERSON_2", kCanSummaryPerson0 + 2, 8, true, kCanSummaryPersonSignals},
+    {"RAPPORT_SUMMARY_PERSON_3", kCanSummaryPerson0 + 3, 8, true, kCanSummaryPersonSignals},
+    {"RAPPORT_SUMMARY_PERSON_4", kCanSummaryPerson0 + 4, 8, true, kCanSummaryPersonSignals},
+    {"RAPPORT_SUMMARY_PERSON_5", kCanSummaryPerson0 + 5, 8, true, kCanSummaryPersonSignals},
+    {"RAPPORT_SUMMARY_PERSON_6", kCanSummaryPerson0 + 6, 8, true, kCanSummaryPersonSignals},
+    {"RAPPORT_SUMMARY_PERSON_7", kCanSummaryPerson0 + 7, 8, true, kCanSummaryPersonSignals},
     {"RAPPORT_PING", kCanPing, 2, false, kCanTagSignals},
     // The longest: a name of kCanMaxActivityName bytes.
     {"RAPPORT_ACTIVITY_START", kCanActivityStart, CAN_MAX_DLEN, false, kCanActivityStartSignals},
@@ -146,6 +171,22 @@ inline can_frame can_encode(const Heartbeat& h, std::uint32_t base) noexcept {
 inline can_frame can_encode(const Ack& a, std::uint32_t base) noexcept {
   std::uint8_t p[kAckBytes];
   return can_make_frame(base + kCanAck, {p, encode(a, p)});
+}
+
+// An ACTIVITY_SUMMARY: the header (the payload's first kSummaryHeaderBytes)
+// and one frame per listed person (its 8-byte record). Returns 1 + count.
+inline std::size_t can_encode(const ActivitySummary& a, std::uint32_t base,
+                              std::span<can_frame, 1 + kMaxSummaryPeople> out) noexcept {
+  static_assert(kSummaryHeaderBytes <= CAN_MAX_DLEN && kSummaryPersonBytes == CAN_MAX_DLEN);
+  std::uint8_t payload[kMaxPayload];
+  const std::size_t n = encode(a, payload);
+  const std::size_t people = n > kSummaryHeaderBytes ? (n - kSummaryHeaderBytes) / kSummaryPersonBytes : 0;
+  const std::span<const std::uint8_t> p(payload, n);
+  out[0] = can_make_frame(base + kCanSummary, p.first(kSummaryHeaderBytes));
+  for (std::size_t i = 0; i < people; ++i)
+    out[1 + i] = can_make_frame(base + kCanSummaryPerson0 + static_cast<std::uint32_t>(i),
+                                p.subspan(kSummaryHeaderBytes + i * kSummaryPersonBytes, kSummaryPersonBytes));
+  return 1 + people;
 }
 
 // What a received frame is to the link.

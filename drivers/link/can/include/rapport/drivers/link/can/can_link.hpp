@@ -21,6 +21,7 @@
 #include <string>
 
 #include "rapport/drivers/link/can/can_layout.hpp"
+#include "rapport/drivers/link/request_inbox.hpp"
 #include "rapport/hal/robot_link.hpp"
 
 namespace rapport::drivers::link {
@@ -42,6 +43,9 @@ using CanOpener = std::function<Result<int>(const CanOptions&)>;
 // PF_CAN, SOCK_RAW, CAN_RAW bound to options.interface, receiving the
 // controller's ids and every error class.
 Result<int> open_socketcan(const CanOptions& options);
+// The same socket for the other end (rapport-robot): receiving the robot's
+// ids, base_id + 0x00..0x0F.
+Result<int> open_socketcan_controller_side(const CanOptions& options);
 
 struct CanCounters {
   std::uint64_t frames_sent = 0;
@@ -50,6 +54,9 @@ struct CanCounters {
   std::uint64_t scores_dropped = 0;  // SCORES with a frame dropped (the rest of them not sent)
   std::uint64_t heartbeats_sent = 0;
   std::uint64_t acks_sent = 0;
+  std::uint64_t summaries_sent = 0;
+  std::uint64_t summaries_dropped = 0;  // a frame of it dropped (the rest of it not sent)
+  std::uint64_t requests_busy = 0;      // activity requests answered Busy (inbox full)
   std::uint64_t pings = 0, activity_starts = 0, activity_stops = 0;
   std::uint64_t frames_received = 0;  // every record read, errors included
   std::uint64_t foreign = 0;          // another node's traffic, ignored
@@ -76,6 +83,9 @@ class CanLink final : public hal::RobotLink {
   void close() noexcept override;
   std::chrono::milliseconds service_period() const noexcept override { return kServicePeriod; }
   Status service() noexcept override;
+  bool next_request(hal::ActivityRequest& out) noexcept override;
+  Status answer(const hal::ActivityRequest& request, hal::RequestResult result) noexcept override;
+  Status send_summary(const hal::ActivitySummary& summary) noexcept override;
 
   // Any thread; each value one the counter held (single writer: the link thread).
   CanCounters counters() const noexcept;
@@ -89,6 +99,7 @@ class CanLink final : public hal::RobotLink {
   Status on_frame(const can_frame& f) noexcept;
   Sent send(const can_frame& f) noexcept;
   Status send_heartbeat(LinkDaemonState state) noexcept;
+  Status send_ack(const Ack& a) noexcept;
   Status failure(const char* what, int err) const;
   static void bump(std::atomic<std::uint64_t>& c) noexcept {
     c.store(c.load(std::memory_order_relaxed) + 1, std::memory_order_relaxed);
@@ -98,6 +109,7 @@ class CanLink final : public hal::RobotLink {
   const CanOpener opener_;
   int fd_ = -1;
   int send_errno_ = 0;  // of the last Sent::Failed
+  RequestInbox inbox_;
   Clock::time_point next_heartbeat_{};
   Clock::time_point last_frame_{};
   bool any_frame_ = false;
@@ -105,8 +117,9 @@ class CanLink final : public hal::RobotLink {
 
   struct Atomics {
     std::atomic<std::uint64_t> frames_sent{0}, frames_dropped{0}, scores_sent{0}, scores_dropped{0}, heartbeats_sent{0},
-        acks_sent{0}, pings{0}, activity_starts{0}, activity_stops{0}, frames_received{0}, foreign{0}, unknown_ids{0},
-        bad_length{0}, bad_version{0}, bad_records{0}, error_frames{0}, error_passive{0}, bus_off{0}, opens{0};
+        acks_sent{0}, summaries_sent{0}, summaries_dropped{0}, requests_busy{0}, pings{0}, activity_starts{0},
+        activity_stops{0}, frames_received{0}, foreign{0}, unknown_ids{0}, bad_length{0}, bad_version{0},
+        bad_records{0}, error_frames{0}, error_passive{0}, bus_off{0}, opens{0};
   } c_;
 };
 

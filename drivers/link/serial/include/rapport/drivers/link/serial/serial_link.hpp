@@ -15,6 +15,7 @@
 
 #include "rapport/drivers/link/arcos.hpp"
 #include "rapport/drivers/link/protocol.hpp"
+#include "rapport/drivers/link/request_inbox.hpp"
 #include "rapport/hal/robot_link.hpp"
 
 namespace rapport::drivers::link {
@@ -28,6 +29,9 @@ struct SerialOptions {
 
 // The bauds termios offers that a PeopleBot or a USB adapter uses.
 bool serial_baud_supported(int baud) noexcept;
+// Opens the device raw with termios (8 data bits, the parity, 1 stop bit,
+// no flow control, CLOCAL, non-blocking): the link's side and rapport-robot's.
+Result<int> open_raw_tty(const SerialOptions& o);
 // Bytes per second on the line: 1 start, 8 data, the parity bit, 1 stop.
 double serial_bytes_per_s(const SerialOptions& o) noexcept;
 
@@ -37,6 +41,9 @@ struct SerialCounters {
   std::uint64_t scores_tx_full = 0;    // the transmit buffer had no room (line stuck)
   std::uint64_t heartbeats_sent = 0;
   std::uint64_t acks_sent = 0;
+  std::uint64_t summaries_sent = 0;
+  std::uint64_t summaries_tx_full = 0;  // the transmit buffer had no room: that summary was lost
+  std::uint64_t requests_busy = 0;      // activity requests answered Busy (inbox full)
   std::uint64_t pings = 0, activity_starts = 0, activity_stops = 0;
   std::uint64_t unknown_commands = 0;  // well-framed, an id the robot does not take
   // The framing: bytes, frames, garbage, bad count, bad checksum, and
@@ -63,6 +70,9 @@ class SerialLink final : public hal::RobotLink {
   void close() noexcept override;
   std::chrono::milliseconds service_period() const noexcept override { return kServicePeriod; }
   Status service() noexcept override;
+  bool next_request(hal::ActivityRequest& out) noexcept override;
+  Status answer(const hal::ActivityRequest& request, hal::RequestResult result) noexcept override;
+  Status send_summary(const hal::ActivitySummary& summary) noexcept override;
 
   // Any thread; each value one the counter held (single writer: the link thread).
   SerialCounters counters() const noexcept;
@@ -73,6 +83,7 @@ class SerialLink final : public hal::RobotLink {
   Status io(Clock::time_point now) noexcept;  // read, answer, heartbeat, flush
   Status read_line() noexcept;
   void on_message(const ArcosFrame& f) noexcept;
+  void send_ack(const Ack& a) noexcept;
   bool queue(Command c, std::span<const std::uint8_t> payload, bool budgeted) noexcept;
   Status flush(Clock::time_point until) noexcept;
   void refill(Clock::time_point now) noexcept;
@@ -85,6 +96,7 @@ class SerialLink final : public hal::RobotLink {
   const double budget_bytes_per_s_;
   int fd_ = -1;
   ArcosDecoder decoder_;
+  RequestInbox inbox_;
   // Transmit: whole frames waiting for the line, written from the front.
   std::uint8_t tx_[512] = {};
   std::size_t tx_len_ = 0;
@@ -97,7 +109,8 @@ class SerialLink final : public hal::RobotLink {
 
   struct Atomics {
     std::atomic<std::uint64_t> scores_sent{0}, scores_decimated{0}, scores_tx_full{0}, heartbeats_sent{0}, acks_sent{0},
-        pings{0}, activity_starts{0}, activity_stops{0}, unknown_commands{0}, bytes_written{0}, opens{0};
+        summaries_sent{0}, summaries_tx_full{0}, requests_busy{0}, pings{0}, activity_starts{0}, activity_stops{0},
+        unknown_commands{0}, bytes_written{0}, opens{0};
     std::atomic<std::uint64_t> rx_bytes{0}, rx_frames{0}, rx_frame_bytes{0}, rx_garbage{0}, rx_bad_count{0},
         rx_bad_checksum{0}, rx_bad_message{0};
   } c_;
