@@ -2,8 +2,10 @@
 
 #include <algorithm>
 #include <chrono>
+#include <string>
 
 #include "rapport/daemon/log.hpp"
+#include "rapport/hal/clock.hpp"
 #include "rapport/realtime/rt_setup.hpp"
 
 namespace rapport::daemon {
@@ -13,6 +15,11 @@ namespace {
 // The longest the thread sleeps while the link is down without looking at
 // the stop flag: what "prompt" means for a stop during a retry wait.
 constexpr auto kDownSlice = std::chrono::milliseconds(10);
+// A queued frame this much older than now, with a newer one behind it, is
+// not sent (see pump()).
+constexpr std::int64_t kStaleNs = 500'000'000;
+// A link that stays down repeats its failure in the log this often.
+constexpr std::int64_t kLogRepeatNs = 60'000'000'000;
 
 // One writer per counter (see the header): a relaxed load and store.
 void bump(std::atomic<std::uint64_t>& c) noexcept {
@@ -121,6 +128,10 @@ LinkCounters LinkThread::counters() const noexcept {
   c.summaries_sent = summaries_sent_.load(std::memory_order_relaxed);
   c.summaries_lost = summaries_replaced_.load(std::memory_order_relaxed) +
                      summaries_full_.load(std::memory_order_relaxed);
+  c.latency_p50_ns = latency_p50_.load(std::memory_order_relaxed);
+  c.latency_p99_ns = latency_p99_.load(std::memory_order_relaxed);
+  c.latency_max_ns = latency_max_.load(std::memory_order_relaxed);
+  c.latency_samples = latency_samples_.load(std::memory_order_relaxed);
   c.state = state_.load(std::memory_order_relaxed);
   return c;
 }
@@ -129,17 +140,34 @@ void LinkThread::run() noexcept {
   (void)realtime::set_thread_name("rapport-link");
   const std::string_view kind = link_->kind();
   const int n = static_cast<int>(kind.size());
+  std::string last_error;
+  std::int64_t last_logged_ns = 0;
+  std::uint64_t unlogged = 0;
   while (!stopping()) {
     set_state(LinkState::Opening);
-    // Failures are logged on this thread, never the pipeline's; one line per
-    // attempt, so at most one per retry_s.
+    // Failures are logged on this thread, never the pipeline's: the first,
+    // then only a new reason or a reminder a minute on, so an unplugged
+    // device retried every retry_s does not fill the journal.
     if (Status s = link_->open(); !s) {
       bump(errors_);
-      LOG_WARN("link %.*s: open failed: %s", n, kind.data(), s.message().c_str());
+      const std::int64_t now = hal::mono_ns();
+      if (s.message() != last_error || now - last_logged_ns >= kLogRepeatNs) {
+        if (unlogged == 0) LOG_WARN("link %.*s: open failed: %s", n, kind.data(), s.message().c_str());
+        else
+          LOG_WARN("link %.*s: open failed: %s (%llu more attempts failed since the last report)", n, kind.data(),
+                   s.message().c_str(), static_cast<unsigned long long>(unlogged));
+        last_error = s.message();
+        last_logged_ns = now;
+        unlogged = 0;
+      } else {
+        ++unlogged;
+      }
       set_state(LinkState::Down);
       if (!wait_retry()) break;
       continue;
     }
+    last_error.clear();
+    unlogged = 0;
     bump(opens_);
     LOG_INFO("link %.*s: up", n, kind.data());
     set_state(LinkState::Up);
@@ -163,6 +191,13 @@ bool LinkThread::pump() noexcept {
     // Copied out before publishing, so the frame's slot is free while a slow
     // link works: the pipeline keeps all kQueueFrames to run ahead in.
     while (queue_.try_pop(frame_)) {
+      // Back from a stall, the backlog is old news: a frame that a newer one
+      // follows and that is older than kStaleNs is dropped (counted), so the
+      // controller gets fresh scores at once instead of a second of old ones.
+      if (frame_.capture_wall_ns > 0 && queue_.front() && hal::wall_ns() - frame_.capture_wall_ns > kStaleNs) {
+        bump(lost_);
+        continue;
+      }
       if (!check(link_->publish(frame_), "publish")) {
         bump(lost_);
         return false;
@@ -212,7 +247,28 @@ bool LinkThread::wait_retry() noexcept {
   return false;
 }
 
+void LinkThread::take_latencies() noexcept {
+  std::int64_t captured = 0, written = 0;
+  std::uint64_t n = 0;
+  while (link_->next_written(captured, written)) {
+    ++n;
+    latency_now_.record(written - captured);
+    if (latency_now_.count() >= kLatencyWindow) {
+      latency_prev_ = latency_now_;
+      latency_now_.reset();
+    }
+  }
+  if (n == 0) return;
+  latency_both_ = latency_prev_;
+  latency_both_.merge(latency_now_);
+  latency_p50_.store(latency_both_.p50_ns(), std::memory_order_relaxed);
+  latency_p99_.store(latency_both_.p99_ns(), std::memory_order_relaxed);
+  latency_max_.store(latency_both_.max_ns(), std::memory_order_relaxed);
+  latency_samples_.store(latency_samples_.load(std::memory_order_relaxed) + n, std::memory_order_relaxed);
+}
+
 bool LinkThread::exchange() noexcept {
+  take_latencies();
   // A summary kept while the link was down goes first: it is older.
   if (has_pending_summary_) {
     if (!check(link_->send_summary(pending_summary_.summary), "send_summary")) return false;

@@ -16,6 +16,11 @@
 //   driver --next_request()--> link thread --SpscQueue<ActivityRequest>--> status thread
 //   status thread --SpscQueue<LinkReply>--> link thread --answer(), send_summary()--> controller
 //
+// A full queue refuses the newest frame (counted): only the link thread may
+// take from it. That thread drops the oldest instead once it can: a queued
+// frame more than 0.5 s old with a newer one behind it is not sent (counted),
+// so a link back from a stall resumes with fresh people, not a backlog.
+//
 // A failed open(), publish() or service() is counted; the link is closed and reopened
 // every retry_s. While it is down the frames offered meanwhile are thrown
 // away (counted), so a link that comes back starts on fresh people rather
@@ -32,6 +37,7 @@
 
 #include "rapport/daemon/status_server.hpp"
 #include "rapport/hal/robot_link.hpp"
+#include "rapport/realtime/latency_histogram.hpp"
 #include "rapport/realtime/spsc_queue.hpp"
 
 namespace rapport::daemon {
@@ -48,8 +54,9 @@ const char* to_string(LinkState s) noexcept;
 struct LinkCounters {
   std::uint64_t offered = 0;    // offer() calls
   std::uint64_t published = 0;  // frames the link took
-  // Frames that never reached the link: the queue was full, their publish
-  // failed, the link was down, or the thread stopped with them queued.
+  // Frames that never reached the link: the queue was full, they were
+  // stale behind newer ones, their publish failed, the link was down, or
+  // the thread stopped with them queued.
   std::uint64_t dropped = 0;
   std::uint64_t errors = 0;  // failed open() and publish() calls
   std::uint64_t opens = 0;   // successful open() calls (1 + reopens)
@@ -59,6 +66,10 @@ struct LinkCounters {
   // it while the link was down, or the reply queue was full).
   std::uint64_t requests = 0, requests_busy = 0, answers_lost = 0;
   std::uint64_t summaries_sent = 0, summaries_lost = 0;
+  // Capture -> the SCORES' last byte written (hal::RobotLink::next_written),
+  // over the last kLatencyWindow to 2 x kLatencyWindow frames; samples ever.
+  std::int64_t latency_p50_ns = 0, latency_p99_ns = 0, latency_max_ns = 0;
+  std::uint64_t latency_samples = 0;
   LinkState state = LinkState::Idle;
 };
 
@@ -80,6 +91,8 @@ class LinkThread final : public ActivityPort {
   // two per request and room for summaries of stops from the status socket.
   static constexpr std::size_t kQueueRequests = 4;
   static constexpr std::size_t kQueueReplies = 16;
+  // The latency's window: 10 s at 15 fps.
+  static constexpr std::uint64_t kLatencyWindow = 150;
 
   // `retry_s` <= 0: a failed link stays down until stop.
   LinkThread(std::unique_ptr<hal::RobotLink> link, double retry_s);
@@ -125,6 +138,7 @@ class LinkThread final : public ActivityPort {
   bool exchange() noexcept;      // requests to the status thread, its replies to the link; false on a failure
   void ring() noexcept;          // wakes the link thread
   void keep_summary() noexcept;  // reply_ (a summary) waits for the link to be up
+  void take_latencies() noexcept;
   bool stopping() const noexcept { return stop_.load(std::memory_order_acquire); }
   void set_state(LinkState s) noexcept { state_.store(s, std::memory_order_relaxed); }
 
@@ -140,6 +154,8 @@ class LinkThread final : public ActivityPort {
   // it is up again (a newer one replaces it).
   LinkReply pending_summary_{};
   bool has_pending_summary_ = false;
+  // Link thread: the current and the previous latency window.
+  realtime::LatencyHistogram latency_now_, latency_prev_, latency_both_;
 
   // The futex word the link thread sleeps on when the queue is empty; every
   // offer() and the stop request bump it (see offer()).
@@ -161,6 +177,8 @@ class LinkThread final : public ActivityPort {
   std::atomic<std::uint64_t> requests_in_{0}, requests_busy_{0}, answers_lost_{0}, summaries_sent_{0};  // link thread
   std::atomic<std::uint64_t> summaries_replaced_{0};                                                    // link thread
   std::atomic<std::uint64_t> summaries_full_{0};                                                        // status thread
+  std::atomic<std::int64_t> latency_p50_{0}, latency_p99_{0}, latency_max_{0};                          // link thread
+  std::atomic<std::uint64_t> latency_samples_{0};                                                       // link thread
 };
 
 }  // namespace rapport::daemon

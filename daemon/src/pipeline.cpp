@@ -320,6 +320,10 @@ void Pipeline::Impl::write_snapshot(std::int64_t now) {
     s.link.answers_lost = k.answers_lost;
     s.link.summaries_sent = k.summaries_sent;
     s.link.summaries_lost = k.summaries_lost;
+    s.link.latency_p50_ns = k.latency_p50_ns;
+    s.link.latency_p99_ns = k.latency_p99_ns;
+    s.link.latency_max_ns = k.latency_max_ns;
+    s.link.latency_samples = k.latency_samples;
     s.link.driver_count = static_cast<std::uint32_t>(link->driver_counters(s.link.driver));
   }
   snapshots.publish();

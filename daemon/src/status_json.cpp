@@ -24,6 +24,7 @@ double rounded(float v, double scale) {
   return std::round(d * scale) / scale;
 }
 double ms(float v) { return rounded(v, 1000.0); }
+double ns_to_ms(std::int64_t ns) { return std::round(static_cast<double>(ns) / 1e3) / 1e3; }
 
 // Fixed-size C strings from the snapshot may lack a terminator.
 template <std::size_t N>
@@ -177,7 +178,12 @@ ojson link_json(const LinkReport& l) {
                {"busy", l.requests_busy},
                {"answers_lost", l.answers_lost},
                {"summaries_sent", l.summaries_sent},
-               {"summaries_lost", l.summaries_lost}}}};
+               {"summaries_lost", l.summaries_lost}}},
+             {"latency_ms",
+              {{"p50", ns_to_ms(l.latency_p50_ns)},
+               {"p99", ns_to_ms(l.latency_p99_ns)},
+               {"max", ns_to_ms(l.latency_max_ns)},
+               {"samples", l.latency_samples}}}};
   ojson driver = ojson::object();
   for (std::size_t i = 0; i < std::min<std::size_t>(l.driver_count, l.driver.size()); ++i)
     if (l.driver[i].name && *l.driver[i].name) driver[l.driver[i].name] = l.driver[i].value;

@@ -13,6 +13,7 @@
 
 #include "link_thread.hpp"
 #include "rapport/daemon/drivers.hpp"
+#include "rapport/hal/clock.hpp"
 #include "rapport/realtime/alloc_counter.hpp"
 
 namespace {
@@ -190,6 +191,32 @@ TEST_F(LinkThreadTest, OfferNeverWaitsForABlockedLinkAndCountsDrops) {
   EXPECT_EQ(c.errors, 0u);
   EXPECT_EQ(c.state, LinkState::Stopped);
   EXPECT_EQ(probe.closes.load(), 1);
+}
+
+TEST_F(LinkThreadTest, BackFromAStallItDropsTheStaleBacklogAndSendsTheFreshest) {
+  auto t = make(1.0);
+  probe.held = true;
+  t->start();
+  ASSERT_TRUE(eventually([&] { return up(*t); }));
+  const std::int64_t now = hal::wall_ns();
+  auto captured = [](std::uint64_t s, std::int64_t at) {
+    hal::LinkFrame f = frame(s);
+    f.capture_wall_ns = at;
+    return f;
+  };
+  ASSERT_TRUE(t->offer(captured(1, now - 3'000'000'000)));
+  ASSERT_TRUE(eventually([&] { return probe.in_publish.load(); }));  // stuck in publish(1)
+  // Captured while the link was stuck: 2..9 two seconds ago, 10 and 11 now.
+  for (std::uint64_t s = 2; s <= 9; ++s) ASSERT_TRUE(t->offer(captured(s, now - 2'000'000'000)));
+  ASSERT_TRUE(t->offer(captured(10, now)));
+  ASSERT_TRUE(t->offer(captured(11, now)));
+  probe.held = false;
+  ASSERT_TRUE(eventually([&] { return t->counters().published == 3; }));
+  EXPECT_EQ(probe.published(), (std::vector<std::uint64_t>{1, 10, 11}));
+  EXPECT_EQ(t->counters().dropped, 8u);
+  // The last one queued goes out whatever its age: nothing newer replaces it.
+  ASSERT_TRUE(t->offer(captured(12, now - 2'000'000'000)));
+  ASSERT_TRUE(eventually([&] { return t->counters().published == 4; }));
 }
 
 TEST_F(LinkThreadTest, FramesArriveInOrderUnderLoad) {

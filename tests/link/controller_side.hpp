@@ -26,6 +26,7 @@ struct Msg {
   std::uint8_t id;
   Bytes payload;
   Clock::time_point at;  // when the test read its last byte
+  std::int64_t wall_ms;  // the same, CLOCK_REALTIME ms (SCORES' capture times are)
 };
 
 inline std::uint16_t spec_checksum(const Bytes& b, std::size_t from, std::size_t to) {
@@ -67,6 +68,8 @@ class Pty {
     buf_.clear();
     master_ = posix_openpt(O_RDWR | O_NOCTTY | O_NONBLOCK);
     EXPECT_GE(master_, 0);
+    // Not inherited by a daemon the test starts: closing it must hang the line up.
+    EXPECT_EQ(fcntl(master_, F_SETFD, FD_CLOEXEC), 0);
     EXPECT_EQ(grantpt(master_), 0);
     EXPECT_EQ(unlockpt(master_), 0);
     char name[64] = {};
@@ -83,6 +86,11 @@ class Pty {
   }
   const std::string& device() const { return link_; }
   void write(const Bytes& b) { ASSERT_EQ(::write(master_, b.data(), b.size()), static_cast<ssize_t>(b.size())); }
+  // As much as the line takes now (the master is non-blocking).
+  std::size_t write_some(const std::uint8_t* b, std::size_t n) {
+    const ssize_t w = ::write(master_, b, n);
+    return w > 0 ? static_cast<std::size_t>(w) : 0;
+  }
 
   // Everything the line carries until `until` or `want` messages. Any byte
   // that is not part of a well-formed frame is a failure: the robot's side
@@ -103,7 +111,11 @@ class Pty {
         EXPECT_EQ(buf_[1], 0xFB);
         const std::size_t len = 3u + buf_[2];
         EXPECT_EQ(spec_checksum(buf_, 3, len - 2), buf_[len - 2] * 256u + buf_[len - 1]);
-        out.push_back({buf_[3], Bytes(buf_.begin() + 4, buf_.begin() + static_cast<long>(len) - 2), Clock::now()});
+        const auto wall =
+            std::chrono::duration_cast<std::chrono::milliseconds>(std::chrono::system_clock::now().time_since_epoch())
+                .count();
+        out.push_back({buf_[3], Bytes(buf_.begin() + 4, buf_.begin() + static_cast<long>(len) - 2), Clock::now(),
+                       static_cast<std::int64_t>(wall)});
         buf_.erase(buf_.begin(), buf_.begin() + static_cast<long>(len));
       }
     }

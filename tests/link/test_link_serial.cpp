@@ -22,6 +22,7 @@
 #include "rapport/daemon/config.hpp"
 #include "rapport/daemon/drivers.hpp"
 #include "rapport/drivers/link/serial/serial_link.hpp"
+#include "rapport/hal/clock.hpp"
 #include "rapport/realtime/alloc_counter.hpp"
 
 namespace {
@@ -122,6 +123,29 @@ TEST(SerialLink, PublishesEveryFrameAndHeartbeatsAt2HzOnAPty) {
   const auto c = serial->counters();
   EXPECT_EQ(c.scores_sent, 30u);
   EXPECT_EQ(c.scores_decimated + c.scores_tx_full, 0u);
+}
+
+TEST(SerialLink, SaysWhenEachScoresWasWrittenWhole) {
+  Pty pty;
+  drivers::link::SerialOptions o;
+  o.device = pty.device();
+  drivers::link::SerialLink link(o);
+  ASSERT_TRUE(link.open());
+  std::int64_t captured = 0, written = 0;
+  EXPECT_FALSE(link.next_written(captured, written));
+  for (std::int64_t i = 1; i <= 3; ++i) {
+    hal::LinkFrame f;
+    f.sequence = static_cast<std::uint64_t>(i);
+    f.capture_wall_ns = hal::wall_ns() - 5'000'000 * i;
+    const std::int64_t before = hal::wall_ns();
+    ASSERT_TRUE(link.publish(f));
+    ASSERT_TRUE(link.next_written(captured, written)) << i;
+    EXPECT_EQ(captured, f.capture_wall_ns);
+    EXPECT_GE(written, before);
+    EXPECT_LE(written, hal::wall_ns());
+  }
+  EXPECT_FALSE(link.next_written(captured, written));
+  EXPECT_EQ(only(pty.read(100ms), kScores).size(), 3u);
 }
 
 TEST(SerialLink, AnswersBusyWhenTheDaemonHasNotTakenItsRequestsAndSendsSummaries) {

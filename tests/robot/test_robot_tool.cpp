@@ -57,8 +57,9 @@ TEST(RapportRobot, WatchesTheDaemonsScoresOnAPtyAndRunsAnActivityTypedOnStdin) {
   const std::string config = dir + "/rapportd.toml";
   std::ofstream(config) << "[detection]\nfuzzy_dir = \"" RAPPORT_SOURCE_DIR "/config/fuzzy\"\n"
                         << "[link]\nkind = \"serial\"\n[link.serial]\ndevice = \"" << tty << "\"\nbaud = 9600\n";
-  Daemon d({RAPPORTD_BIN, "--config", config, "--scenario", RAPPORT_SOURCE_DIR "/tests/scenarios/daemon_people.toml",
-            "--frames", "220", "--status-socket", dir + "/status.sock"});
+  const std::string scenario = RAPPORT_SOURCE_DIR "/tests/scenarios/daemon_people.toml";
+  Daemon d({RAPPORTD_BIN, "--config", config, "--scenario", scenario, "--frames", "220", "--status-socket",
+            dir + "/status.sock"});
   const auto rc = robot.wait(40s);
   ASSERT_TRUE(rc) << robot.log();
   EXPECT_EQ(*rc, 0) << robot.log();

@@ -127,18 +127,21 @@ TEST(StatusJson, StatusShowsTheLinkAndItsDriversCounters) {
   s.link.requests_busy = 1;
   s.link.summaries_sent = 2;
   s.link.summaries_lost = 1;
+  s.link.latency_p99_ns = 14'567'890;
+  s.link.latency_samples = 97;
   s.link.driver_count = 2;
   s.link.driver[0] = {"scores_sent", 97};
   s.link.driver[1] = {"rx_bad_checksum", 5};
   s.link.driver[2] = {"not_reported", 9};  // past driver_count
   const ojson l = status_json(s, 0, {})["link"];
   EXPECT_EQ(keys(l), (std::vector<std::string>{"kind", "state", "offered", "published", "dropped", "errors",
-                                               "reconnects", "activity", "counters"}));
+                                               "reconnects", "activity", "latency_ms", "counters"}));
   EXPECT_EQ(l["kind"], "serial");
   EXPECT_EQ(l["state"], "up");
   EXPECT_EQ(l["published"], 97);
   EXPECT_EQ(l["reconnects"], 2);  // the opens after the first
   EXPECT_EQ(l["activity"].dump(), R"({"requests":4,"busy":1,"answers_lost":0,"summaries_sent":2,"summaries_lost":1})");
+  EXPECT_EQ(l["latency_ms"].dump(), R"({"p50":0.0,"p99":14.568,"max":0.0,"samples":97})");
   EXPECT_EQ(l["counters"], ojson({{"scores_sent", 97}, {"rx_bad_checksum", 5}}));
   s.link.driver_count = 1000;  // a count past the array is bounded; unnamed entries are not keys
   EXPECT_EQ(status_json(s, 0, {})["link"]["counters"].size(), 3u);

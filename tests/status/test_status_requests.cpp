@@ -219,7 +219,10 @@ TEST(StatusActivity, TheRobotControllerStartsAndStopsTheSameActivityAndGetsEvery
   EXPECT_EQ(sums[1].number, 0xFFFF);
   EXPECT_EQ(sums[1].person[0].frames, 1);
 
-  port.request(link_request(5, true, 0xFFFF, std::string("b\x01d", 3)));  // not printable
+  port.request(link_request(5, true, 0xFFFF,
+                            std::string("b\x01"
+                                        "d",
+                                        3)));  // not printable
   ASSERT_TRUE(answered(5));
   EXPECT_EQ(port.answers()[4].second, RequestResult::Refused);
 }

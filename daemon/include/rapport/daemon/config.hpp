@@ -53,7 +53,7 @@ struct SourceConfig : DriverChoice {
 // [link] and its [link.NAME] tables: the robot controller's link.
 struct LinkConfig : DriverChoice {
   LinkConfig();          // kind "none": no link, no link thread
-  double retry_s = 2.0;  // reopen a failed link after this long (0 = never)
+  double retry_s = 0.5;  // reopen a failed link after this long (0 = never)
 };
 
 struct PipelineConfig {

@@ -11,6 +11,8 @@
 #include <system_error>
 #include <utility>
 
+#include "rapport/hal/clock.hpp"
+
 namespace rapport::drivers::link {
 
 namespace {
@@ -90,6 +92,7 @@ Status CanLink::open() {
   next_heartbeat_ = Clock::now();  // the first heartbeat at once: "up"
   any_frame_ = false;
   inbox_.clear();
+  written_.clear();
   bump(c_.opens);
   return Status::ok();
 }
@@ -150,6 +153,7 @@ Status CanLink::publish(const hal::LinkFrame& frame) noexcept {
     complete = s == Sent::Ok;
   }
   bump(complete ? c_.scores_sent : c_.scores_dropped);
+  if (complete) written_.push_overwriting({frame.capture_wall_ns, hal::wall_ns()});
   last_sequence_ = static_cast<std::uint32_t>(frame.sequence);
   last_frame_ = now;
   any_frame_ = true;
@@ -240,6 +244,10 @@ Status CanLink::send_ack(const Ack& a) noexcept {
 }
 
 bool CanLink::next_request(hal::ActivityRequest& out) noexcept { return inbox_.pop(out); }
+
+bool CanLink::next_written(std::int64_t& capture_wall_ns, std::int64_t& written_wall_ns) noexcept {
+  return pop_written(written_, capture_wall_ns, written_wall_ns);
+}
 
 Status CanLink::answer(const hal::ActivityRequest& request, hal::RequestResult result) noexcept {
   if (fd_ < 0) return failure("not open", 0);

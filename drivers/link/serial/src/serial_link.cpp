@@ -10,6 +10,8 @@
 #include <cstring>
 #include <system_error>
 
+#include "rapport/hal/clock.hpp"
+
 namespace rapport::drivers::link {
 
 namespace {
@@ -95,6 +97,9 @@ Status SerialLink::open() {
   fd_ = fd;
   decoder_.reset();
   inbox_.clear();
+  in_flight_.clear();
+  written_.clear();
+  queued_bytes_ = written_bytes_ = 0;
   tx_len_ = 0;
   tokens_ = kBurstBytes;
   refilled_ = next_heartbeat_ = Clock::now();  // the first heartbeat at once: "up"
@@ -139,6 +144,7 @@ bool SerialLink::queue(Command c, std::span<const std::uint8_t> payload, bool bu
   tokens_ = std::max(-kBurstBytes, tokens_ - static_cast<double>(n));
   std::memcpy(tx_ + tx_len_, frame, n);
   tx_len_ += n;
+  queued_bytes_ += n;
   return true;
 }
 
@@ -147,7 +153,11 @@ Status SerialLink::publish(const hal::LinkFrame& frame) noexcept {
   refill(now);
   const Scores s = to_scores(frame);
   std::uint8_t payload[kScoresHeaderBytes + hal::kMaxPeople * kScoresPersonBytes];
-  if (queue(Command::Scores, {payload, encode(s, payload)}, true)) bump(c_.scores_sent);
+  if (queue(Command::Scores, {payload, encode(s, payload)}, true)) {
+    bump(c_.scores_sent);
+    // A full ring (a line stuck for 32 frames) forgets the oldest's timing.
+    in_flight_.push_overwriting({queued_bytes_, frame.capture_wall_ns});
+  }
   last_sequence_ = static_cast<std::uint32_t>(frame.sequence);
   last_frame_ = now;
   any_frame_ = true;
@@ -238,6 +248,10 @@ void SerialLink::send_ack(const Ack& a) noexcept {
 
 bool SerialLink::next_request(hal::ActivityRequest& out) noexcept { return inbox_.pop(out); }
 
+bool SerialLink::next_written(std::int64_t& capture_wall_ns, std::int64_t& written_wall_ns) noexcept {
+  return pop_written(written_, capture_wall_ns, written_wall_ns);
+}
+
 Status SerialLink::answer(const hal::ActivityRequest& request, hal::RequestResult result) noexcept {
   if (fd_ < 0) return Status::error(options_.device + ": not open");
   send_ack(to_ack(request, result));
@@ -262,6 +276,9 @@ Status SerialLink::flush(Clock::time_point until) noexcept {
       std::memmove(tx_, tx_ + k, tx_len_ - k);
       tx_len_ -= k;
       bump(c_.bytes_written, k);
+      written_bytes_ += k;
+      for (const InFlight* f; (f = in_flight_.front()) && f->end <= written_bytes_; in_flight_.drop_front())
+        written_.push_overwriting({f->capture_wall_ns, hal::wall_ns()});
       continue;
     }
     if (n < 0 && errno == EINTR) continue;

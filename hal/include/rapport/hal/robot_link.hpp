@@ -112,6 +112,16 @@ class RobotLink {
     return Status::ok();
   }
 
+  // The SCORES whose last byte the driver has handed to the device since the
+  // last call, one per call: its frame's capture time and when it was
+  // written (both CLOCK_REALTIME ns), for the link's latency in STATUS. A
+  // frame may be written in a later publish() or service() than its own.
+  // Link thread only.
+  virtual bool next_written(std::int64_t& capture_wall_ns, std::int64_t& written_wall_ns) noexcept {
+    (void)capture_wall_ns, (void)written_wall_ns;
+    return false;
+  }
+
   // Any thread, any time (STATUS asks from the pipeline thread): the
   // driver's own counters into `out`, returning how many it wrote. Must not
   // allocate or lock: drivers keep them in relaxed atomics.

@@ -21,7 +21,7 @@
 #include <string>
 
 #include "rapport/drivers/link/can/can_layout.hpp"
-#include "rapport/drivers/link/request_inbox.hpp"
+#include "rapport/drivers/link/small_ring.hpp"
 #include "rapport/hal/robot_link.hpp"
 
 namespace rapport::drivers::link {
@@ -86,6 +86,7 @@ class CanLink final : public hal::RobotLink {
   bool next_request(hal::ActivityRequest& out) noexcept override;
   Status answer(const hal::ActivityRequest& request, hal::RequestResult result) noexcept override;
   Status send_summary(const hal::ActivitySummary& summary) noexcept override;
+  bool next_written(std::int64_t& capture_wall_ns, std::int64_t& written_wall_ns) noexcept override;
 
   // Any thread; each value one the counter held (single writer: the link thread).
   CanCounters counters() const noexcept;
@@ -110,6 +111,7 @@ class CanLink final : public hal::RobotLink {
   int fd_ = -1;
   int send_errno_ = 0;  // of the last Sent::Failed
   RequestInbox inbox_;
+  WrittenLog written_;
   Clock::time_point next_heartbeat_{};
   Clock::time_point last_frame_{};
   bool any_frame_ = false;

@@ -15,7 +15,7 @@
 
 #include "rapport/drivers/link/arcos.hpp"
 #include "rapport/drivers/link/protocol.hpp"
-#include "rapport/drivers/link/request_inbox.hpp"
+#include "rapport/drivers/link/small_ring.hpp"
 #include "rapport/hal/robot_link.hpp"
 
 namespace rapport::drivers::link {
@@ -73,6 +73,7 @@ class SerialLink final : public hal::RobotLink {
   bool next_request(hal::ActivityRequest& out) noexcept override;
   Status answer(const hal::ActivityRequest& request, hal::RequestResult result) noexcept override;
   Status send_summary(const hal::ActivitySummary& summary) noexcept override;
+  bool next_written(std::int64_t& capture_wall_ns, std::int64_t& written_wall_ns) noexcept override;
 
   // Any thread; each value one the counter held (single writer: the link thread).
   SerialCounters counters() const noexcept;
@@ -97,6 +98,15 @@ class SerialLink final : public hal::RobotLink {
   int fd_ = -1;
   ArcosDecoder decoder_;
   RequestInbox inbox_;
+  // The SCORES in tx_ not yet written whole: where each ends in the line's
+  // byte stream, and its capture time; written ones go to written_.
+  struct InFlight {
+    std::uint64_t end = 0;
+    std::int64_t capture_wall_ns = 0;
+  };
+  SmallRing<InFlight, 32> in_flight_;
+  WrittenLog written_;
+  std::uint64_t queued_bytes_ = 0, written_bytes_ = 0;  // since open
   // Transmit: whole frames waiting for the line, written from the front.
   std::uint8_t tx_[512] = {};
   std::size_t tx_len_ = 0;
