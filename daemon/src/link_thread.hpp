@@ -128,6 +128,7 @@ class LinkThread final : public ActivityPort {
   std::string_view kind() const noexcept { return link_->kind(); }
   // Any thread: the driver's own counters (hal::RobotLink::report_counters).
   std::size_t driver_counters(std::span<hal::LinkCounter> out) const noexcept { return link_->report_counters(out); }
+  bool last_ack(hal::LinkAck& out) const noexcept { return link_->last_ack(out); }
 
  private:
   void run() noexcept;

@@ -324,6 +324,7 @@ void Pipeline::Impl::write_snapshot(std::int64_t now) {
     s.link.latency_p99_ns = k.latency_p99_ns;
     s.link.latency_max_ns = k.latency_max_ns;
     s.link.latency_samples = k.latency_samples;
+    s.link.has_last_ack = link->last_ack(s.link.last_ack);
     s.link.driver_count = static_cast<std::uint32_t>(link->driver_counters(s.link.driver));
   }
   snapshots.publish();

@@ -163,7 +163,35 @@ ojson version_json(std::string_view release) {
 
 namespace {
 
-ojson link_json(const LinkReport& l) {
+const char* to_string(hal::LinkAck::Request r) {
+  switch (r) {
+    case hal::LinkAck::Request::Ping: return "ping";
+    case hal::LinkAck::Request::ActivityStart: return "activity_start";
+    case hal::LinkAck::Request::ActivityStop: return "activity_stop";
+  }
+  return "?";
+}
+
+const char* to_string(hal::RequestResult r) {
+  switch (r) {
+    case hal::RequestResult::Done: return "ok";
+    case hal::RequestResult::Refused: return "refused";
+    case hal::RequestResult::Busy: return "busy";
+  }
+  return "?";
+}
+
+ojson last_ack_json(const LinkReport& l, std::int64_t now_mono_ns) {
+  if (!l.has_last_ack) return nullptr;
+  const hal::LinkAck& a = l.last_ack;
+  const double age = now_mono_ns > a.sent_mono_ns ? static_cast<double>(now_mono_ns - a.sent_mono_ns) / 1e9 : 0.0;
+  return {{"request", to_string(a.request)},
+          {"tag", a.tag},
+          {"result", to_string(a.result)},
+          {"age_s", std::round(age * 1000.0) / 1000.0}};
+}
+
+ojson link_json(const LinkReport& l, std::int64_t now_mono_ns) {
   const std::string_view kind = bounded(l.kind);
   if (kind.empty()) return {{"kind", "none"}};
   ojson j = {{"kind", kind},
@@ -183,7 +211,8 @@ ojson link_json(const LinkReport& l) {
               {{"p50", ns_to_ms(l.latency_p50_ns)},
                {"p99", ns_to_ms(l.latency_p99_ns)},
                {"max", ns_to_ms(l.latency_max_ns)},
-               {"samples", l.latency_samples}}}};
+               {"samples", l.latency_samples}}},
+             {"last_ack", last_ack_json(l, now_mono_ns)}};
   ojson driver = ojson::object();
   for (std::size_t i = 0; i < std::min<std::size_t>(l.driver_count, l.driver.size()); ++i)
     if (l.driver[i].name && *l.driver[i].name) driver[l.driver[i].name] = l.driver[i].value;
@@ -228,7 +257,7 @@ ojson status_json(const StatusSnapshot& s, std::int64_t now_mono_ns, const Clien
                   {"dropped_updates", clients.dropped_updates},
                   {"reports_dropped", s.reports_dropped}};
   j["record"] = {{"dropped", s.record_dropped}, {"errors", s.record_errors}};
-  j["link"] = link_json(s.link);
+  j["link"] = link_json(s.link, now_mono_ns);
   j["detection"] = detection_summary_json(s);
   j["cues"] = {{"count", s.cues}, {"runs", s.totals.cue_runs}, {"skips", s.totals.cue_skips}};
   const perception::TrackingTotals& t = s.totals.tracking;

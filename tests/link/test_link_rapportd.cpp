@@ -120,6 +120,9 @@ TEST(RapportdSerialLink, ScoresForEveryPublishedFrameInOrderAndPingsAnswered) {
   EXPECT_EQ(link["reconnects"], 0) << link.dump();
   EXPECT_EQ(link["counters"]["pings"], 1) << link.dump();
   EXPECT_EQ(link["counters"]["acks_sent"], 1) << link.dump();
+  EXPECT_EQ(link["last_ack"]["request"], "ping") << link.dump();
+  EXPECT_EQ(link["last_ack"]["tag"], 42) << link.dump();
+  EXPECT_EQ(link["last_ack"]["result"], "ok") << link.dump();
   EXPECT_GT(link["counters"]["scores_sent"].get<unsigned>(), 0u) << link.dump();
   EXPECT_EQ(link["counters"]["rx_bad_checksum"], 0) << link.dump();
   // The daemon's own measure of the same, to the device.

@@ -135,13 +135,19 @@ TEST(StatusJson, StatusShowsTheLinkAndItsDriversCounters) {
   s.link.driver[2] = {"not_reported", 9};  // past driver_count
   const ojson l = status_json(s, 0, {})["link"];
   EXPECT_EQ(keys(l), (std::vector<std::string>{"kind", "state", "offered", "published", "dropped", "errors",
-                                               "reconnects", "activity", "latency_ms", "counters"}));
+                                               "reconnects", "activity", "latency_ms", "last_ack", "counters"}));
   EXPECT_EQ(l["kind"], "serial");
   EXPECT_EQ(l["state"], "up");
   EXPECT_EQ(l["published"], 97);
   EXPECT_EQ(l["reconnects"], 2);  // the opens after the first
   EXPECT_EQ(l["activity"].dump(), R"({"requests":4,"busy":1,"answers_lost":0,"summaries_sent":2,"summaries_lost":1})");
   EXPECT_EQ(l["latency_ms"].dump(), R"({"p50":0.0,"p99":14.568,"max":0.0,"samples":97})");
+  EXPECT_TRUE(l["last_ack"].is_null());
+  s.link.has_last_ack = true;
+  s.link.last_ack = {rapport::hal::LinkAck::Request::ActivityStart, 7, rapport::hal::RequestResult::Refused,
+                     1'000'000'000};
+  EXPECT_EQ(status_json(s, 3'500'000'000, {})["link"]["last_ack"].dump(),
+            R"({"request":"activity_start","tag":7,"result":"refused","age_s":2.5})");
   EXPECT_EQ(l["counters"], ojson({{"scores_sent", 97}, {"rx_bad_checksum", 5}}));
   s.link.driver_count = 1000;  // a count past the array is bounded; unnamed entries are not keys
   EXPECT_EQ(status_json(s, 0, {})["link"]["counters"].size(), 3u);

@@ -22,8 +22,8 @@ namespace rapport::protocol {
 //   1.6  the gestures in PEOPLE and FRAME (arms, attention_demand,
 //        head_motion, gestures_gated), engagement; ?ACTIVITY and GHR;
 //        ?EXPLAIN
-//   1.7  STATUS.link.activity (the robot controller's activity requests) and
-//        STATUS.link.latency_ms
+//   1.7  STATUS.link.activity (the robot controller's activity requests),
+//        STATUS.link.latency_ms and STATUS.link.last_ack
 inline constexpr int kProtoMajor = 1;
 inline constexpr int kProtoMinor = 7;
 

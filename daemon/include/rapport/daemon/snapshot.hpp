@@ -50,6 +50,8 @@ struct LinkReport {
   std::uint64_t requests = 0, requests_busy = 0, answers_lost = 0, summaries_sent = 0, summaries_lost = 0;
   std::int64_t latency_p50_ns = 0, latency_p99_ns = 0, latency_max_ns = 0;  // capture -> last byte written
   std::uint64_t latency_samples = 0;
+  bool has_last_ack = false;
+  hal::LinkAck last_ack{};
   std::uint32_t driver_count = 0;
   std::array<hal::LinkCounter, hal::kMaxLinkCounters> driver{};
 };

@@ -236,7 +236,10 @@ Status CanLink::on_frame(const can_frame& f) noexcept {
 
 Status CanLink::send_ack(const Ack& a) noexcept {
   switch (send(can_encode(a, options_.base_id))) {
-    case Sent::Ok: bump(c_.acks_sent); return Status::ok();
+    case Sent::Ok:
+      bump(c_.acks_sent);
+      last_ack_.record(a);
+      return Status::ok();
     case Sent::Dropped: return Status::ok();
     case Sent::Failed: break;
   }

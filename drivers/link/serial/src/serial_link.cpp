@@ -243,7 +243,10 @@ void SerialLink::on_message(const ArcosFrame& f) noexcept {
 
 void SerialLink::send_ack(const Ack& a) noexcept {
   std::uint8_t payload[kAckBytes];
-  if (queue(Command::Ack, {payload, encode(a, payload)}, false)) bump(c_.acks_sent);
+  if (queue(Command::Ack, {payload, encode(a, payload)}, false)) {
+    bump(c_.acks_sent);
+    last_ack_.record(a);
+  }
 }
 
 bool SerialLink::next_request(hal::ActivityRequest& out) noexcept { return inbox_.pop(out); }

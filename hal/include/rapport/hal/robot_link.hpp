@@ -58,6 +58,15 @@ struct ActivitySummary {
   ActivityPersonSummary person[kMaxSummaryPeople]{};
 };
 
+// The last acknowledgement the link sent the controller, for STATUS.
+struct LinkAck {
+  enum class Request : std::uint8_t { Ping, ActivityStart, ActivityStop };
+  Request request = Request::Ping;
+  std::uint8_t tag = 0;
+  RequestResult result = RequestResult::Done;
+  std::int64_t sent_mono_ns = 0;  // CLOCK_MONOTONIC
+};
+
 // One of a driver's own counters, for STATUS: frames sent, errors by kind.
 // `name` is a string literal (it outlives every snapshot that copies it).
 struct LinkCounter {
@@ -119,6 +128,13 @@ class RobotLink {
   // Link thread only.
   virtual bool next_written(std::int64_t& capture_wall_ns, std::int64_t& written_wall_ns) noexcept {
     (void)capture_wall_ns, (void)written_wall_ns;
+    return false;
+  }
+
+  // Any thread, any time: the last ACK sent, false before the first. From
+  // one atomic, as the counters are.
+  virtual bool last_ack(LinkAck& out) const noexcept {
+    (void)out;
     return false;
   }
 

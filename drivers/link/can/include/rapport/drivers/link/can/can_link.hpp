@@ -21,6 +21,7 @@
 #include <string>
 
 #include "rapport/drivers/link/can/can_layout.hpp"
+#include "rapport/drivers/link/last_ack.hpp"
 #include "rapport/drivers/link/small_ring.hpp"
 #include "rapport/hal/robot_link.hpp"
 
@@ -87,6 +88,7 @@ class CanLink final : public hal::RobotLink {
   Status answer(const hal::ActivityRequest& request, hal::RequestResult result) noexcept override;
   Status send_summary(const hal::ActivitySummary& summary) noexcept override;
   bool next_written(std::int64_t& capture_wall_ns, std::int64_t& written_wall_ns) noexcept override;
+  bool last_ack(hal::LinkAck& out) const noexcept override { return last_ack_.read(out); }
 
   // Any thread; each value one the counter held (single writer: the link thread).
   CanCounters counters() const noexcept;
@@ -112,6 +114,7 @@ class CanLink final : public hal::RobotLink {
   int send_errno_ = 0;  // of the last Sent::Failed
   RequestInbox inbox_;
   WrittenLog written_;
+  LastAck last_ack_;
   Clock::time_point next_heartbeat_{};
   Clock::time_point last_frame_{};
   bool any_frame_ = false;

@@ -14,6 +14,7 @@
 #include <string>
 
 #include "rapport/drivers/link/arcos.hpp"
+#include "rapport/drivers/link/last_ack.hpp"
 #include "rapport/drivers/link/protocol.hpp"
 #include "rapport/drivers/link/small_ring.hpp"
 #include "rapport/hal/robot_link.hpp"
@@ -74,6 +75,7 @@ class SerialLink final : public hal::RobotLink {
   Status answer(const hal::ActivityRequest& request, hal::RequestResult result) noexcept override;
   Status send_summary(const hal::ActivitySummary& summary) noexcept override;
   bool next_written(std::int64_t& capture_wall_ns, std::int64_t& written_wall_ns) noexcept override;
+  bool last_ack(hal::LinkAck& out) const noexcept override { return last_ack_.read(out); }
 
   // Any thread; each value one the counter held (single writer: the link thread).
   SerialCounters counters() const noexcept;
@@ -106,6 +108,7 @@ class SerialLink final : public hal::RobotLink {
   };
   SmallRing<InFlight, 32> in_flight_;
   WrittenLog written_;
+  LastAck last_ack_;
   std::uint64_t queued_bytes_ = 0, written_bytes_ = 0;  // since open
   // Transmit: whole frames waiting for the line, written from the front.
   std::uint8_t tx_[512] = {};
