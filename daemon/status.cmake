@@ -13,6 +13,7 @@ add_library(rapport_status
   ${CMAKE_CURRENT_LIST_DIR}/src/explain_request.cpp)
 target_include_directories(rapport_status PUBLIC ${CMAKE_CURRENT_LIST_DIR}/include)
 target_link_libraries(rapport_status
-  PUBLIC rapport_protocol rapport_hal rapport_realtime rapport_frame rapport_scores nlohmann_json::nlohmann_json
+  PUBLIC rapport_protocol rapport_hal rapport_realtime rapport_frame rapport_scores rapport_head_motion
+  nlohmann_json::nlohmann_json
   PRIVATE PkgConfig::SYSTEMD Threads::Threads)
 rapport_target_warnings(rapport_status)

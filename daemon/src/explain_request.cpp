@@ -6,6 +6,7 @@
 #include "rapport/daemon/status_json.hpp"
 #include "rapport/perception/fuzzy/explain.hpp"
 #include "rapport/perception/fuzzy/fcl.hpp"
+#include "rapport/perception/head_motion/head_motion.hpp"
 
 namespace rapport::daemon {
 
@@ -13,6 +14,7 @@ namespace {
 
 using ojson = nlohmann::ordered_json;
 namespace scores = perception::scores;
+namespace head_motion = perception::head_motion;
 
 ojson value(double v) { return std::isfinite(v) ? ojson(std::round(v * 1000.0) / 1000.0) : ojson(nullptr); }
 
@@ -43,7 +45,7 @@ ojson system_json(std::string_view name, const fuzzy::Engine& e, const Result<fu
 
 Status Explainer::init(const std::string& fuzzy_dir) {
   if (Status s = systems_.init(fuzzy_dir); !s) return s;
-  auto hm = fuzzy::load_rule_base(fuzzy_dir, "HeadMotion");
+  auto hm = fuzzy::load_rule_base(fuzzy_dir, head_motion::kRuleBase);
   if (!hm) return Status::error(hm.message());
   head_motion_.emplace(std::move(hm.value()));
   return Status::ok();
@@ -80,7 +82,7 @@ ojson Explainer::explain(const hal::Person& p, std::uint64_t sequence) const {
   }
   if (p.head_motion != hal::kNotAnalysed && head_motion_) {
     const double hm[1] = {d(p.head_motion_hm)};
-    systems.push_back(system_json("HeadMotion", *head_motion_, fuzzy::explain(*head_motion_, hm)));
+    systems.push_back(system_json(head_motion::kRuleBase, *head_motion_, fuzzy::explain(*head_motion_, hm)));
   }
   j["systems"] = std::move(systems);
   // How the published values follow from the outputs (README "Scores").
