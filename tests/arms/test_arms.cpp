@@ -108,6 +108,29 @@ TEST(ArmRegions, AnArmHeldForwardIsNearerThanTheTorso) {
   EXPECT_EQ(m.side[1].raised.count(), 0u);
 }
 
+TEST(ArmRegions, SomeonePassingInFrontIsNoExtendedArm) {
+  Scene s;
+  // A passer-by the tracker does not follow, 60 cm nearer, across the
+  // person's left side from the chest down: unclaimed foreground, ahead.
+  s.box(0.02f, -1.0f, 0.45f, -0.25f, kZ - 0.6f);
+  cv::Mat labels = labels_of(s);
+  labels.setTo(0, s.depth < kZ - 0.3f);
+  ArmRegions r = regions(s);
+  const ArmsMeasurement m = r.measure(s.depth, labels, s.foreground, kHead, kZ, 1);
+  EXPECT_TRUE(m.side[0].blocked);
+  EXPECT_EQ(m.side[0].extended.count(), 0u);
+  EXPECT_EQ(m.side[0].extended_area_m2, 0.f);
+  EXPECT_FALSE(m.side[1].blocked);
+  // An arm held forward is not blocked, though it is unclaimed too.
+  Scene a;
+  a.box(-0.26f, -0.32f, -0.12f, -0.18f, kZ - 0.45f);
+  cv::Mat la = labels_of(a);
+  la.setTo(0, a.depth < kZ - 0.3f);
+  const ArmsMeasurement arm = r.measure(a.depth, la, a.foreground, kHead, kZ, 1);
+  EXPECT_FALSE(arm.side[1].blocked);
+  EXPECT_GT(arm.side[1].extended_area_m2, 0.01f);
+}
+
 TEST(ArmRegions, AnotherPersonsPixelsAreNotAnArm) {
   Scene s;
   s.arm(0, 20.f);

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstdint>
 #include <cstring>
+#include <limits>
 #include <random>
 #include <string>
 #include <vector>
@@ -174,7 +175,7 @@ TEST(Protocol, SummaryKeepsGhrAndTheMostSeenPeopleAndRequestsMapToTheDaemons) {
     EXPECT_EQ(w.person[i].max, 250);  // clamped into [0, 1]
     EXPECT_EQ(w.person[i].min, 0);
   }
-  a.person[0].mean = NAN;
+  a.person[0].mean = std::numeric_limits<double>::quiet_NaN();
   EXPECT_EQ(to_wire(a).person[0].mean, kUnknownU16);
 
   Request q;

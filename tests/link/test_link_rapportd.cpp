@@ -100,6 +100,7 @@ TEST(RapportdSerialLink, ScoresForEveryPublishedFrameInOrderAndPingsAnswered) {
   // Latency, capture -> the SCORES' last byte on the controller's side, from
   // the packet's own capture time: p99 within 1.5 frame periods at 15 fps.
   std::vector<std::int64_t> latency_ms;
+  latency_ms.reserve(scores.size());
   for (const Msg& s : scores)
     latency_ms.push_back(static_cast<std::int32_t>(static_cast<std::uint32_t>(s.wall_ms) - le32(s.payload, 3)));
   std::sort(latency_ms.begin(), latency_ms.end());

@@ -85,7 +85,31 @@ void score(const hal::People& people, const hal::FrameTruth& truth, const hal::S
   c.frames += any ? 1 : 0;
 }
 
-void score_scores(const hal::People& people, const hal::FrameTruth& truth, const ScoreOracle& oracle, CuesCounts& c) {
+// One frame whose top person by HR is not the oracle's, for --explain: per
+// person, track id, truth index, distance, HR published / oracle, the
+// published AverageFrontalFace, AmountNonOccluded and AI against the truth's,
+// and each arm's degrees (raised, extended, moving raised, moving extended).
+void explain_top(const hal::People& people, const hal::FrameTruth& truth, const ScoreOracle& oracle, int frame) {
+  std::fprintf(stderr, "top person differs, frame %d:", frame);
+  for (const hal::Person& p : people.view()) {
+    const int t = person_at({p.head_px[0], p.head_px[1]}, truth);
+    if (t < 0 || !oracle.at(t).valid) continue;
+    const OracleScores& o = oracle.at(t);
+    std::fprintf(stderr,
+                 "\n  id %d (truth %d) %.1f m: HR %.2f / %.2f, AFF %.1f, non-occluded %.2f / %.2f, AI %.2f / %.2f",
+                 p.id, t, static_cast<double>(p.distance_m), static_cast<double>(p.human_response), o.response.hr,
+                 static_cast<double>(p.average_frontal_face), 1.0 - static_cast<double>(p.occluded_fraction),
+                 static_cast<double>(truth.people[static_cast<std::size_t>(t)].visible_fraction),
+                 static_cast<double>(p.arms_information), o.arms);
+    for (const hal::ArmReport& a : p.arms)
+      std::fprintf(stderr, " [%.2f %.2f %.2f %.2f]", static_cast<double>(a.raised), static_cast<double>(a.extended),
+                   static_cast<double>(a.moving_raised), static_cast<double>(a.moving_extended));
+  }
+  std::fprintf(stderr, "\n");
+}
+
+void score_scores(const hal::People& people, const hal::FrameTruth& truth, const ScoreOracle& oracle, int frame,
+                  bool explain, CuesCounts& c) {
   struct Pair {
     double published, oracle;
   };
@@ -113,6 +137,7 @@ void score_scores(const hal::People& people, const hal::FrameTruth& truth, const
   for (std::size_t i = 0; i < n; ++i)
     if (i != top) second = std::max(second, pairs[i].oracle);
   if (pairs[top].oracle - second <= kTopGap) return;
+  if (explain && mine != top) explain_top(people, truth, oracle, frame);
   ++c.top_frames;
   c.top_agree += mine == top ? 1 : 0;
 }
@@ -181,7 +206,7 @@ Result<CuesCounts> evaluate_cues(const std::string& path, const CuesOptions& opt
     if (!r.detected) return R::error(path + ": detection failed at frame " + std::to_string(i));
     score(r.people, frame.truth, calib, c);
     oracle.update(frame.truth, calib);
-    score_scores(r.people, frame.truth, oracle, c);
+    score_scores(r.people, frame.truth, oracle, i, opt.explain, c);
     head_motion.update(r.people, frame.truth);
     score_arms(r.people, frame.truth, calib, c.arms);
     if (r.people.count > 0)

@@ -41,6 +41,9 @@ struct CuesOptions {
   daemon::Config config;  // [detection], [body], [tracking], [cues]
   int max_frames = 0;     // 0: the scenario's length
   std::optional<std::uint64_t> seed;
+  // Print, on stderr, each frame whose top person by HR differs from the
+  // oracle's: per person the published and the oracle's HR and inputs.
+  bool explain = false;
 };
 
 struct CuesCounts {

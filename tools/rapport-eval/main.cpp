@@ -247,6 +247,8 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember({"cnn", "pca_svm"}));
   cues->add_option("--model", cue_models, "override [cues] models_dir")->check(CLI::ExistingDirectory);
   cues->add_flag("--json", json, "one JSON object instead of the table");
+  cues->add_flag("--explain", explain,
+                 "print each frame whose top person by HR is not the oracle's, with both sides' inputs (stderr)");
   CLI11_PARSE(app, argc, argv);
   if (*cues) {
     auto c = config_from(config, fuzzy_dir);
@@ -259,6 +261,7 @@ int main(int argc, char** argv) {
     if (!cue_method.empty()) opt.config.cues.face_method = cue_method;
     if (!cue_models.empty()) opt.config.cues.models_dir = cue_models;
     opt.max_frames = frames;
+    opt.explain = explain;
     if (seed >= 0) opt.seed = static_cast<std::uint64_t>(seed);
     return run_cues(scenarios, opt, json);
   }

@@ -32,6 +32,7 @@ Status ArmsConfig::validate() const {
         min_ahead_m >= 0))
     return Status::error("arms: the extended region is empty");
   if (!in(ahead_disparity_px, 0.f, 16.f)) return Status::error("arms: ahead_disparity_px must be in [0, 16]");
+  if (!in(front_block_m2, 0.f, 4.f)) return Status::error("arms: front_block_m2 must be in [0, 4] m^2");
   if (!in(arm_depth_tolerance_m, 0.f, 2.f)) return Status::error("arms: arm_depth_tolerance_m must be in [0, 2] m");
   if (!in(beside_fill, 0.f, 1.f) || !(beside_top_m > beside_bottom_m))
     return Status::error("arms: the beside region is empty or beside_fill is outside [0, 1]");
@@ -164,7 +165,9 @@ ArmsMeasurement ArmRegions::measure(const cv::Mat& depth, const cv::Mat& labels,
     m.side[k].crowded = beside_n_[k] > 0 &&
                         static_cast<float>(beside_hit_[k]) >= c.beside_fill * static_cast<float>(beside_n_[k]);
     if (!m.side[k].crowded) m.side[k].raised = occupied(raised_n_[k], raised_hit_[k], raised_cells(), c.cell_fill);
-    m.side[k].extended = occupied(extended_n_[k], extended_hit_[k], extended_cells(), c.cell_fill);
+    m.side[k].blocked = m.side[k].extended_area_m2 > c.front_block_m2;
+    if (m.side[k].blocked) m.side[k].extended_area_m2 = 0.f;
+    else m.side[k].extended = occupied(extended_n_[k], extended_hit_[k], extended_cells(), c.cell_fill);
   }
   m.valid = true;
   return m;

@@ -51,6 +51,26 @@ float OcclusionMap::non_occluded_ratio(const PersonProjection& p) const noexcept
   return total > 0 ? static_cast<float>(free) / static_cast<float>(total) : 0.f;
 }
 
+float OcclusionMap::unhidden_ratio(const PersonProjection& p, const cv::Mat& depth) const noexcept {
+  if (depth.type() != CV_32FC1 || depth.size() != labels_.size() || !(p.depth_m > 0.f) || !(fb_ > 0.f))
+    return non_occluded_ratio(p);
+  // In front: kFrontDisparityPx more disparity than the person's, and at
+  // least kFrontMinM nearer (so near people's own bodies are not in front).
+  constexpr float kFrontDisparityPx = 1.5f, kFrontMinM = 0.2f;
+  const float nearer = std::min(fb_ / (fb_ / p.depth_m + kFrontDisparityPx), p.depth_m - kFrontMinM);
+  std::int64_t total = 0, free = 0;
+  for (const Ellipse* e : {&p.head, &p.torso}) {
+    for (Span s : EllipseSpans(*e, labels_.size())) {
+      const std::uint8_t* row = labels_.ptr<std::uint8_t>(s.y);
+      const float* d = depth.ptr<float>(s.y);
+      total += s.x1 - s.x0;
+      // NaN (no depth) compares false: not in front.
+      for (int x = s.x0; x < s.x1; ++x) free += row[x] == 0 && !(d[x] < nearer);
+    }
+  }
+  return total > 0 ? static_cast<float>(free) / static_cast<float>(total) : 0.f;
+}
+
 Silhouette OcclusionMap::draw(std::uint8_t label, const PersonProjection& p, const cv::Mat& foreground,
                               const cv::Mat& depth) noexcept {
   Silhouette out;

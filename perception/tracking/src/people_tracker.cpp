@@ -123,8 +123,11 @@ TrackStep PeopleTracker::step_next(int max_particles) noexcept {
   if (out.result.shortcut) ++totals_.shortcuts;
   if (!supported) ++totals_.lost_steps;
   const PersonProjection p = project_person(t.head_px, t.depth_m, config_.flpf.body, calib_);
-  out.occluded_fraction = 1.f - occlusion_->non_occluded_ratio(p);
-  occluded_[static_cast<std::size_t>(slot)] = out.occluded_fraction;
+  // The published AmountNonOccluded counts whatever stands in front; the
+  // preference only the people tracked, as the fill draws them.
+  out.occluded_fraction = 1.f - occlusion_->unhidden_ratio(p, *depth_);
+  hidden_[static_cast<std::size_t>(slot)] = out.occluded_fraction;
+  occluded_[static_cast<std::size_t>(slot)] = 1.f - occlusion_->non_occluded_ratio(p);
   (void)occlusion_->draw(t.label, p, *foreground_, *depth_);
   return out;
 }
@@ -157,6 +160,7 @@ void PeopleTracker::end_track(int slot) noexcept {
   t.active = false;
   t.id = 0;
   occluded_[static_cast<std::size_t>(slot)] = 0.f;
+  hidden_[static_cast<std::size_t>(slot)] = 0.f;
   ++totals_.ended;
 }
 
@@ -228,6 +232,7 @@ void PeopleTracker::end_frame(const DetectionFrame& detection) noexcept {
     t.id = next_id_++;
     unsupported_[static_cast<std::size_t>(slot)] = 0;
     occluded_[static_cast<std::size_t>(slot)] = 1.f - f.measures.non_occluded_ratio;
+    hidden_[static_cast<std::size_t>(slot)] = occluded_[static_cast<std::size_t>(slot)];
     ++totals_.started;
   }
 }

@@ -41,6 +41,10 @@ struct ArmsConfig {
   float extended_bottom_m = -0.95f, extended_top_m = -0.10f;
   float min_ahead_m = 0.15f, max_ahead_m = 0.90f;
   float ahead_disparity_px = 0.6f;
+  // More than this much of one side ahead of the torso is no arm (an arm,
+  // even held out at a slant, is a strip some 0.1 m wide) but someone
+  // passing in front: that side reads no extended arm.
+  float front_block_m2 = 0.05f;
   // A raised arm is at the torso's depth, within this plus that stereo error.
   float arm_depth_tolerance_m = 0.3f;
   // Beside the torso, |x| in [extended_half_width, raised_outer], y in
@@ -64,6 +68,7 @@ struct ArmsConfig {
 struct SideCells {
   Cells raised, extended;
   bool crowded = false;  // someone beside the torso: no raised arm read
+  bool blocked = false;  // someone in front of the torso: no extended arm read
   // The extended arm's pixels in square metres at the torso's depth: seen
   // end on it is a small blob, which cells would cut in pieces.
   float extended_area_m2 = 0.f;

@@ -74,7 +74,7 @@ struct TrackStep {
   int slot = -1;  // index into tracks(); -1: nothing left to step
   int id = 0;
   StepResult result{};
-  float occluded_fraction = 0.f;  // of its projection, by the people drawn before it
+  float occluded_fraction = 0.f;  // of its projection, by whatever stands in front (AmountNonOccluded)
 };
 
 // Since init().
@@ -112,7 +112,7 @@ class PeopleTracker {
   // then a guess and is not reported.
   int reported(std::array<int, kMaxTracks>& slots) const noexcept;
   int active_count() const noexcept;
-  float occluded_fraction(int slot) const noexcept { return occluded_[static_cast<std::size_t>(slot)]; }
+  float occluded_fraction(int slot) const noexcept { return hidden_[static_cast<std::size_t>(slot)]; }
   const TrackingTotals& totals() const noexcept { return totals_; }
   const TrackingConfig& config() const noexcept { return config_; }
   const FlpfTracker& flpf() const noexcept { return flpf_; }
@@ -130,7 +130,8 @@ class PeopleTracker {
   CondensationTracker probabilistic_;
   HsvQuantiser quantiser_;
   std::array<Track, kMaxTracks> tracks_{};
-  std::array<float, kMaxTracks> occluded_{};
+  std::array<float, kMaxTracks> occluded_{};   // by the tracked people drawn before: the preference's
+  std::array<float, kMaxTracks> hidden_{};     // by anyone in front (OcclusionMap::unhidden_ratio): published
   std::array<int, kMaxTracks> unsupported_{};  // consecutive steps without support
   std::array<int, kMaxTracks> order_{};
   std::array<cv::Point3f, kMaxTracks> positions_{};
