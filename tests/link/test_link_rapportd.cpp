@@ -11,7 +11,10 @@
 #include <fstream>
 #include <optional>
 #include <random>
+#include <string>
 #include <thread>
+#include <utility>
+#include <vector>
 
 #include "controller_side.hpp"
 #include "harness.hpp"
@@ -19,18 +22,33 @@
 using namespace rapport::test;
 using namespace std::chrono_literals;
 
+namespace {
+
+// rapportd's arguments for a run of `frames` with its serial link on
+// `device` at `baud`, its configuration and status socket in `dir`; with
+// `people`, on daemon_people (two people walk in at 6-9.5 s and stay), else
+// on the built-in default world.
+std::vector<std::string> daemon_args(const std::string& dir, const std::string& device, unsigned frames, bool people,
+                                     int baud = 9600) {
+  const std::string config = dir + "/rapportd.toml";
+  std::ofstream(config) << "[link]\nkind = \"serial\"\n[link.serial]\ndevice = \"" << device << "\"\nbaud = " << baud
+                        << "\n";
+  std::vector<std::string> args = {RAPPORTD_BIN,      "--config",          config, "--frames", std::to_string(frames),
+                                   "--status-socket", dir + "/status.sock"};
+  if (people) {
+    args.emplace_back("--scenario");
+    args.emplace_back(RAPPORT_SOURCE_DIR "/tests/scenarios/daemon_people.toml");
+  }
+  return args;
+}
+
+}  // namespace
+
 TEST(RapportdSerialLink, ScoresForEveryPublishedFrameInOrderAndPingsAnswered) {
   constexpr unsigned kFrames = 180;
   Pty pty;
   const std::string dir = temp_dir("link");
-  const std::string config = dir + "/rapportd.toml";
-  std::ofstream(config) << "[detection]\nfuzzy_dir = \"" RAPPORT_SOURCE_DIR "/config/fuzzy\"\n"
-                        << "[link]\nkind = \"serial\"\n[link.serial]\ndevice = \"" << pty.device()
-                        << "\"\nbaud = 9600\n";
-  // daemon_people: two people walk in at 6-9.5 s and stay.
-  const std::string scenario = RAPPORT_SOURCE_DIR "/tests/scenarios/daemon_people.toml";
-  Daemon d({RAPPORTD_BIN, "--config", config, "--scenario", scenario, "--frames", std::to_string(kFrames),
-            "--status-socket", dir + "/status.sock"});
+  Daemon d(daemon_args(dir, pty.device(), kFrames, true));
   std::vector<Msg> got;
   bool pinged = false;
   std::optional<nlohmann::json> status;  // STATUS once the ping was answered
@@ -152,13 +170,7 @@ TEST(RapportdSerialLink, ActivityStartAndStopFromTheControllerGiveTheSummaryTheS
   constexpr unsigned kFrames = 240;
   Pty pty;
   const std::string dir = temp_dir("link-activity");
-  const std::string config = dir + "/rapportd.toml";
-  std::ofstream(config) << "[detection]\nfuzzy_dir = \"" RAPPORT_SOURCE_DIR "/config/fuzzy\"\n"
-                        << "[link]\nkind = \"serial\"\n[link.serial]\ndevice = \"" << pty.device()
-                        << "\"\nbaud = 9600\n";
-  const std::string scenario = RAPPORT_SOURCE_DIR "/tests/scenarios/daemon_people.toml";
-  Daemon d({RAPPORTD_BIN, "--config", config, "--scenario", scenario, "--frames", std::to_string(kFrames),
-            "--status-socket", dir + "/status.sock"});
+  Daemon d(daemon_args(dir, pty.device(), kFrames, true));
   std::vector<Msg> got;
   int with_people = 0;
   bool started = false, stopped = false;
@@ -224,16 +236,12 @@ TEST(RapportdSerialLink, ActivityStartAndStopFromTheControllerGiveTheSummaryTheS
 // them. The daemon keeps running and publishing every frame, answers every
 // valid PING in order, and its counters account for what it was sent.
 TEST(RapportdSerialLink, TenThousandBadFramesLeaveScoresFlowingAndTheCountersRight) {
-  constexpr unsigned kFrames = 150;
+  constexpr unsigned kFrames = 225;
   constexpr int kItems = 10'000;
   Pty pty;
   const std::string dir = temp_dir("link-hostile");
-  const std::string config = dir + "/rapportd.toml";
   // 115200 baud: the ACKs of some 1400 PINGs take the line for a while even so.
-  std::ofstream(config) << "[link]\nkind = \"serial\"\n[link.serial]\ndevice = \"" << pty.device()
-                        << "\"\nbaud = 115200\n";
-  Daemon d({RAPPORTD_BIN, "--config", config, "--frames", std::to_string(kFrames), "--status-socket",
-            dir + "/status.sock"});
+  Daemon d(daemon_args(dir, pty.device(), kFrames, false, 115200));
   std::vector<Msg> got;
   while (d.running() && only(got, kScores).empty()) {
     auto more = pty.read(50ms);
@@ -244,6 +252,7 @@ TEST(RapportdSerialLink, TenThousandBadFramesLeaveScoresFlowingAndTheCountersRig
   const auto byte = [&] { return static_cast<std::uint8_t>(rng() & 0xFF); };
   Bytes line;
   std::vector<std::uint8_t> ping_tags;
+  std::vector<std::pair<std::size_t, std::size_t>> windows;  // where each 100 items end, PINGs up to there
   unsigned unknown = 0, bad_version = 0;
   for (int i = 0; i < kItems; ++i) {
     const auto tag = static_cast<std::uint8_t>(i);
@@ -278,16 +287,30 @@ TEST(RapportdSerialLink, TenThousandBadFramesLeaveScoresFlowingAndTheCountersRig
       }
     }
     line.insert(line.end(), item.begin(), item.end());
+    if ((i + 1) % 100 == 0) windows.emplace_back(line.size(), ping_tags.size());
   }
   // A last valid PING after everything, so nothing is left pending.
   const Bytes last = spec_frame(kPing, {1, 0xEE});
   line.insert(line.end(), last.begin(), last.end());
   ping_tags.push_back(0xEE);
+  windows.emplace_back(line.size(), ping_tags.size());
 
-  for (std::size_t at = 0; at < line.size() && d.running();) {
-    at += pty.write_some(line.data() + at, std::min<std::size_t>(256, line.size() - at));
-    auto more = pty.read(1ms);
-    got.insert(got.end(), more.begin(), more.end());
+  // Sent as a controller would, a window at a time: the next 100 items once
+  // the PINGs of the last are answered (or a second has passed, for a
+  // PING a long bad frame holds until the next bytes), so the ACKs never
+  // find the robot's transmit buffer full.
+  std::size_t at = 0;
+  for (const auto& [end, pings] : windows) {
+    while (at < end && d.running()) {
+      at += pty.write_some(line.data() + at, std::min<std::size_t>(256, end - at));
+      auto more = pty.read(1ms);
+      got.insert(got.end(), more.begin(), more.end());
+    }
+    const auto give_up = Clock::now() + 1s;
+    while (d.running() && only(got, kAck).size() < pings && Clock::now() < give_up) {
+      auto more = pty.read(5ms);
+      got.insert(got.end(), more.begin(), more.end());
+    }
   }
   std::optional<nlohmann::json> status;
   std::optional<Clock::time_point> answered;
@@ -325,6 +348,7 @@ TEST(RapportdSerialLink, TenThousandBadFramesLeaveScoresFlowingAndTheCountersRig
   EXPECT_EQ((*status)["link"]["reconnects"], 0) << k.dump();
   EXPECT_EQ(k["rx_bytes"].get<std::size_t>(), line.size()) << k.dump();
   EXPECT_EQ(k["pings"].get<std::size_t>(), ping_tags.size()) << k.dump();
+  EXPECT_EQ(k["acks_tx_full"], 0) << k.dump();
   EXPECT_EQ(k["unknown_commands"].get<unsigned>(), unknown) << k.dump();
   EXPECT_EQ(k["rx_bad_message"].get<unsigned>(), bad_version) << k.dump();
   EXPECT_EQ(k["rx_frames"].get<std::size_t>(), ping_tags.size() + unknown) << k.dump();
@@ -344,10 +368,7 @@ TEST(RapportdSerialLink, ReconnectsWithinASecondOfTheDeviceComingBackAndLosesNot
   constexpr unsigned kFrames = 150;
   Pty pty;
   const std::string dir = temp_dir("link-replug");
-  const std::string config = dir + "/rapportd.toml";
-  std::ofstream(config) << "[link]\nkind = \"serial\"\n[link.serial]\ndevice = \"" << pty.device() << "\"\n";
-  Daemon d({RAPPORTD_BIN, "--config", config, "--frames", std::to_string(kFrames), "--status-socket",
-            dir + "/status.sock"});
+  Daemon d(daemon_args(dir, pty.device(), kFrames, false));
   std::vector<Msg> before, after;
   while (d.running() && only(before, kScores).size() < 30) {
     auto more = pty.read(50ms);

@@ -57,6 +57,26 @@ hal::LinkFrame frame(std::uint64_t sequence, int people) {
   return f;
 }
 
+// Reads the line, servicing the link first when one is given, until it has
+// carried `want` messages of `id` (added to `got`).
+bool await_messages(Pty& pty, drivers::link::SerialLink* link, std::uint8_t id, std::vector<Msg>& got,
+                    std::size_t want) {
+  return eventually([&] {
+    if (link) {
+      EXPECT_TRUE(link->service());
+    }
+    auto m = only(pty.read(5ms), id);
+    got.insert(got.end(), m.begin(), m.end());
+    return got.size() >= want;
+  });
+}
+
+drivers::link::SerialOptions on(const Pty& pty) {
+  drivers::link::SerialOptions o;
+  o.device = pty.device();
+  return o;
+}
+
 }  // namespace
 
 TEST(SerialLink, PublishesEveryFrameAndHeartbeatsAt2HzOnAPty) {
@@ -127,9 +147,7 @@ TEST(SerialLink, PublishesEveryFrameAndHeartbeatsAt2HzOnAPty) {
 
 TEST(SerialLink, SaysWhenEachScoresWasWrittenWhole) {
   Pty pty;
-  drivers::link::SerialOptions o;
-  o.device = pty.device();
-  drivers::link::SerialLink link(o);
+  drivers::link::SerialLink link(on(pty));
   ASSERT_TRUE(link.open());
   std::int64_t captured = 0, written = 0;
   EXPECT_FALSE(link.next_written(captured, written));
@@ -150,9 +168,7 @@ TEST(SerialLink, SaysWhenEachScoresWasWrittenWhole) {
 
 TEST(SerialLink, AnswersBusyWhenTheDaemonHasNotTakenItsRequestsAndSendsSummaries) {
   Pty pty;
-  drivers::link::SerialOptions o;
-  o.device = pty.device();
-  drivers::link::SerialLink link(o);
+  drivers::link::SerialLink link(on(pty));
   ASSERT_TRUE(link.open());
   // More stops than the link keeps for the daemon between two of its calls.
   Bytes line;
@@ -162,12 +178,7 @@ TEST(SerialLink, AnswersBusyWhenTheDaemonHasNotTakenItsRequestsAndSendsSummaries
   }
   pty.write(line);
   std::vector<Msg> acks;
-  ASSERT_TRUE(eventually([&] {
-    EXPECT_TRUE(link.service());
-    auto m = only(pty.read(5ms), kAck);
-    acks.insert(acks.end(), m.begin(), m.end());
-    return acks.size() >= 2;
-  }));
+  ASSERT_TRUE(await_messages(pty, &link, kAck, acks, 2));
   ASSERT_EQ(acks.size(), 2u);  // the two the link had no room for, at once
   EXPECT_EQ(acks[0].payload, (Bytes{1, kStop, 5, 2}));
   EXPECT_EQ(acks[1].payload, (Bytes{1, kStop, 6, 2}));
@@ -191,11 +202,7 @@ TEST(SerialLink, AnswersBusyWhenTheDaemonHasNotTakenItsRequestsAndSendsSummaries
   }
   ASSERT_TRUE(link.send_summary(s));
   std::vector<Msg> sums;
-  ASSERT_TRUE(eventually([&] {
-    auto m = only(pty.read(5ms), 0x22);
-    sums.insert(sums.end(), m.begin(), m.end());
-    return !sums.empty();
-  }));
+  ASSERT_TRUE(await_messages(pty, nullptr, kSummary, sums, 1));
   ASSERT_EQ(sums.size(), 1u);
   const Bytes& p = sums[0].payload;
   // As drivers/link/PROTOCOL.md lays it out: 7 + 8 x count bytes.
@@ -221,9 +228,7 @@ TEST(SerialLink, AnswersBusyWhenTheDaemonHasNotTakenItsRequestsAndSendsSummaries
 
 TEST(SerialLink, AcknowledgesRequestsAndCountsBadInputByKind) {
   Pty pty;
-  drivers::link::SerialOptions o;
-  o.device = pty.device();
-  drivers::link::SerialLink link(o);
+  drivers::link::SerialLink link(on(pty));
   ASSERT_TRUE(link.open());
   Bytes line = spec_frame(kPing, {1, 11});
   line.insert(line.end(), {0x00, 0x13, 0xFA, 0x99});  // garbage
@@ -242,12 +247,7 @@ TEST(SerialLink, AcknowledgesRequestsAndCountsBadInputByKind) {
   pty.write(line);
 
   std::vector<Msg> acks;
-  ASSERT_TRUE(eventually([&] {
-    EXPECT_TRUE(link.service());
-    auto m = only(pty.read(5ms), kAck);
-    acks.insert(acks.end(), m.begin(), m.end());
-    return !acks.empty();
-  }));
+  ASSERT_TRUE(await_messages(pty, &link, kAck, acks, 1));
   // The ping is the link's to answer; the activities are the daemon's.
   hal::ActivityRequest start_req, stop_req, none;
   ASSERT_TRUE(link.next_request(start_req));
@@ -261,11 +261,7 @@ TEST(SerialLink, AcknowledgesRequestsAndCountsBadInputByKind) {
   EXPECT_EQ(stop_req.tag, 13);
   ASSERT_TRUE(link.answer(start_req, hal::RequestResult::Done));
   ASSERT_TRUE(link.answer(stop_req, hal::RequestResult::Refused));
-  ASSERT_TRUE(eventually([&] {
-    auto m = only(pty.read(5ms), kAck);
-    acks.insert(acks.end(), m.begin(), m.end());
-    return acks.size() >= 3;
-  }));
+  ASSERT_TRUE(await_messages(pty, nullptr, kAck, acks, 3));
   ASSERT_EQ(acks.size(), 3u);
   // version, request id, the request's tag, result (0 ok, 1 refused, 2 busy)
   EXPECT_EQ(acks[0].payload, (Bytes{1, kPing, 11, 0}));
@@ -335,9 +331,7 @@ TEST(SerialLink, OpenFailuresSayWhatWentWrong) {
 TEST(SerialLink, DeviceVanishingIsAClearErrorAndTheRetryReopensIt) {
   {
     Pty pty;
-    drivers::link::SerialOptions o;
-    o.device = pty.device();
-    drivers::link::SerialLink link(o);
+    drivers::link::SerialLink link(on(pty));
     ASSERT_TRUE(link.open());
     pty.close_master();
     const Status s = link.publish(frame(1, 1));

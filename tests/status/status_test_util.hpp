@@ -189,6 +189,14 @@ class RawClient {
     }
     return j;
   }
+  // Sends a request and returns the next object (an empty one, and a test
+  // failure, when none comes).
+  ojson ask(const std::string& request) {
+    send(request);
+    auto j = json();
+    EXPECT_TRUE(j) << request;
+    return j ? *j : ojson();
+  }
   // Skips FRAME objects until one of class `cls` arrives.
   std::optional<ojson> expect(const std::string& cls, std::chrono::milliseconds timeout = 5s) {
     for (;;) {

@@ -34,12 +34,7 @@ TEST(StatusActivity, SumsEveryReportedFramesHumanResponseIntoGhr) {
   auto c = std::make_unique<RawClient>(path);
   ASSERT_TRUE(c->connected());
   ASSERT_TRUE(c->json());  // VERSION
-  const auto ask = [&](const std::string& req) {
-    c->send(req);
-    auto j = c->json();
-    EXPECT_TRUE(j) << req;
-    return j ? *j : ojson();
-  };
+  const auto ask = [&](const std::string& req) { return c->ask(req); };
   EXPECT_EQ(ask("?ACTIVITY;").dump(), R"({"class":"ACTIVITY","active":false,"name":null})");
   EXPECT_EQ(ask(R"(?ACTIVITY={"stop":true};)")["class"], "ERROR");
   for (const char* bad : {R"(?ACTIVITY={"start":5};)", R"(?ACTIVITY={"start":""};)",
@@ -153,12 +148,7 @@ TEST(StatusActivity, TheRobotControllerStartsAndStopsTheSameActivityAndGetsEvery
   RawClient c(path);
   ASSERT_TRUE(c.connected());
   ASSERT_TRUE(c.json());  // VERSION
-  const auto ask = [&](const std::string& req) {
-    c.send(req);
-    auto j = c.json();
-    EXPECT_TRUE(j) << req;
-    return j ? *j : ojson();
-  };
+  const auto ask = [&](const std::string& req) { return c.ask(req); };
   const auto answered = [&](std::size_t n) {
     for (int i = 0; i < 500 && port.answers().size() < n; ++i)
       std::this_thread::sleep_for(std::chrono::milliseconds(2));
@@ -250,12 +240,7 @@ TEST(StatusExplain, EachSystemsInputsFiredRulesAndOutputsForOnePerson) {
   RawClient c(path);
   ASSERT_TRUE(c.connected());
   ASSERT_TRUE(c.json());  // VERSION
-  const auto ask = [&](const std::string& req) {
-    c.send(req);
-    auto j = c.json();
-    EXPECT_TRUE(j) << req;
-    return j ? *j : ojson();
-  };
+  const auto ask = [&](const std::string& req) { return c.ask(req); };
   EXPECT_EQ(ask("?EXPLAIN;")["class"], "ERROR");
   EXPECT_EQ(ask(R"(?EXPLAIN={"id":"five"};)")["class"], "ERROR");
   const auto missing = ask(R"(?EXPLAIN={"id":6};)");

@@ -115,7 +115,7 @@ void SerialLink::close() noexcept {
   h.state = LinkDaemonState::Stopping;
   h.last_sequence = last_sequence_;
   std::uint8_t payload[kHeartbeatBytes];
-  if (queue(Command::Heartbeat, {payload, encode(h, payload)}, false)) bump(c_.heartbeats_sent);
+  bump(queue(Command::Heartbeat, {payload, encode(h, payload)}, false) ? c_.heartbeats_sent : c_.heartbeats_tx_full);
   (void)flush(Clock::now() + std::chrono::milliseconds(5));
   ::close(fd_);
   fd_ = -1;
@@ -189,7 +189,7 @@ Status SerialLink::io(Clock::time_point now) noexcept {
     h.rx_errors = static_cast<std::uint16_t>(k.rx.bad_count + k.rx.bad_checksum + k.rx.bad_message +
                                              k.unknown_commands);
     std::uint8_t payload[kHeartbeatBytes];
-    if (queue(Command::Heartbeat, {payload, encode(h, payload)}, false)) bump(c_.heartbeats_sent);
+    bump(queue(Command::Heartbeat, {payload, encode(h, payload)}, false) ? c_.heartbeats_sent : c_.heartbeats_tx_full);
     // Keeps the 2 Hz phase; after a long gap, starts afresh instead of bursting.
     next_heartbeat_ += std::chrono::nanoseconds(kHeartbeatPeriodNs);
     if (next_heartbeat_ <= now) next_heartbeat_ = now + std::chrono::nanoseconds(kHeartbeatPeriodNs);
@@ -246,6 +246,8 @@ void SerialLink::send_ack(const Ack& a) noexcept {
   if (queue(Command::Ack, {payload, encode(a, payload)}, false)) {
     bump(c_.acks_sent);
     last_ack_.record(a);
+  } else {
+    bump(c_.acks_tx_full);  // the line is stuck: the controller's timeout covers it
   }
 }
 
@@ -304,6 +306,8 @@ SerialCounters SerialLink::counters() const noexcept {
   k.scores_tx_full = c_.scores_tx_full.load(r);
   k.heartbeats_sent = c_.heartbeats_sent.load(r);
   k.acks_sent = c_.acks_sent.load(r);
+  k.acks_tx_full = c_.acks_tx_full.load(r);
+  k.heartbeats_tx_full = c_.heartbeats_tx_full.load(r);
   k.summaries_sent = c_.summaries_sent.load(r);
   k.summaries_tx_full = c_.summaries_tx_full.load(r);
   k.requests_busy = c_.requests_busy.load(r);
@@ -330,6 +334,8 @@ std::size_t SerialLink::report_counters(std::span<hal::LinkCounter> out) const n
                                  {"scores_tx_full", k.scores_tx_full},
                                  {"heartbeats_sent", k.heartbeats_sent},
                                  {"acks_sent", k.acks_sent},
+                                 {"acks_tx_full", k.acks_tx_full},
+                                 {"heartbeats_tx_full", k.heartbeats_tx_full},
                                  {"summaries_sent", k.summaries_sent},
                                  {"summaries_tx_full", k.summaries_tx_full},
                                  {"requests_busy", k.requests_busy},

@@ -8,6 +8,7 @@
 
 #include <linux/can.h>
 
+#include <algorithm>
 #include <array>
 #include <cstddef>
 #include <cstdint>
@@ -142,6 +143,21 @@ inline can_frame can_make_frame(std::uint32_t id, std::span<const std::uint8_t> 
   return f;
 }
 
+// A message of a header and records, one frame each: the header frame at
+// `header_id`, record i at `first_record_id` + i (the slot in the id, so a
+// lost frame shows as a missing slot). Returns the frames written to `out`.
+inline std::size_t can_split(std::span<const std::uint8_t> payload, std::size_t header_bytes, std::size_t record_bytes,
+                             std::uint32_t header_id, std::uint32_t first_record_id,
+                             std::span<can_frame> out) noexcept {
+  if (payload.size() < header_bytes || out.empty()) return 0;
+  const std::size_t records = std::min((payload.size() - header_bytes) / record_bytes, out.size() - 1);
+  out[0] = can_make_frame(header_id, payload.first(header_bytes));
+  for (std::size_t i = 0; i < records; ++i)
+    out[1 + i] = can_make_frame(first_record_id + static_cast<std::uint32_t>(i),
+                                payload.subspan(header_bytes + i * record_bytes, record_bytes));
+  return 1 + records;
+}
+
 // The SCORES of one frame: the header (the payload's first 8 bytes) and one
 // frame per person (the payload's person records, 8 bytes each). Returns
 // 1 + count, the frames written to `out`.
@@ -149,14 +165,8 @@ inline std::size_t can_encode(const Scores& s, std::uint32_t base,
                               std::span<can_frame, 1 + hal::kMaxPeople> out) noexcept {
   static_assert(kScoresHeaderBytes == CAN_MAX_DLEN && kScoresPersonBytes == CAN_MAX_DLEN);
   std::uint8_t payload[kScoresHeaderBytes + hal::kMaxPeople * kScoresPersonBytes];
-  const std::size_t n = encode(s, payload);
-  const std::size_t people = n > kScoresHeaderBytes ? (n - kScoresHeaderBytes) / kScoresPersonBytes : 0;
-  const std::span<const std::uint8_t> p(payload, n);
-  out[0] = can_make_frame(base + kCanFrameStart, p.first(kScoresHeaderBytes));
-  for (std::size_t i = 0; i < people; ++i)
-    out[1 + i] = can_make_frame(base + kCanPerson0 + static_cast<std::uint32_t>(i),
-                                p.subspan(kScoresHeaderBytes + i * kScoresPersonBytes, kScoresPersonBytes));
-  return 1 + people;
+  return can_split({payload, encode(s, payload)}, kScoresHeaderBytes, kScoresPersonBytes, base + kCanFrameStart,
+                   base + kCanPerson0, out);
 }
 
 // The protocol's 10-byte HEARTBEAT less the counters' high bytes: version,
@@ -179,14 +189,8 @@ inline std::size_t can_encode(const ActivitySummary& a, std::uint32_t base,
                               std::span<can_frame, 1 + kMaxSummaryPeople> out) noexcept {
   static_assert(kSummaryHeaderBytes <= CAN_MAX_DLEN && kSummaryPersonBytes == CAN_MAX_DLEN);
   std::uint8_t payload[kMaxPayload];
-  const std::size_t n = encode(a, payload);
-  const std::size_t people = n > kSummaryHeaderBytes ? (n - kSummaryHeaderBytes) / kSummaryPersonBytes : 0;
-  const std::span<const std::uint8_t> p(payload, n);
-  out[0] = can_make_frame(base + kCanSummary, p.first(kSummaryHeaderBytes));
-  for (std::size_t i = 0; i < people; ++i)
-    out[1 + i] = can_make_frame(base + kCanSummaryPerson0 + static_cast<std::uint32_t>(i),
-                                p.subspan(kSummaryHeaderBytes + i * kSummaryPersonBytes, kSummaryPersonBytes));
-  return 1 + people;
+  return can_split({payload, encode(a, payload)}, kSummaryHeaderBytes, kSummaryPersonBytes, base + kCanSummary,
+                   base + kCanSummaryPerson0, out);
 }
 
 // What a received frame is to the link.

@@ -42,6 +42,9 @@ struct SerialCounters {
   std::uint64_t scores_tx_full = 0;    // the transmit buffer had no room (line stuck)
   std::uint64_t heartbeats_sent = 0;
   std::uint64_t acks_sent = 0;
+  // ACKs and heartbeats that found the transmit buffer full (a stuck line):
+  // not sent, never queued without bound.
+  std::uint64_t acks_tx_full = 0, heartbeats_tx_full = 0;
   std::uint64_t summaries_sent = 0;
   std::uint64_t summaries_tx_full = 0;  // the transmit buffer had no room: that summary was lost
   std::uint64_t requests_busy = 0;      // activity requests answered Busy (inbox full)
@@ -122,8 +125,8 @@ class SerialLink final : public hal::RobotLink {
 
   struct Atomics {
     std::atomic<std::uint64_t> scores_sent{0}, scores_decimated{0}, scores_tx_full{0}, heartbeats_sent{0}, acks_sent{0},
-        summaries_sent{0}, summaries_tx_full{0}, requests_busy{0}, pings{0}, activity_starts{0}, activity_stops{0},
-        unknown_commands{0}, bytes_written{0}, opens{0};
+        acks_tx_full{0}, heartbeats_tx_full{0}, summaries_sent{0}, summaries_tx_full{0}, requests_busy{0}, pings{0},
+        activity_starts{0}, activity_stops{0}, unknown_commands{0}, bytes_written{0}, opens{0};
     std::atomic<std::uint64_t> rx_bytes{0}, rx_frames{0}, rx_frame_bytes{0}, rx_garbage{0}, rx_bad_count{0},
         rx_bad_checksum{0}, rx_bad_message{0};
   } c_;
