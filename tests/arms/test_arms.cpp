@@ -114,7 +114,7 @@ TEST(ArmRegions, SomeonePassingInFrontIsNoExtendedArm) {
   // person's left side from the chest down: unclaimed foreground, ahead.
   s.box(0.02f, -1.0f, 0.45f, -0.25f, kZ - 0.6f);
   cv::Mat labels = labels_of(s);
-  labels.setTo(0, s.depth < kZ - 0.3f);
+  labels.setTo(0, s.depth < static_cast<double>(kZ - 0.3f));
   ArmRegions r = regions(s);
   const ArmsMeasurement m = r.measure(s.depth, labels, s.foreground, kHead, kZ, 1);
   EXPECT_TRUE(m.side[0].blocked);
@@ -125,7 +125,7 @@ TEST(ArmRegions, SomeonePassingInFrontIsNoExtendedArm) {
   Scene a;
   a.box(-0.26f, -0.32f, -0.12f, -0.18f, kZ - 0.45f);
   cv::Mat la = labels_of(a);
-  la.setTo(0, a.depth < kZ - 0.3f);
+  la.setTo(0, a.depth < static_cast<double>(kZ - 0.3f));
   const ArmsMeasurement arm = r.measure(a.depth, la, a.foreground, kHead, kZ, 1);
   EXPECT_FALSE(arm.side[1].blocked);
   EXPECT_GT(arm.side[1].extended_area_m2, 0.01f);

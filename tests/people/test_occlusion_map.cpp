@@ -166,7 +166,7 @@ TEST(OcclusionMap, ClearRefusesBadInputAndDoesNotAllocate) {
   EXPECT_EQ(d.map.draw(5, d.far, small, depth).pixels, 0);
   // Unmatched pixels never join a silhouette.
   cv::Mat holes = depth.clone();
-  holes.setTo(std::numeric_limits<float>::quiet_NaN());
+  holes.setTo(std::numeric_limits<double>::quiet_NaN());
   d.map.clear();
   EXPECT_EQ(d.map.draw(1, d.near, fg, holes).pixels, 0);
 
