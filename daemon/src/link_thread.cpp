@@ -18,6 +18,8 @@ constexpr auto kDownSlice = std::chrono::milliseconds(10);
 // A queued frame this much older than now, with a newer one behind it, is
 // not sent (see pump()).
 constexpr std::int64_t kStaleNs = 500'000'000;
+// Longer than this from capture to the wire is no latency but a clock step.
+constexpr std::int64_t kMaxLatencyNs = 60'000'000'000;
 // A link that stays down repeats its failure in the log this often.
 constexpr std::int64_t kLogRepeatNs = 60'000'000'000;
 
@@ -251,6 +253,9 @@ void LinkThread::take_latencies() noexcept {
   std::int64_t captured = 0, written = 0;
   std::uint64_t n = 0;
   while (link_->next_written(captured, written)) {
+    // A frame without a capture time (a test's, a source's without a clock)
+    // or one stamped by a clock that stepped has no latency to speak of.
+    if (captured <= 0 || written < captured || written - captured > kMaxLatencyNs) continue;
     ++n;
     latency_now_.record(written - captured);
     if (latency_now_.count() >= kLatencyWindow) {
