@@ -1,4 +1,4 @@
-add_library(rapport_hal src/stereo_frame.cpp src/person.cpp src/frame_source.cpp src/calibration.cpp src/option_reader.cpp)
+add_library(rapport_hal src/stereo_frame.cpp src/person.cpp src/frame_source.cpp src/calibration.cpp src/option_reader.cpp src/robot_link.cpp)
 target_include_directories(rapport_hal PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_include_directories(rapport_hal SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
 target_link_libraries(rapport_hal PUBLIC opencv_core opencv_imgproc opencv_calib3d)

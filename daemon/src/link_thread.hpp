@@ -61,8 +61,8 @@ struct LinkCounters {
   std::uint64_t errors = 0;  // failed open() and publish() calls
   std::uint64_t opens = 0;   // successful open() calls (1 + reopens)
   // The controller's activity requests: handed to the daemon, answered Busy
-  // here (the daemon's queue was full), answers lost (the link went down or
-  // the reply queue was full), summaries sent and lost (a newer one replaced
+  // here (the daemon's queue was full), answers lost (the link went down
+  // before they were sent), summaries sent and lost (a newer one replaced
   // it while the link was down, or the reply queue was full).
   std::uint64_t requests = 0, requests_busy = 0, answers_lost = 0;
   std::uint64_t summaries_sent = 0, summaries_lost = 0;

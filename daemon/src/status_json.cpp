@@ -163,31 +163,13 @@ ojson version_json(std::string_view release) {
 
 namespace {
 
-const char* to_string(hal::LinkAck::Request r) {
-  switch (r) {
-    case hal::LinkAck::Request::Ping: return "ping";
-    case hal::LinkAck::Request::ActivityStart: return "activity_start";
-    case hal::LinkAck::Request::ActivityStop: return "activity_stop";
-  }
-  return "?";
-}
-
-const char* to_string(hal::RequestResult r) {
-  switch (r) {
-    case hal::RequestResult::Done: return "ok";
-    case hal::RequestResult::Refused: return "refused";
-    case hal::RequestResult::Busy: return "busy";
-  }
-  return "?";
-}
-
 ojson last_ack_json(const LinkReport& l, std::int64_t now_mono_ns) {
   if (!l.has_last_ack) return nullptr;
   const hal::LinkAck& a = l.last_ack;
   const double age = now_mono_ns > a.sent_mono_ns ? static_cast<double>(now_mono_ns - a.sent_mono_ns) / 1e9 : 0.0;
-  return {{"request", to_string(a.request)},
+  return {{"request", hal::to_string(a.request)},
           {"tag", a.tag},
-          {"result", to_string(a.result)},
+          {"result", hal::to_string(a.result)},
           {"age_s", std::round(age * 1000.0) / 1000.0}};
 }
 

@@ -121,6 +121,12 @@ class Pty {
     }
     return out;
   }
+  // read(), appended to `got`; returns how many messages came.
+  std::size_t read_into(std::vector<Msg>& got, Clock::duration for_at_most) {
+    auto more = read(for_at_most);
+    got.insert(got.end(), more.begin(), more.end());
+    return more.size();
+  }
   std::size_t total_bytes() const { return total_bytes_; }
 
  private:

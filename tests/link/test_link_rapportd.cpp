@@ -55,8 +55,7 @@ TEST(RapportdSerialLink, ScoresForEveryPublishedFrameInOrderAndPingsAnswered) {
   std::optional<nlohmann::json> late;    // STATUS after 120 frames, for the latency
   const auto until = Clock::now() + 60s;
   while (d.running() && Clock::now() < until) {
-    auto more = pty.read(50ms);
-    got.insert(got.end(), more.begin(), more.end());
+    pty.read_into(got, 50ms);
     if (!pinged && !only(got, kScores).empty()) {
       pty.write(spec_frame(kPing, {1, 42}));
       pinged = true;
@@ -74,8 +73,7 @@ TEST(RapportdSerialLink, ScoresForEveryPublishedFrameInOrderAndPingsAnswered) {
       if (c.connect(dir + "/status.sock", 2s)) late = c.query("?STATUS;", "STATUS");
     }
   }
-  auto rest = pty.read(100ms);
-  got.insert(got.end(), rest.begin(), rest.end());
+  pty.read_into(got, 100ms);
   const auto rc = d.wait(10s);
   ASSERT_TRUE(rc) << d.log();
   ASSERT_EQ(*rc, 0) << d.log();
@@ -244,8 +242,7 @@ TEST(RapportdSerialLink, TenThousandBadFramesLeaveScoresFlowingAndTheCountersRig
   Daemon d(daemon_args(dir, pty.device(), kFrames, false, 115200));
   std::vector<Msg> got;
   while (d.running() && only(got, kScores).empty()) {
-    auto more = pty.read(50ms);
-    got.insert(got.end(), more.begin(), more.end());
+    pty.read_into(got, 50ms);
   }
 
   std::mt19937 rng(20261224);
@@ -303,21 +300,18 @@ TEST(RapportdSerialLink, TenThousandBadFramesLeaveScoresFlowingAndTheCountersRig
   for (const auto& [end, pings] : windows) {
     while (at < end && d.running()) {
       at += pty.write_some(line.data() + at, std::min<std::size_t>(256, end - at));
-      auto more = pty.read(1ms);
-      got.insert(got.end(), more.begin(), more.end());
+      pty.read_into(got, 1ms);
     }
     const auto give_up = Clock::now() + 1s;
     while (d.running() && only(got, kAck).size() < pings && Clock::now() < give_up) {
-      auto more = pty.read(5ms);
-      got.insert(got.end(), more.begin(), more.end());
+      pty.read_into(got, 5ms);
     }
   }
   std::optional<nlohmann::json> status;
   std::optional<Clock::time_point> answered;
   const auto until = Clock::now() + 30s;
   while (d.running() && Clock::now() < until) {
-    auto more = pty.read(50ms);
-    got.insert(got.end(), more.begin(), more.end());
+    pty.read_into(got, 50ms);
     if (!answered && only(got, kAck).size() >= ping_tags.size()) answered = Clock::now();
     // A second later: the counters in STATUS are a frame behind the line.
     if (!status && answered && Clock::now() > *answered + 1s) {
@@ -371,16 +365,14 @@ TEST(RapportdSerialLink, ReconnectsWithinASecondOfTheDeviceComingBackAndLosesNot
   Daemon d(daemon_args(dir, pty.device(), kFrames, false));
   std::vector<Msg> before, after;
   while (d.running() && only(before, kScores).size() < 30) {
-    auto more = pty.read(50ms);
-    before.insert(before.end(), more.begin(), more.end());
+    pty.read_into(before, 50ms);
   }
   pty.close_master();
   std::this_thread::sleep_for(1500ms);
   pty.reopen();
   const auto back = Clock::now();
   while (d.running() && only(after, kScores).size() < 30) {
-    auto more = pty.read(50ms);
-    after.insert(after.end(), more.begin(), more.end());
+    pty.read_into(after, 50ms);
   }
   std::optional<nlohmann::json> status;
   {
@@ -388,8 +380,7 @@ TEST(RapportdSerialLink, ReconnectsWithinASecondOfTheDeviceComingBackAndLosesNot
     if (c.connect(dir + "/status.sock", 2s)) status = c.query("?STATUS;", "STATUS");
   }
   while (d.running()) {
-    auto more = pty.read(50ms);
-    after.insert(after.end(), more.begin(), more.end());
+    pty.read_into(after, 50ms);
   }
   const auto rc = d.wait(10s);
   ASSERT_TRUE(rc) << d.log();

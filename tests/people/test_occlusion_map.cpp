@@ -52,7 +52,7 @@ TEST(OcclusionMap, WhoeverStandsInFrontHidesAPersonTrackedOrNot) {
   // Nobody drawn (the nearer person untracked): the labels alone see nothing
   // in front, the depth sees the nearer person.
   const float by_labels = d.map.non_occluded_ratio(d.far);
-  const float by_depth = d.map.unhidden_ratio(d.far, d.w.frame.truth.depth_m);
+  const float by_depth = d.map.visibility(d.far, d.w.frame.truth.depth_m).unhidden;
   const float truth = d.w.frame.truth.people[1].visible_fraction;
   std::printf("farther person, nearer one untracked: labels %.2f, depth %.2f, rendered %.2f\n",
               static_cast<double>(by_labels), static_cast<double>(by_depth), static_cast<double>(truth));
@@ -60,15 +60,15 @@ TEST(OcclusionMap, WhoeverStandsInFrontHidesAPersonTrackedOrNot) {
   EXPECT_NEAR(by_depth, truth, 0.15f);
   // Drawing the nearer person changes nothing: it was counted already.
   (void)d.map.draw(1, d.near, d.w.foreground, d.w.frame.truth.depth_m);
-  EXPECT_NEAR(d.map.unhidden_ratio(d.far, d.w.frame.truth.depth_m), by_depth, 0.02f);
+  EXPECT_NEAR(d.map.visibility(d.far, d.w.frame.truth.depth_m).unhidden, by_depth, 0.02f);
   // The nearer person's own body is not in front of them, nor is a pixel
   // without depth.
   cv::Mat holes = d.w.frame.truth.depth_m.clone();
   holes.setTo(std::numeric_limits<double>::quiet_NaN());
-  EXPECT_FLOAT_EQ(d.map.unhidden_ratio(d.far, holes), d.map.non_occluded_ratio(d.far));
+  EXPECT_FLOAT_EQ(d.map.visibility(d.far, holes).unhidden, d.map.non_occluded_ratio(d.far));
   OcclusionMap fresh;
   ASSERT_TRUE(fresh.init(d.w.calib.image_size, SilhouetteConfig{}, d.w.calib));
-  EXPECT_GT(fresh.unhidden_ratio(d.near, d.w.frame.truth.depth_m), 0.97f);
+  EXPECT_GT(fresh.visibility(d.near, d.w.frame.truth.depth_m).unhidden, 0.97f);
 }
 
 TEST(OcclusionMap, NearestFirstGivesTheFartherPersonItsVisibleFraction) {

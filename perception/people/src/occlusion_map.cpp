@@ -51,24 +51,29 @@ float OcclusionMap::non_occluded_ratio(const PersonProjection& p) const noexcept
   return total > 0 ? static_cast<float>(free) / static_cast<float>(total) : 0.f;
 }
 
-float OcclusionMap::unhidden_ratio(const PersonProjection& p, const cv::Mat& depth) const noexcept {
-  if (depth.type() != CV_32FC1 || depth.size() != labels_.size() || !(p.depth_m > 0.f) || !(fb_ > 0.f))
-    return non_occluded_ratio(p);
+OcclusionMap::Visibility OcclusionMap::visibility(const PersonProjection& p, const cv::Mat& depth) const noexcept {
+  const bool with_depth = depth.type() == CV_32FC1 && depth.size() == labels_.size() && p.depth_m > 0.f && fb_ > 0.f;
   // In front: kFrontDisparityPx more disparity than the person's, and at
   // least kFrontMinM nearer (so near people's own bodies are not in front).
   constexpr float kFrontDisparityPx = 1.5f, kFrontMinM = 0.2f;
-  const float nearer = std::min(fb_ / (fb_ / p.depth_m + kFrontDisparityPx), p.depth_m - kFrontMinM);
-  std::int64_t total = 0, free = 0;
+  const float nearer = with_depth ? std::min(fb_ / (fb_ / p.depth_m + kFrontDisparityPx), p.depth_m - kFrontMinM) : 0.f;
+  std::int64_t total = 0, unclaimed = 0, unhidden = 0;
   for (const Ellipse* e : {&p.head, &p.torso}) {
     for (Span s : EllipseSpans(*e, labels_.size())) {
       const std::uint8_t* row = labels_.ptr<std::uint8_t>(s.y);
-      const float* d = depth.ptr<float>(s.y);
+      const float* d = with_depth ? depth.ptr<float>(s.y) : nullptr;
       total += s.x1 - s.x0;
-      // NaN (no depth) compares false: not in front.
-      for (int x = s.x0; x < s.x1; ++x) free += row[x] == 0 && !(d[x] < nearer);
+      for (int x = s.x0; x < s.x1; ++x) {
+        if (row[x] != 0) continue;
+        ++unclaimed;
+        // NaN (no depth) compares false: not in front.
+        unhidden += d && d[x] < nearer ? 0 : 1;
+      }
     }
   }
-  return total > 0 ? static_cast<float>(free) / static_cast<float>(total) : 0.f;
+  if (total == 0) return {};
+  const auto t = static_cast<float>(total);
+  return {static_cast<float>(unclaimed) / t, static_cast<float>(unhidden) / t};
 }
 
 Silhouette OcclusionMap::draw(std::uint8_t label, const PersonProjection& p, const cv::Mat& foreground,

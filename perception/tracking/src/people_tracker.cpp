@@ -125,9 +125,10 @@ TrackStep PeopleTracker::step_next(int max_particles) noexcept {
   const PersonProjection p = project_person(t.head_px, t.depth_m, config_.flpf.body, calib_);
   // The published AmountNonOccluded counts whatever stands in front; the
   // preference only the people tracked, as the fill draws them.
-  out.occluded_fraction = 1.f - occlusion_->unhidden_ratio(p, *depth_);
+  const OcclusionMap::Visibility v = occlusion_->visibility(p, *depth_);
+  out.occluded_fraction = 1.f - v.unhidden;
   hidden_[static_cast<std::size_t>(slot)] = out.occluded_fraction;
-  occluded_[static_cast<std::size_t>(slot)] = 1.f - occlusion_->non_occluded_ratio(p);
+  occluded_[static_cast<std::size_t>(slot)] = 1.f - v.unclaimed;
   (void)occlusion_->draw(t.label, p, *foreground_, *depth_);
   return out;
 }

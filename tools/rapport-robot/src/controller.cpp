@@ -43,14 +43,58 @@ void SerialReceiver::feed(std::span<const std::uint8_t> bytes, const MessageSink
       });
 }
 
-void CanReceiver::emit(Message& m, int expected, int got, bool& open, const MessageSink& sink) {
-  m.incomplete = got < expected;
+CanReceiver::CanReceiver(std::uint32_t base_id)
+    // The count bytes: SCORES offset 7, ACTIVITY_SUMMARY offset 5 (drivers/link/PROTOCOL.md).
+    : base_(base_id),
+      scores_{link::Command::Scores,    link::kCanFrameStart,     link::kCanPerson0,
+              link::kScoresHeaderBytes, link::kScoresPersonBytes, 7,
+              hal::kMaxPeople},
+      summary_{link::Command::ActivitySummary, link::kCanSummary,         link::kCanSummaryPerson0,
+               link::kSummaryHeaderBytes,      link::kSummaryPersonBytes, 5,
+               link::kMaxSummaryPeople} {}
+
+void CanReceiver::finish(Assembly& a, const MessageSink& sink) {
+  a.open = false;
+  // What came is the message: fewer records than announced say so.
+  a.payload[a.count_at] = static_cast<std::uint8_t>(a.got);
+  Message m;
+  if (!decode_message(static_cast<std::uint8_t>(a.command), {a.payload, a.len}, m)) {
+    ++counters_.malformed;
+    return;
+  }
+  m.incomplete = a.got < a.expected;
   if (m.incomplete) ++counters_.incomplete;
-  if (m.command == link::Command::Scores) m.scores.count = static_cast<std::uint8_t>(got);
-  else m.summary.count = static_cast<std::uint8_t>(got);
   ++counters_.messages;
-  open = false;
   sink(m);
+}
+
+bool CanReceiver::assemble(Assembly& a, std::uint32_t offset, std::span<const std::uint8_t> data,
+                           const MessageSink& sink) {
+  if (offset == a.header_offset) {
+    if (a.open) finish(a, sink);  // the next header came first
+    if (data.size() != a.header_bytes || data[0] != link::kVersion || data[a.count_at] > a.max_records) {
+      ++counters_.malformed;
+      return true;
+    }
+    std::memcpy(a.payload, data.data(), a.header_bytes);
+    a.len = a.header_bytes;
+    a.expected = data[a.count_at];
+    a.got = 0;
+    a.open = true;
+    if (a.expected == 0) finish(a, sink);
+    return true;
+  }
+  if (offset < a.first_record_offset || offset >= a.first_record_offset + static_cast<std::uint32_t>(a.max_records))
+    return false;
+  // Records arrive in slot order; one out of order or for no header is not ours to place.
+  if (!a.open || static_cast<int>(offset - a.first_record_offset) != a.got || data.size() != a.record_bytes) {
+    ++counters_.malformed;
+    return true;
+  }
+  std::memcpy(a.payload + a.len, data.data(), a.record_bytes);
+  a.len += a.record_bytes;
+  if (++a.got == a.expected) finish(a, sink);
+  return true;
 }
 
 void CanReceiver::feed(const can_frame& f, const MessageSink& sink) {
@@ -59,76 +103,23 @@ void CanReceiver::feed(const can_frame& f, const MessageSink& sink) {
   if (id < base_ || id >= base_ + link::kCanFromController) return;  // not the robot's
   const std::uint32_t off = id - base_;
   const auto d = data_of(f);
-  const auto malformed = [&] { ++counters_.malformed; };
-  if (off == link::kCanFrameStart) {
-    if (scores_open_) emit(scores_, scores_.scores.count, scores_got_, scores_open_, sink);
-    std::uint8_t payload[link::kScoresHeaderBytes];
-    if (d.size() != sizeof payload) return malformed();
-    std::memcpy(payload, d.data(), sizeof payload);
-    // The header alone, as a SCORES of no people, checks version and layout.
-    std::uint8_t empty[link::kScoresHeaderBytes];
-    std::memcpy(empty, payload, sizeof empty);
-    empty[7] = 0;
-    scores_ = Message{};
-    scores_.command = link::Command::Scores;
-    if (!link::decode(empty, scores_.scores) || payload[7] > hal::kMaxPeople) return malformed();
-    scores_.scores.count = payload[7];
-    scores_got_ = 0;
-    scores_open_ = true;
-    if (scores_.scores.count == 0) emit(scores_, 0, 0, scores_open_, sink);
-    return;
-  }
-  if (off >= link::kCanPerson0 && off < link::kCanPerson0 + hal::kMaxPeople) {
-    const int slot = static_cast<int>(off - link::kCanPerson0);
-    if (!scores_open_ || slot != scores_got_ || d.size() != link::kScoresPersonBytes) return malformed();
-    // A one-person SCORES around the record reuses the protocol's decoder.
-    std::uint8_t one[link::kScoresHeaderBytes + link::kScoresPersonBytes] = {link::kVersion, 0, 0, 0, 0, 0, 0, 1};
-    std::memcpy(one + link::kScoresHeaderBytes, d.data(), link::kScoresPersonBytes);
-    link::Scores s;
-    if (!link::decode(one, s)) return malformed();
-    scores_.scores.person[scores_got_++] = s.person[0];
-    if (scores_got_ == scores_.scores.count) emit(scores_, scores_.scores.count, scores_got_, scores_open_, sink);
-    return;
-  }
-  if (off == link::kCanSummary) {
-    if (summary_open_) emit(summary_, summary_.summary.count, summary_got_, summary_open_, sink);
-    if (d.size() != link::kSummaryHeaderBytes) return malformed();
-    std::uint8_t empty[link::kSummaryHeaderBytes];
-    std::memcpy(empty, d.data(), sizeof empty);
-    const std::uint8_t count = empty[5];
-    empty[5] = 0;
-    summary_ = Message{};
-    summary_.command = link::Command::ActivitySummary;
-    if (!link::decode(empty, summary_.summary) || count > link::kMaxSummaryPeople || count > empty[6])
-      return malformed();
-    summary_.summary.count = count;
-    summary_got_ = 0;
-    summary_open_ = true;
-    if (count == 0) emit(summary_, 0, 0, summary_open_, sink);
-    return;
-  }
-  if (off >= link::kCanSummaryPerson0 && off < link::kCanSummaryPerson0 + link::kMaxSummaryPeople) {
-    const int slot = static_cast<int>(off - link::kCanSummaryPerson0);
-    if (!summary_open_ || slot != summary_got_ || d.size() != link::kSummaryPersonBytes) return malformed();
-    std::uint8_t one[link::kSummaryHeaderBytes + link::kSummaryPersonBytes] = {link::kVersion, 0, 0, 0, 0, 1, 1};
-    std::memcpy(one + link::kSummaryHeaderBytes, d.data(), link::kSummaryPersonBytes);
-    link::ActivitySummary s;
-    if (!link::decode(one, s)) return malformed();
-    summary_.summary.person[summary_got_++] = s.person[0];
-    if (summary_got_ == summary_.summary.count)
-      emit(summary_, summary_.summary.count, summary_got_, summary_open_, sink);
-    return;
-  }
+  if (assemble(scores_, off, d, sink) || assemble(summary_, off, d, sink)) return;
   Message m;
+  bool ok = false;
   if (off == link::kCanHeartbeat) {
     // The CAN heartbeat keeps the counters' low bytes (PROTOCOL.md).
-    if (d.size() != CAN_MAX_DLEN) return malformed();
-    const std::uint8_t p[link::kHeartbeatBytes] = {d[0], d[1], d[2], d[3], d[4], d[5], d[6], 0, d[7], 0};
-    if (!decode_message(static_cast<std::uint8_t>(link::Command::Heartbeat), p, m)) return malformed();
+    if (d.size() == CAN_MAX_DLEN) {
+      const std::uint8_t p[link::kHeartbeatBytes] = {d[0], d[1], d[2], d[3], d[4], d[5], d[6], 0, d[7], 0};
+      ok = decode_message(static_cast<std::uint8_t>(link::Command::Heartbeat), p, m);
+    }
   } else if (off == link::kCanAck) {
-    if (!decode_message(static_cast<std::uint8_t>(link::Command::Ack), d, m)) return malformed();
+    ok = decode_message(static_cast<std::uint8_t>(link::Command::Ack), d, m);
   } else {
     ++counters_.unknown;
+    return;
+  }
+  if (!ok) {
+    ++counters_.malformed;
     return;
   }
   ++counters_.messages;
@@ -136,8 +127,8 @@ void CanReceiver::feed(const can_frame& f, const MessageSink& sink) {
 }
 
 void CanReceiver::flush(const MessageSink& sink) {
-  if (scores_open_) emit(scores_, scores_.scores.count, scores_got_, scores_open_, sink);
-  if (summary_open_) emit(summary_, summary_.summary.count, summary_got_, summary_open_, sink);
+  for (Assembly* a : {&scores_, &summary_})
+    if (a->open) finish(*a, sink);
 }
 
 Result<link::Request> parse_request(const std::vector<std::string>& words, std::uint8_t tag) {

@@ -57,17 +57,29 @@ class SerialReceiver {
 // first (call flush() at the end for one still open).
 class CanReceiver {
  public:
-  explicit CanReceiver(std::uint32_t base_id) : base_(base_id) {}
+  explicit CanReceiver(std::uint32_t base_id);
   void feed(const can_frame& f, const MessageSink& sink);
   void flush(const MessageSink& sink);
   const ReceiveCounters& counters() const noexcept { return counters_; }
 
  private:
-  void emit(Message& m, int expected, int got, bool& open, const MessageSink& sink);
+  // A header and its records as they come in, rebuilt into the message's
+  // payload, which the protocol's decoder then reads as a whole.
+  struct Assembly {
+    link::Command command;
+    std::uint32_t header_offset, first_record_offset;  // from base_id
+    std::size_t header_bytes, record_bytes, count_at;  // count_at: the header's count byte
+    int max_records;
+    std::uint8_t payload[link::kMaxPayload] = {};
+    std::size_t len = 0;
+    int expected = 0, got = 0;
+    bool open = false;
+  };
+  // True when the frame was this assembly's (header or record).
+  bool assemble(Assembly& a, std::uint32_t offset, std::span<const std::uint8_t> data, const MessageSink& sink);
+  void finish(Assembly& a, const MessageSink& sink);
   std::uint32_t base_;
-  Message scores_{}, summary_{};
-  bool scores_open_ = false, summary_open_ = false;
-  int scores_got_ = 0, summary_got_ = 0;  // person frames so far, in order
+  Assembly scores_, summary_;
   ReceiveCounters counters_;
 };
 

@@ -4,6 +4,7 @@
 #include <cstdio>
 
 #include "rapport/hal/person.hpp"
+#include "rapport/hal/robot_link.hpp"
 
 namespace rapport::robot {
 
@@ -59,15 +60,6 @@ const char* request_name(link::Command c) noexcept {
     case link::Command::ActivityStop: return "ACTIVITY_STOP";
     default: return "?";
   }
-}
-
-const char* result_name(link::AckResult r) noexcept {
-  switch (r) {
-    case link::AckResult::Ok: return "ok";
-    case link::AckResult::Refused: return "refused";
-    case link::AckResult::Busy: return "busy";
-  }
-  return "?";
 }
 
 ojson to_json(const Message& m) {
@@ -128,7 +120,7 @@ ojson to_json(const Message& m) {
       j = {{"class", "ACK"},
            {"request", request_name(m.ack.command)},
            {"tag", m.ack.tag},
-           {"result", result_name(m.ack.result)}};
+           {"result", hal::to_string(link::to_result(m.ack.result))}};
       break;
     default: j = {{"class", "UNKNOWN"}, {"id", static_cast<int>(m.command)}}; break;
   }
@@ -185,7 +177,7 @@ std::string to_text(const Message& m) {
     }
     case link::Command::Ack:
       std::snprintf(b, sizeof b, "ACK        %s tag %u: %s", request_name(m.ack.command), m.ack.tag,
-                    result_name(m.ack.result));
+                    hal::to_string(link::to_result(m.ack.result)));
       return b;
     default: std::snprintf(b, sizeof b, "UNKNOWN    id 0x%02X", static_cast<unsigned>(m.command)); return b;
   }

@@ -15,7 +15,6 @@ namespace rapport::robot {
 nlohmann::ordered_json to_json(const Message& m);
 std::string to_text(const Message& m);
 
-const char* request_name(link::Command c) noexcept;   // "PING", "ACTIVITY_START", ...
-const char* result_name(link::AckResult r) noexcept;  // "ok", "refused", "busy"
+const char* request_name(link::Command c) noexcept;  // "PING", "ACTIVITY_START", ...
 
 }  // namespace rapport::robot

@@ -67,6 +67,11 @@ struct LinkAck {
   std::int64_t sent_mono_ns = 0;  // CLOCK_MONOTONIC
 };
 
+// The protocol's names: "ok", "refused", "busy"; "ping", "activity_start",
+// "activity_stop".
+const char* to_string(RequestResult r) noexcept;
+const char* to_string(LinkAck::Request r) noexcept;
+
 // One of a driver's own counters, for STATUS: frames sent, errors by kind.
 // `name` is a string literal (it outlives every snapshot that copies it).
 struct LinkCounter {

@@ -50,11 +50,15 @@ class OcclusionMap {
   // Fraction of the projection's in-image pixels nobody nearer has claimed;
   // 0 when the projection lies outside the image.
   float non_occluded_ratio(const PersonProjection& p) const noexcept;
-  // AmountNonOccluded (thesis Eq. 5.3): the same, and a pixel clearly
-  // nearer than the person (1.5 px more disparity, and 0.2 m) hides them
-  // too, whoever it is: a passer-by the tracker does not follow also stands
-  // in front. A pixel without depth hides nothing.
-  float unhidden_ratio(const PersonProjection& p, const cv::Mat& depth) const noexcept;
+  // Both, in one pass over the projection: `unclaimed`, non_occluded_ratio();
+  // `unhidden`, AmountNonOccluded (thesis Eq. 5.3): also a pixel clearly
+  // nearer than the person (1.5 px more disparity, and 0.2 m) hides them,
+  // whoever it is, since a passer-by the tracker does not follow stands in
+  // front too. A pixel without depth hides nothing.
+  struct Visibility {
+    float unclaimed = 0.f, unhidden = 0.f;
+  };
+  Visibility visibility(const PersonProjection& p, const cv::Mat& depth) const noexcept;
 
   // Draws a person: seeds with every foreground pixel of the projection whose
   // depth fits, grows 8-connected over foreground pixels of fitting depth

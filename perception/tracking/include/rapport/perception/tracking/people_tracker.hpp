@@ -131,7 +131,7 @@ class PeopleTracker {
   HsvQuantiser quantiser_;
   std::array<Track, kMaxTracks> tracks_{};
   std::array<float, kMaxTracks> occluded_{};   // by the tracked people drawn before: the preference's
-  std::array<float, kMaxTracks> hidden_{};     // by anyone in front (OcclusionMap::unhidden_ratio): published
+  std::array<float, kMaxTracks> hidden_{};     // by anyone in front (OcclusionMap::visibility): published
   std::array<int, kMaxTracks> unsupported_{};  // consecutive steps without support
   std::array<int, kMaxTracks> order_{};
   std::array<cv::Point3f, kMaxTracks> positions_{};

@@ -15,13 +15,8 @@ namespace rapport::drivers::link {
 class LastAck {
  public:
   void record(const Ack& a) noexcept {
-    std::uint8_t request = 0;
-    switch (a.command) {
-      case Command::ActivityStart: request = 1; break;
-      case Command::ActivityStop: request = 2; break;
-      default: break;
-    }
-    const std::uint8_t result = a.result == AckResult::Ok ? 0 : (a.result == AckResult::Refused ? 1 : 2);
+    const auto request = static_cast<std::uint8_t>(to_request(a.command));
+    const auto result = static_cast<std::uint8_t>(to_result(a.result));
     const auto ms = static_cast<std::uint64_t>(hal::mono_ns() / 1'000'000);
     // relaxed: a status value; the word is whole, whatever a reader sees.
     word_.store(ms << 24 | std::uint64_t{request} << 16 | std::uint64_t{a.tag} << 8 | result,

@@ -402,6 +402,17 @@ inline bool to_activity_request(const Request& q, hal::ActivityRequest& out) noe
   return true;
 }
 
+// The wire's result and request as the daemon names them (to_ack's inverse).
+inline hal::RequestResult to_result(AckResult a) noexcept {
+  return a == AckResult::Ok ? hal::RequestResult::Done
+                            : (a == AckResult::Refused ? hal::RequestResult::Refused : hal::RequestResult::Busy);
+}
+inline hal::LinkAck::Request to_request(Command c) noexcept {
+  return c == Command::ActivityStart  ? hal::LinkAck::Request::ActivityStart
+         : c == Command::ActivityStop ? hal::LinkAck::Request::ActivityStop
+                                      : hal::LinkAck::Request::Ping;
+}
+
 inline Ack to_ack(const hal::ActivityRequest& r, hal::RequestResult result) noexcept {
   const Command c = r.kind == hal::ActivityRequest::Kind::Start ? Command::ActivityStart : Command::ActivityStop;
   const AckResult a = result == hal::RequestResult::Done      ? AckResult::Ok
