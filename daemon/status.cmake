@@ -7,6 +7,8 @@ target_include_directories(rapport_protocol INTERFACE ${CMAKE_CURRENT_LIST_DIR}/
 
 add_library(rapport_status
   ${CMAKE_CURRENT_LIST_DIR}/src/status_server.cpp
+  ${CMAKE_CURRENT_LIST_DIR}/src/status_clients.cpp
+  ${CMAKE_CURRENT_LIST_DIR}/src/status_request.cpp
   ${CMAKE_CURRENT_LIST_DIR}/src/status_socket.cpp
   ${CMAKE_CURRENT_LIST_DIR}/src/status_json.cpp
   ${CMAKE_CURRENT_LIST_DIR}/src/activity_request.cpp

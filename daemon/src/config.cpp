@@ -73,6 +73,46 @@ std::string read_drivers(const toml::table& root, const std::string& origin, con
 
 }  // namespace
 
+namespace detail {
+
+std::string located(const toml::table& root, const std::string& origin, const std::string& message) {
+  const auto close = message.find(']');
+  if (message.empty() || message[0] != '[' || close == std::string::npos) return origin + ": " + message;
+  const toml::node* section = root.at_path(std::string_view(message).substr(1, close - 1)).node();
+  if (!section || !section->is_table()) return origin + ": " + message;
+  const toml::source_region* at = &section->source();
+  // The first word of the message that is a key of the section.
+  for (std::size_t i = close + 1; i < message.size();) {
+    const auto word = [](char ch) { return (ch >= 'a' && ch <= 'z') || (ch >= '0' && ch <= '9') || ch == '_'; };
+    if (!word(message[i])) {
+      ++i;
+      continue;
+    }
+    std::size_t j = i;
+    while (j < message.size() && word(message[j])) ++j;
+    if (const toml::node* n = section->as_table()->get(std::string_view(message).substr(i, j - i))) {
+      at = &n->source();
+      break;
+    }
+    i = j;
+  }
+  if (at->begin.line == 0) return origin + ": " + message;  // a table only implied by a dotted name
+  return origin + ":" + std::to_string(at->begin.line) + ":" + std::to_string(at->begin.column) + ": " + message;
+}
+
+}  // namespace detail
+
+std::string locate_config_error(const Config& c, const std::string& message) {
+  if (c.origin.empty() || c.origin.front() == '<') return c.origin + ": " + message;
+  auto text = hal::read_text_file(c.origin);
+  if (!text) return c.origin + ": " + message;
+  try {
+    return detail::located(toml::parse(text.value(), c.origin), c.origin, message);
+  } catch (const toml::parse_error&) {
+    return c.origin + ": " + message;  // changed since it was read
+  }
+}
+
 Result<Config> parse_config(std::string_view text, const std::string& origin) {
   toml::table root;
   try {
@@ -135,6 +175,7 @@ Result<Config> parse_config(std::string_view text, const std::string& origin) {
       else c.status.mode = static_cast<unsigned>(m);
     }
     s.get_in("max_clients", c.status.max_clients, 1, 1024);
+    s.get_in("idle_timeout_s", c.status.idle_timeout_s, 0.0, 3600.0);
     if (err.empty()) err = s.finish();
   }
   if (err.empty()) {
@@ -153,7 +194,7 @@ Result<Config> parse_config(std::string_view text, const std::string& origin) {
   if (err.empty()) err = detail::read_tracking(root, origin, c);
   if (err.empty()) err = detail::read_cues(root, origin, c);
   if (!err.empty()) return Result<Config>::error(err);
-  if (auto v = validate(c); !v) return Result<Config>::error(origin + ": " + v.message());
+  if (auto v = validate(c); !v) return Result<Config>::error(detail::located(root, origin, v.message()));
   return c;
 }
 

@@ -70,7 +70,7 @@ std::string read_detection(const toml::table& root, const std::string& origin, C
     err = s.finish();
   }
   if (err.empty() && p.faces.min_distance_m >= p.faces.max_distance_m)
-    err = origin + ": [detection] min_distance_m must be below max_distance_m";
+    err = located(root, origin, "[detection] min_distance_m must be below max_distance_m");
   return err;
 }
 

@@ -114,6 +114,11 @@ class Section final : public hal::OptionReader {
   std::string error_;
 };
 
+// A message about "[section] ..." as FILE:LINE:COL: message, at the first key
+// of that section the message names (else at the section's header, else
+// FILE: alone when the file has no such section).
+std::string located(const toml::table& root, const std::string& origin, const std::string& message);
+
 // [detection] and [body] into c.detection; "" or the first error.
 std::string read_detection(const toml::table& root, const std::string& origin, Config& c);
 // [tracking]; after read_detection (it takes [body] from there).

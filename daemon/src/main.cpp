@@ -106,20 +106,22 @@ int run(const Cli& cli) {
   Config config = std::move(cfg.value());
   log::set_level(config.log_level);
 
+  // Everything start-up reads is read and checked before anything starts, so
+  // --check-config finds what start-up would, and both exit EX_CONFIG.
+  const auto config_error = [&config](const std::string& message) {
+    LOG_ERROR("%s", locate_config_error(config, message).c_str());
+    return EX_CONFIG;
+  };
   auto source = make_source(config);
-  if (!source) {
-    LOG_ERROR("%s: %s", config.origin.c_str(), source.message().c_str());
-    return EX_CONFIG;
-  }
+  if (!source) return config_error(source.message());
   auto link = make_link(config);
-  if (!link) {
-    LOG_ERROR("%s: %s", config.origin.c_str(), link.message().c_str());
-    return EX_CONFIG;
-  }
-  if (auto s = check_people_files(config.detection, config.tracking.enabled, config.cues); !s) {
-    LOG_ERROR("%s: %s", config.origin.c_str(), s.message().c_str());
-    return EX_CONFIG;
-  }
+  if (!link) return config_error(link.message());
+  if (auto s = source_table().validate(config.source); !s) return config_error(s.message());
+  if (auto s = link_table().validate(config.link); !s) return config_error(s.message());
+  if (auto s = check_people_files(config.detection, config.tracking.enabled, config.cues); !s)
+    return config_error(s.message());
+  if (auto s = check_socket_path(resolve_socket_path(config)); !s)
+    return config_error("[status] socket: " + s.message());
   if (cli.check_config) {
     std::printf("%s: configuration OK (source %s, link %s)\n", config.origin.c_str(), config.source.kind.c_str(),
                 config.link.kind.c_str());
@@ -158,8 +160,10 @@ int run(const Cli& cli) {
   so.socket_path = resolve_socket_path(config);
   so.mode = config.status.mode;
   so.max_clients = config.status.max_clients;
+  so.idle_timeout_s = config.status.idle_timeout_s;
   so.release = RAPPORT_VERSION;
   so.log_notice = [](const std::string& line) { LOG_NOTICE("%s", line.c_str()); };
+  so.log_warning = [](const std::string& line) { LOG_WARN("%s", line.c_str()); };
   so.fuzzy_dir = config.detection.fuzzy_dir;
   so.activity_port = link_thread ? &*link_thread : nullptr;
   StatusServer server(

@@ -2,6 +2,7 @@
 
 #include <cstdio>
 
+#include "rapport/perception/faces/face_detector.hpp"
 #include "rapport/perception/fuzzy/fcl.hpp"
 #include "rapport/perception/head_motion/head_motion.hpp"
 #include "rapport/perception/learning/builtin_models.hpp"
@@ -82,6 +83,13 @@ Status check_people_files(const DetectionSettings& settings, bool tracking, cons
   } else {
     return Status::error("[detection] cascade: cannot read '" + settings.perception.faces.cascade_path +
                          "' (Debian package opencv-data)");
+  }
+  // Loaded whole, as the detector will: a directory or a file of another
+  // kind fails here, not at start-up.
+  {
+    perc::FaceDetector detector;
+    if (Status s = detector.init(settings.perception.faces, cv::Size(320, 240), 300.0); !s)
+      return Status::error("[detection] cascade: " + s.message());
   }
   // The cues run on tracked people; loading their files checks them whole.
   if (tracking) {

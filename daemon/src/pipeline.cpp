@@ -115,13 +115,12 @@ struct Pipeline::Impl {
   // Camera thread, steady state: grabs counted and the allocations they made.
   std::atomic<std::uint64_t> camera_steady_grabs{0};
   std::atomic<std::uint64_t> camera_steady_allocations{0};
+  std::atomic<std::int64_t> last_capture_ns{0};  // camera thread: when its newest frame came
 
   // Pipeline-thread state.
   std::uint64_t steady_frames = 0, steady_allocations = 0;
   std::int64_t last_snapshot_ns = 0;
-  std::int64_t fps_window_start = 0;
-  std::uint64_t fps_window_frames = 0;
-  float fps = 0.f;
+  FrameTimes frame_times{};
   char source_error[sizeof(StatusSnapshot::source_error)] = {};
   std::int64_t start_ns = 0;
   std::uint64_t last_sequence = 0;
@@ -202,6 +201,7 @@ void Pipeline::Impl::camera_loop() {
     const std::uint64_t allocs_before = rt::thread_allocations();
     const hal::GrabStatus g = source->grab(*held);
     if (g == hal::GrabStatus::Ok) {
+      last_capture_ns.store(hal::mono_ns(), std::memory_order_relaxed);
       if (++grabs > static_cast<std::uint64_t>(cfg.pipeline.warmup_frames)) {
         camera_steady_allocations.fetch_add(rt::thread_allocations() - allocs_before, std::memory_order_relaxed);
         camera_steady_grabs.fetch_add(1, std::memory_order_relaxed);
@@ -281,7 +281,8 @@ void Pipeline::Impl::write_snapshot(std::int64_t now) {
   s.dropped = c.dropped;
   s.skipped = c.skipped;
   s.processed = processed.load(std::memory_order_relaxed);
-  s.fps = fps;
+  s.frame_times = frame_times;
+  s.last_capture_mono_ns = last_capture_ns.load(std::memory_order_relaxed);
   s.budget_ms = static_cast<float>(sched.frame_budget_ns() / 1e6);
   s.frame = to_stats(sched.frame_summary());
   for (std::size_t i = 0; i < rt::kStageCount; ++i)
@@ -378,12 +379,7 @@ void Pipeline::Impl::pipeline_loop() {
 
     const std::uint64_t n = processed.fetch_add(1, std::memory_order_relaxed) + 1;
     deadline_misses.store(sched.deadline_misses(), std::memory_order_relaxed);
-    if (fps_window_start == 0) fps_window_start = now;
-    if (++fps_window_frames >= 15 || now - fps_window_start > 2'000'000'000) {
-      fps = static_cast<float>(fps_window_frames * 1e9 / static_cast<double>(now - fps_window_start));
-      fps_window_start = now;
-      fps_window_frames = 0;
-    }
+    frame_times.add(now);
     write_snapshot(now);
     // Counted after the snapshot so its cost is included in the frame's.
     if (n > static_cast<std::uint64_t>(cfg.pipeline.warmup_frames)) {
@@ -484,7 +480,19 @@ bool Pipeline::source_lost() const noexcept {
 }
 hal::SourceState Pipeline::source_state() const noexcept { return impl_->source->state(); }
 
-void Pipeline::read_snapshot(StatusSnapshot& out) { out = impl_->snapshots.read(); }
+void Pipeline::read_snapshot(StatusSnapshot& out) {
+  out = impl_->snapshots.read();
+  // What other threads keep is refreshed now, so a stalled pipeline (which
+  // writes no snapshot) still shows a camera that runs, or one that stopped.
+  Impl& m = *impl_;
+  out.source_state = m.source->state();
+  out.last_capture_mono_ns = m.last_capture_ns.load(std::memory_order_relaxed);
+  const rt::FrameRingCounters c = m.ring.counters();
+  out.captured = c.produced;
+  out.dropped = c.dropped;
+  out.skipped = c.skipped;
+  out.processed = m.processed.load(std::memory_order_relaxed);
+}
 bool Pipeline::pop_report(FrameReport& out) { return impl_->reports.try_pop(out); }
 
 }  // namespace rapport::daemon

@@ -24,6 +24,16 @@ double rounded(float v, double scale) {
   return std::round(d * scale) / scale;
 }
 double ms(float v) { return rounded(v, 1000.0); }
+
+// STATUS.fps's window: short enough that a stall shows within seconds, long
+// enough for a steady figure at a few frames per second.
+constexpr std::int64_t kFpsWindowNs = 2'000'000'000;
+
+// Seconds since a CLOCK_MONOTONIC time, to the millisecond; null for "never".
+ojson age_s(std::int64_t then_ns, std::int64_t now_ns) {
+  if (then_ns <= 0) return nullptr;
+  return std::round(static_cast<double>(std::max<std::int64_t>(now_ns - then_ns, 0)) / 1e6) / 1000.0;
+}
 double ns_to_ms(std::int64_t ns) { return std::round(static_cast<double>(ns) / 1e3) / 1e3; }
 
 // Fixed-size C strings from the snapshot may lack a terminator.
@@ -204,6 +214,25 @@ ojson link_json(const LinkReport& l, std::int64_t now_mono_ns) {
 
 }  // namespace
 
+double recent_fps(const FrameTimes& t, std::int64_t now_ns, std::int64_t window_ns) noexcept {
+  const std::int64_t newest = t.newest();
+  if (t.count == 0 || window_ns <= 0 || now_ns - newest >= window_ns) return 0.0;
+  const std::uint64_t held = std::min<std::uint64_t>(t.count, kFrameTimes);
+  std::uint64_t m = 1;  // frames in the window, the newest included
+  std::int64_t oldest = newest;
+  while (m < held) {
+    const std::int64_t prev = t.ns[(t.count - 1 - m) % kFrameTimes];
+    if (now_ns - prev >= window_ns) break;
+    oldest = prev;
+    ++m;
+  }
+  if (m >= 2 && newest > oldest) {
+    const double period = static_cast<double>(newest - oldest) / static_cast<double>(m - 1);
+    if (static_cast<double>(now_ns - newest) <= kStalledPeriods * period) return 1e9 / period;
+  }
+  return static_cast<double>(m) * 1e9 / static_cast<double>(window_ns);
+}
+
 ojson status_json(const StatusSnapshot& s, std::int64_t now_mono_ns, const ClientCounters& clients) {
   ojson j = ojson::object();
   j[key::kClass] = cls::kStatus;
@@ -215,12 +244,20 @@ ojson status_json(const StatusSnapshot& s, std::int64_t now_mono_ns, const Clien
 
   ojson src = ojson::object();
   src["kind"] = bounded(s.source_kind);
-  src["state"] = hal::to_string(s.source_state);
+  // The source's own state says nothing of a camera that went quiet (a GigE
+  // camera is "running" until Aravis misses its heartbeats).
+  const double period_ns = static_cast<double>(s.budget_ms) * 1e6;
+  const std::int64_t quiet_since = s.last_capture_mono_ns ? s.last_capture_mono_ns : s.start_mono_ns;
+  const bool stalled = s.source_state == hal::SourceState::Running && quiet_since > 0 && period_ns > 0 &&
+                       static_cast<double>(now_mono_ns - quiet_since) > kStalledPeriods * period_ns;
+  src["state"] = stalled ? "stalled" : hal::to_string(s.source_state);
+  src["last_capture_age_s"] = age_s(s.last_capture_mono_ns, now_mono_ns);
   if (const auto err = bounded(s.source_error); !err.empty()) src["error"] = err;
   j["source"] = std::move(src);
 
   j["frames"] = {{"captured", s.captured}, {"processed", s.processed}, {"dropped", s.dropped}, {"skipped", s.skipped}};
-  j["fps"] = rounded(s.fps, 100.0);
+  j["fps"] = std::round(recent_fps(s.frame_times, now_mono_ns, kFpsWindowNs) * 100.0) / 100.0;
+  j["last_frame_age_s"] = age_s(s.frame_times.newest(), now_mono_ns);
   j["budget_ms"] = ms(s.budget_ms);
   j["frame_ms"] = stage_json(s.frame, false);
   j["deadline_misses"] = s.deadline_misses;
@@ -236,8 +273,13 @@ ojson status_json(const StatusSnapshot& s, std::int64_t now_mono_ns, const Clien
   j["tracker_budget_cuts"] = s.tracker_budget_cuts;
   j[key::kPeople] = s.people.view().size();
   j["clients"] = {{"connected", clients.connected},
+                  {"max", clients.max},
                   {"dropped_updates", clients.dropped_updates},
-                  {"reports_dropped", s.reports_dropped}};
+                  {"reports_dropped", s.reports_dropped},
+                  {"refused", clients.refused},
+                  {"evicted", clients.evicted},
+                  {"idle_closed", clients.idle_closed},
+                  {"no_descriptor", clients.no_descriptor}};
   j["record"] = {{"dropped", s.record_dropped}, {"errors", s.record_errors}};
   j["link"] = link_json(s.link, now_mono_ns);
   j["detection"] = detection_summary_json(s);

@@ -16,14 +16,15 @@
 #include "activity_request.hpp"
 #include "explain_request.hpp"
 #include "rapport/daemon/status_json.hpp"
+#include "rapport/hal/clock.hpp"
 #include "rapport/hal/stereo_frame.hpp"
+#include "status_clients.hpp"
+#include "status_request.hpp"
 #include "status_socket.hpp"
 
 namespace rapport::daemon {
 namespace {
 
-// A request longer than this without a terminator is an error and discarded.
-constexpr std::size_t kMaxRequestBytes = 4096;
 // Unparsed input held per client: one maximal request plus room to spare;
 // beyond it we stop reading (the kernel buffer then pushes back on the client).
 constexpr std::size_t kInputCap = 2 * kMaxRequestBytes;
@@ -31,47 +32,9 @@ constexpr std::size_t kMinClientBuffer = 8 * 1024;
 // Reports drained per loop iteration at most, so requests are served even if
 // the pipeline somehow outruns us.
 constexpr int kMaxDrainPerIteration = 1024;
-
-std::string_view trim(std::string_view s) {
-  const auto ws = [](char c) { return c == ' ' || c == '\t' || c == '\r' || c == '\n'; };
-  while (!s.empty() && ws(s.front())) s.remove_prefix(1);
-  while (!s.empty() && ws(s.back())) s.remove_suffix(1);
-  return s;
-}
-
-// Error messages quote the offending request, shortened.
-std::string quote(std::string_view req) {
-  constexpr std::size_t kMax = 64;
-  return req.size() <= kMax ? std::string(req) : std::string(req.substr(0, kMax)) + "...";
-}
-
-struct Client {
-  int fd = -1;
-  std::string in;   // bytes not yet parsed into requests
-  std::string out;  // bytes not yet sent start at out_off
-  std::size_t out_off = 0;
-  bool discarding = false;      // skipping an over-long request up to its terminator
-  bool eof = false;             // peer shut down its write side: flush, then close
-  bool eof_terminated = false;  // a final newline was added to `in` after EOF
-  bool dead = false;
-  bool watch = false;
-  double max_hz = 0.0;  // 0: every frame
-  bool rate_armed = false;
-  std::int64_t next_due_ns = 0;
-  std::int64_t last_sent_ns = 0;
-  std::uint64_t dropped = 0;
-
-  std::size_t pending() const { return out.size() - out_off; }
-  void compact() {
-    if (out_off == out.size()) {
-      out.clear();
-      out_off = 0;
-    } else if (out_off > out.size() / 2) {
-      out.erase(0, out_off);
-      out_off = 0;
-    }
-  }
-};
+// How long the listening socket is left alone when no descriptor can be had
+// even with the reserve given up (someone else took it meanwhile).
+constexpr std::int64_t kAcceptPauseNs = 100'000'000;
 
 }  // namespace
 
@@ -104,6 +67,11 @@ struct StatusServer::Impl {
   // they are counters, nothing is published through them).
   std::atomic<std::uint64_t> dropped_total{0};
   std::atomic<int> connected{0};
+  // Status thread only (STATUS.clients).
+  std::uint64_t refused = 0, evicted = 0, idle_closed = 0, no_descriptor = 0;
+  FdReserve reserve;
+  std::int64_t accept_paused_until_ns = 0;
+  std::int64_t now_ns = 0;  // this loop iteration's CLOCK_MONOTONIC
 
   const StatusSnapshot& latest() {
     if (!snapshot_fresh) {
@@ -184,22 +152,13 @@ struct StatusServer::Impl {
   }
 
   void handle_request(Client& c, std::string_view req) {
-    if (req.size() < 2 || req.front() != '?') {
-      queue_reply(c, error_json("expected ?NAME; or ?NAME=JSON; got: " + quote(req)));
+    Request parsed;
+    std::string error;
+    if (!parse_request(req, parsed, error)) {
+      queue_reply(c, error_json(error));
       return;
     }
-    std::size_t i = 1;
-    while (i < req.size() && ((req[i] >= 'A' && req[i] <= 'Z') || (req[i] >= '0' && req[i] <= '9') || req[i] == '_'))
-      ++i;
-    const std::string_view name = req.substr(1, i - 1);
-    std::string_view args;
-    if (i < req.size()) {
-      if (req[i] != '=') {
-        queue_reply(c, error_json("malformed request: " + quote(req)));
-        return;
-      }
-      args = trim(req.substr(i + 1));
-    }
+    const std::string_view name = parsed.name, args = parsed.args;
     namespace cls = protocol::cls;
     if (name == cls::kWatch) return handle_watch(c, args);
     if (name == cls::kExplain) {
@@ -224,7 +183,14 @@ struct StatusServer::Impl {
     if (name == cls::kVersion) {
       queue_reply(c, version_json(opts.release));
     } else if (name == cls::kStatus) {
-      const ClientCounters counters{static_cast<int>(conns.size()), dropped_total.load(std::memory_order_relaxed)};
+      ClientCounters counters;
+      counters.connected = static_cast<int>(conns.size());
+      counters.max = opts.max_clients;
+      counters.dropped_updates = dropped_total.load(std::memory_order_relaxed);
+      counters.refused = refused;
+      counters.evicted = evicted;
+      counters.idle_closed = idle_closed;
+      counters.no_descriptor = no_descriptor;
       queue_reply(c, status_json(latest(), hal::now().mono_ns, counters));
     } else if (name == cls::kDetections) {
       queue_reply(c, detections_json(latest()));
@@ -238,52 +204,14 @@ struct StatusServer::Impl {
   // client pipelining requests without reading is slowed, not disconnected.
   void process_input(Client& c) {
     std::size_t start = 0;
+    std::string_view req;
     while (!c.dead && c.pending() <= update_limit) {
-      if (c.discarding) {
-        const auto end = c.in.find_first_of(";\n", start);
-        if (end == std::string::npos) {
-          start = c.in.size();
-          break;
-        }
-        start = end + 1;
-        c.discarding = false;
-        continue;
-      }
-      bool in_string = false, escaped = false;
-      std::size_t end = std::string::npos;
-      for (std::size_t k = start; k < c.in.size(); ++k) {
-        const char ch = c.in[k];
-        if (in_string) {
-          if (escaped) escaped = false;
-          else if (ch == '\\') escaped = true;
-          else if (ch == '"') in_string = false;
-          if (ch == '\n') {  // a newline always ends a request, even inside a string
-            end = k;
-            break;
-          }
-        } else if (ch == '"') {
-          in_string = true;
-        } else if (ch == ';' || ch == '\n') {
-          end = k;
-          break;
-        }
-      }
-      if (end == std::string::npos) {
-        if (c.in.size() - start > kMaxRequestBytes) {
-          queue_reply(c, error_json("request too long (more than " + std::to_string(kMaxRequestBytes) +
-                                    " bytes without ';' or newline); discarded"));
-          start = c.in.size();
-          c.discarding = true;
-        }
-        break;
-      }
-      const std::string_view req = trim(std::string_view(c.in).substr(start, end - start));
-      start = end + 1;
-      if (req.size() > kMaxRequestBytes) {
-        queue_reply(c, error_json("request too long (more than " + std::to_string(kMaxRequestBytes) + " bytes)"));
-      } else if (!req.empty()) {
-        handle_request(c, req);
-      }
+      const RequestScanner::Step step = c.scanner.next(c.in, start, req);
+      if (step == RequestScanner::Step::NeedMore) break;
+      if (step == RequestScanner::Step::TooLong)
+        queue_reply(c, error_json("request too long (more than " + std::to_string(kMaxRequestBytes) +
+                                  " bytes); discarded"));
+      else if (!req.empty()) handle_request(c, req);
     }
     c.in.erase(0, start);
   }
@@ -294,6 +222,7 @@ struct StatusServer::Impl {
     if (room == 0) return;
     const ssize_t n = ::recv(c.fd, buf, room, MSG_DONTWAIT);
     if (n > 0) {
+      c.asked = true;
       c.in.append(buf, static_cast<std::size_t>(n));
     } else if (n == 0) {
       c.eof = true;
@@ -302,21 +231,96 @@ struct StatusServer::Impl {
     }
   }
 
+  // Tells a connection why it is closed, best effort, and closes it.
+  static void refuse(int fd, const std::string& why) {
+    const std::string line = to_line(error_json(why));
+    (void)!::send(fd, line.data(), line.size(), MSG_NOSIGNAL | MSG_DONTWAIT);
+    ::close(fd);
+  }
+
+  void close_with(Client& c, const std::string& why) {
+    queue_reply(c, error_json(why));
+    flush(c);
+    c.dead = true;
+  }
+
+  // The idle client to replace in the given kind of slot. Its request may be
+  // in the socket unread (it connected this iteration), so look before
+  // taking it for idle.
+  Client* idle_victim(bool reserved_slot) {
+    for (;;) {
+      const std::ptrdiff_t best = oldest_idle(conns, reserved_slot);
+      if (best < 0) return nullptr;
+      Client& v = conns[static_cast<std::size_t>(best)];
+      read_from(v);
+      if (v.idle()) return &v;
+    }
+  }
+
+  void admit(int fd) {
+    Client c;
+    c.fd = fd;
+    c.connected_ns = now_ns;
+    c.owner = peer_is_owner(fd);
+    int regular = 0, reserved = 0;
+    for (const Client& o : conns) {
+      if (o.dead) continue;
+      ++(o.reserved ? reserved : regular);
+    }
+    if (regular >= opts.max_clients) {
+      Client* victim = idle_victim(false);
+      if (!victim && c.owner) {
+        c.reserved = true;
+        if (reserved >= kReservedSlots) victim = idle_victim(true);
+        if (reserved >= kReservedSlots && !victim) c.reserved = false;
+      }
+      if (victim) {
+        close_with(*victim, "closed: every slot is taken and this client sent no request");
+        ++evicted;
+      } else if (!c.reserved) {
+        refuse(fd, "too many clients (max " + std::to_string(opts.max_clients) + ", all busy); try again later");
+        ++refused;
+        return;
+      }
+    }
+    queue_reply(c, version_json(opts.release));
+    conns.push_back(std::move(c));
+  }
+
   void accept_clients() {
     for (;;) {
       const int fd = ::accept4(sock.fd, nullptr, nullptr, SOCK_NONBLOCK | SOCK_CLOEXEC);
-      if (fd < 0) return;  // EAGAIN, or a transient error (EMFILE...): retry next poll
-      if (static_cast<int>(conns.size()) >= opts.max_clients) {
-        const std::string line = to_line(error_json("too many clients (max " + std::to_string(opts.max_clients) +
-                                                    "); try again later"));
-        (void)!::send(fd, line.data(), line.size(), MSG_NOSIGNAL | MSG_DONTWAIT);
-        ::close(fd);
+      if (fd >= 0) {
+        admit(fd);
         continue;
       }
-      Client c;
-      c.fd = fd;
-      queue_reply(c, version_json(opts.release));
-      conns.push_back(std::move(c));
+      if (errno != EMFILE && errno != ENFILE) return;  // EAGAIN, or transient: retry next poll
+      // The waiting connection keeps the socket readable: without a way to
+      // take it off the queue, poll() would return at once, forever.
+      const int spare = reserve.take() ? ::accept4(sock.fd, nullptr, nullptr, SOCK_CLOEXEC) : -1;
+      if (spare >= 0) {
+        refuse(spare, "the daemon is out of file descriptors (RLIMIT_NOFILE); try again later");
+        ++no_descriptor;
+      }
+      if (!reserve.refill()) {
+        accept_paused_until_ns = now_ns + kAcceptPauseNs;
+        return;
+      }
+      // Linux reports EMFILE before looking at the queue: an empty one
+      // shows only now.
+      if (spare < 0) return;
+    }
+  }
+
+  // Clients that never sent a byte give their slot back after idle_timeout_s.
+  void close_idle() {
+    if (opts.idle_timeout_s <= 0.0) return;
+    const auto limit = static_cast<std::int64_t>(opts.idle_timeout_s * 1e9);
+    for (Client& c : conns) {
+      if (c.idle() && now_ns - c.connected_ns > limit) {
+        close_with(c, "closed: no request within " + std::to_string(static_cast<int>(opts.idle_timeout_s)) + " s");
+        ++idle_closed;
+      }
     }
   }
 
@@ -387,7 +391,8 @@ struct StatusServer::Impl {
 
   void serve_once(int timeout_ms) {
     pfds.clear();
-    pfds.push_back({sock.fd, POLLIN, 0});
+    now_ns = hal::mono_ns();
+    pfds.push_back({sock.fd, static_cast<short>(now_ns >= accept_paused_until_ns ? POLLIN : 0), 0});
     for (const Client& c : conns) {
       short ev = 0;
       if (!c.eof && c.in.size() < kInputCap && c.pending() <= update_limit) ev |= POLLIN;
@@ -396,6 +401,7 @@ struct StatusServer::Impl {
     }
     const int rc = ::poll(pfds.data(), pfds.size(), timeout_ms);
     snapshot_fresh = false;
+    now_ns = hal::mono_ns();
     const std::size_t polled = conns.size();
     if (rc > 0) {
       for (std::size_t i = 0; i < polled; ++i) {
@@ -407,6 +413,7 @@ struct StatusServer::Impl {
       }
       if (pfds[0].revents & POLLIN) accept_clients();
     }
+    close_idle();
     dispatch_reports();
     serve_link_requests();
     for (Client& c : conns) {
@@ -447,6 +454,10 @@ StatusServer::~StatusServer() { close(); }
 Status StatusServer::open() {
   Impl& m = *impl_;
   if (m.sock.fd >= 0) return Status::error("status socket already open");
+  std::string warning;
+  m.opts.max_clients = clamp_to_fd_limit(m.opts.max_clients, warning);
+  if (!warning.empty() && m.opts.log_warning) m.opts.log_warning(warning);
+  if (!m.reserve.refill()) return Status::error("status socket: cannot open /dev/null for the descriptor reserve");
   if (Status s = m.explainer.init(m.opts.fuzzy_dir); !s) return Status::error("?EXPLAIN: " + s.message());
   if (m.opts.socket_activation) {
     if (Status s = adopt_activated_socket(m.opts.socket_path, m.sock); !s) return s;

@@ -76,11 +76,33 @@ Status adopt_activated_socket(std::string& path, ListenSocket& out) {
   return Status::ok();
 }
 
-Status bind_socket_path(const std::string& path, unsigned mode_bits, ListenSocket& out) {
-  if (path.empty()) return Status::error("status socket: no path configured");
+Status check_socket_path(const std::string& path) {
+  if (path.empty()) return Status::error("no path configured");
   if (path.size() >= sizeof(sockaddr_un::sun_path))
-    return Status::error("status socket path too long (max " + std::to_string(sizeof(sockaddr_un::sun_path) - 1) +
-                         " bytes): " + path);
+    return Status::error("path too long for a Unix socket (" + std::to_string(path.size()) + " bytes, max " +
+                         std::to_string(sizeof(sockaddr_un::sun_path) - 1) + "): " + path);
+  // The parent, or the nearest part of it that exists, must be a directory
+  // (the missing rest is created at start-up).
+  std::string dir = path.substr(0, path.find_last_of('/') == std::string::npos ? 0 : path.find_last_of('/'));
+  for (;;) {
+    if (dir.empty()) break;
+    struct stat st {};
+    if (::stat(dir.c_str(), &st) == 0) {
+      if (!S_ISDIR(st.st_mode)) return Status::error(dir + " is not a directory (in " + path + ")");
+      break;
+    }
+    if (errno != ENOENT) return sys_error("cannot stat " + dir, errno);
+    const auto slash = dir.find_last_of('/');
+    dir = slash == std::string::npos ? std::string() : dir.substr(0, slash);
+  }
+  struct stat st {};
+  if (::lstat(path.c_str(), &st) == 0 && !S_ISSOCK(st.st_mode))
+    return Status::error(path + " exists and is not a socket");
+  return Status::ok();
+}
+
+Status bind_socket_path(const std::string& path, unsigned mode_bits, ListenSocket& out) {
+  if (Status s = check_socket_path(path); !s) return Status::error("status socket: " + s.message());
   if (Status s = mkdir_parents(path); !s) return s;
 
   struct stat st {};
@@ -105,8 +127,10 @@ Status bind_socket_path(const std::string& path, unsigned mode_bits, ListenSocke
   if (fd < 0) return sys_error("socket", errno);
   // bind() creates the file with the socket inode's mode minus the umask, so
   // restrict it before bind (never more open than asked, even briefly), then
-  // chmod to the exact mode whatever the umask was. No umask() call: it is
-  // process-wide and other threads may be creating files.
+  // set the exact mode whatever the umask was, without following a symlink:
+  // should the path be swapped for a link between bind and here, the call
+  // fails instead of changing the mode of whatever the link names. No
+  // umask() call: it is process-wide and other threads may be creating files.
   const auto mode = static_cast<mode_t>(mode_bits & 07777);
   (void)::fchmod(fd, mode);
   const sockaddr_un addr = unix_address(path);
@@ -116,7 +140,8 @@ Status bind_socket_path(const std::string& path, unsigned mode_bits, ListenSocke
     return sys_error("cannot bind " + path, e);
   }
   out.created_file = true;
-  if (::chmod(path.c_str(), mode) != 0 || ::stat(path.c_str(), &st) != 0 || ::listen(fd, 64) != 0) {
+  if (::fchmodat(AT_FDCWD, path.c_str(), mode, AT_SYMLINK_NOFOLLOW) != 0 || ::lstat(path.c_str(), &st) != 0 ||
+      !S_ISSOCK(st.st_mode) || ::listen(fd, 64) != 0) {
     const int e = errno;
     ::close(fd);
     ::unlink(path.c_str());

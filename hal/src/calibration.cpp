@@ -1,4 +1,5 @@
 #include "rapport/hal/calibration.hpp"
+#include "rapport/hal/opencv_error.hpp"
 
 #include <cmath>
 #include <filesystem>
@@ -58,7 +59,7 @@ Status StereoCalibration::write_yaml(const std::string& path) const {
          << T;
     }
   } catch (const cv::Exception& e) {
-    return Status::error("cannot write calibration '" + path + "': " + e.what());
+    return Status::error("cannot write calibration '" + path + "': " + hal::opencv_error(e));
   }
   return Status::ok();
 }
@@ -66,6 +67,8 @@ Status StereoCalibration::write_yaml(const std::string& path) const {
 Result<StereoCalibration> StereoCalibration::read_yaml(const std::string& path) {
   if (!std::filesystem::exists(path))
     return Result<StereoCalibration>::error("calibration '" + path + "' does not exist");
+  if (std::filesystem::is_directory(path))
+    return Result<StereoCalibration>::error("calibration '" + path + "' is a directory, not a file");
   StereoCalibration c;
   try {
     cv::FileStorage fs(path, cv::FileStorage::READ);
@@ -87,7 +90,7 @@ Result<StereoCalibration> StereoCalibration::read_yaml(const std::string& path) 
     fs["R"] >> c.R;
     fs["T"] >> c.T;
   } catch (const cv::Exception& e) {
-    return Result<StereoCalibration>::error(path + ": " + e.what());
+    return Result<StereoCalibration>::error(path + ": " + hal::opencv_error(e));
   }
   if (auto s = c.validate(); !s) return Result<StereoCalibration>::error(path + ": " + s.message());
   return c;

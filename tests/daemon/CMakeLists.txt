@@ -47,3 +47,23 @@ add_dependencies(test_rapportd_replay rapportd)
 rapport_target_warnings(test_rapportd_replay)
 # RUN_SERIAL: one test loads both cores on purpose.
 gtest_discover_tests(test_rapportd_replay PROPERTIES LABELS daemon TIMEOUT 300 RUN_SERIAL TRUE)
+
+# rapportd with a hostile load on its status socket, the pipeline's rate and
+# an operator's rapportctl measured through it. RUN_SERIAL: it checks the
+# frame rate.
+add_executable(test_rapportd_load test_rapportd_load.cpp)
+target_link_libraries(test_rapportd_load PRIVATE rapport_test_harness GTest::gtest_main Threads::Threads)
+target_compile_definitions(test_rapportd_load PRIVATE RAPPORT_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
+  RAPPORTD_BIN="$<TARGET_FILE:rapportd>" RAPPORTCTL_BIN="$<TARGET_FILE:rapportctl>")
+add_dependencies(test_rapportd_load rapportd rapportctl)
+rapport_target_warnings(test_rapportd_load)
+gtest_discover_tests(test_rapportd_load PROPERTIES LABELS daemon TIMEOUT 120 RUN_SERIAL TRUE)
+
+# rapportd --check-config against start-up, one bad configuration at a time.
+add_executable(test_check_config test_check_config.cpp)
+target_link_libraries(test_check_config PRIVATE rapport_test_harness GTest::gtest_main)
+target_compile_definitions(test_check_config PRIVATE RAPPORT_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
+  RAPPORTD_BIN="$<TARGET_FILE:rapportd>")
+add_dependencies(test_check_config rapportd)
+rapport_target_warnings(test_check_config)
+gtest_discover_tests(test_check_config PROPERTIES LABELS daemon TIMEOUT 120)

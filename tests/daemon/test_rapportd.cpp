@@ -224,9 +224,10 @@ TEST(Rapportd, CheckConfigValidatesAndExits) {
   auto [rc3, out3] = run_command(rapportd({"--source", "replay", "--check-config"}));
   EXPECT_EQ(rc3, EX_CONFIG) << out3;
   EXPECT_NE(out3.find("needs a directory"), std::string::npos) << out3;
+  // The recording is opened as start-up would (issue 18, defect 8).
   auto [rc4, out4] = run_command(rapportd({"--source", "replay:/nowhere", "--fast", "--check-config"}));
-  EXPECT_EQ(rc4, 0) << out4;
-  EXPECT_NE(out4.find("(source replay, link none)"), std::string::npos) << out4;
+  EXPECT_EQ(rc4, EX_CONFIG) << out4;
+  EXPECT_NE(out4.find("[source.replay] dir: recording directory '/nowhere' does not exist"), std::string::npos) << out4;
   // It names every file start-up would read.
   EXPECT_NE(out.find("reads " + std::string(CONFIG)), std::string::npos) << out;
   EXPECT_NE(out.find("/fuzzy/FSTI.fcl"), std::string::npos) << out;
@@ -314,6 +315,22 @@ TEST(Rapportd, StalledPipelineStopsWatchdogPings) {
   EXPECT_LE(std::max(last_ping, stalled_by) - stalled_by, period) << "pings after the stall at: " << timeline;
 #endif
   EXPECT_TRUE(d.running()) << "the stalled daemon stays alive for systemd to act";
+  // STATUS says so (issue 18, defect 5: it showed 14.99 fps for 6 s): the
+  // rate falls to 0 within its 2 s window, the last frame ages, and the
+  // camera, still delivering, is not blamed.
+  std::optional<nlohmann::json> st;
+  while (Clock::now() - stalled_by < 4s) {
+    st = c.query("?STATUS;", "STATUS");
+    ASSERT_TRUE(st) << d.log();
+    if ((*st)["fps"].get<double>() == 0.0) break;
+    std::this_thread::sleep_for(100ms);
+  }
+  EXPECT_EQ((*st)["fps"].get<double>(), 0.0) << st->dump();
+  EXPECT_LE(Clock::now() - stalled_by, 3s) << "fps reached 0 late";
+  EXPECT_GE((*st)["last_frame_age_s"].get<double>(), 1.5) << st->dump();
+  EXPECT_EQ((*st)["frames"]["processed"], 20);
+  EXPECT_EQ((*st)["source"]["state"], "running") << st->dump();
+  EXPECT_LT((*st)["source"]["last_capture_age_s"].get<double>(), 0.5) << st->dump();
   // It still stops cleanly on SIGTERM.
   d.signal(SIGTERM);
   auto rc = d.wait(2s);

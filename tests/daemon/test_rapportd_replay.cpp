@@ -82,6 +82,20 @@ bool has(const std::string& log, const std::string& what) { return log.find(what
 
 // Defect 1: frame 7's file is random bytes. It used to replay frame 6's
 // pixels as frame 7 and the run exited 0 after all 20 frames.
+// Issue 18, defect 12: libpng printed "libpng error: ..." on stderr, beside
+// the log and without a priority. Every line the daemon writes is the
+// logger's, "<N>" first.
+std::string unprefixed_lines(const std::string& log) {
+  std::string bad;
+  std::size_t at = 0;
+  while (at < log.size()) {
+    const std::size_t nl = std::min(log.find('\n', at), log.size());
+    if (nl > at && log[at] != '<') bad += log.substr(at, nl - at) + "\n";
+    at = nl + 1;
+  }
+  return bad;
+}
+
 TEST(RapportdReplay, UndecodableFrameEndsTheRunNamingTheFile) {
   const std::string work = temp_dir("replay-corrupt");
   const std::string rec = work + "/rec";
@@ -93,6 +107,7 @@ TEST(RapportdReplay, UndecodableFrameEndsTheRunNamingTheFile) {
     EXPECT_EQ(rc, EX_DATAERR) << log;
     EXPECT_TRUE(has(log, rec + "/left/000007.png")) << log;
     EXPECT_TRUE(has(log, "stopped after 7 frames")) << log;
+    EXPECT_EQ(unprefixed_lines(log), "") << log;
   }
   fs::remove_all(work);
 }
@@ -112,6 +127,7 @@ TEST(RapportdReplay, FailedFrameIsNeverFollowedByARewind) {
     EXPECT_TRUE(has(log, rec + "/left/000010.png")) << log;
     EXPECT_TRUE(has(log, "stopped after 10 frames")) << log;
     EXPECT_FALSE(has(log, "recovered")) << log;
+    EXPECT_EQ(unprefixed_lines(log), "") << log;
   }
   fs::remove_all(work);
 }

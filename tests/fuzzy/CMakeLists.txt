@@ -36,11 +36,6 @@ target_compile_options(test_fuzzy_parity PRIVATE -Wno-maybe-uninitialized)
 add_test(NAME fuzzy.parity COMMAND test_fuzzy_parity)
 set_tests_properties(fuzzy.parity PROPERTIES TIMEOUT 600)
 
-# libFuzzer pass over the FCL reader (own clang build, see run_fuzz.sh).
-find_program(RAPPORT_CLANGXX14 clang++-14)
+# libFuzzer pass over the FCL reader (see run_fuzz.sh).
 set(RAPPORT_FUZZ_SECONDS 45 CACHE STRING "Seconds the CTest fuzz pass of the FCL reader runs")
-if(RAPPORT_CLANGXX14)
-  add_test(NAME fuzzy.fuzz_fcl
-    COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/run_fuzz.sh ${RAPPORT_FUZZ_SECONDS} ${CMAKE_CURRENT_BINARY_DIR}/fuzz)
-  set_tests_properties(fuzzy.fuzz_fcl PROPERTIES LABELS fuzz TIMEOUT 900)
-endif()
+rapport_fuzz_test(fuzzy.fuzz_fcl ${CMAKE_CURRENT_SOURCE_DIR}/run_fuzz.sh ${RAPPORT_FUZZ_SECONDS} 900)

@@ -1,3 +1,5 @@
+#include <unistd.h>
+
 #include <gtest/gtest.h>
 
 #include <filesystem>
@@ -178,4 +180,27 @@ TEST(RuleBases, BuiltInCopiesAreTheShippedFiles) {
   ASSERT_FALSE(missing);
   EXPECT_NE(missing.message().find("<built-in>/NoSuchSystem.fcl"), std::string::npos) << missing.message();
   EXPECT_EQ(rf::rule_base_origin("/etc/rapportd/fuzzy", "FST1"), "/etc/rapportd/fuzzy/FST1.fcl");
+}
+
+// Issue 18, defect 12: `DEFAULT := nan` is valid FCL (fuzzylite writes it),
+// but in a rule base rapportd runs it would publish NaN whenever no rule
+// fires: load_rule_base refuses it, naming the output.
+TEST(Fcl, ARuleBaseWithANonNumericDefaultIsRefused) {
+  namespace fs = std::filesystem;
+  const fs::path dir = fs::temp_directory_path() / ("rapport-nan-default-" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  std::ifstream in(RAPPORT_SOURCE_DIR "/config/fuzzy/RAP.fcl", std::ios::binary);
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const auto at = text.find("DEFAULT := 0.000;");
+  ASSERT_NE(at, std::string::npos);
+  for (const char* bad : {"DEFAULT := nan;", "DEFAULT := NC;"}) {
+    SCOPED_TRACE(bad);
+    std::ofstream(dir / "RAP.fcl") << text.substr(0, at) << bad << text.substr(at + 17);
+    ASSERT_TRUE(rf::load_fcl((dir / "RAP.fcl").string())) << "still valid FCL";
+    auto e = rf::load_rule_base(dir.string(), "RAP");
+    ASSERT_FALSE(e);
+    EXPECT_NE(e.message().find((dir / "RAP.fcl").string()), std::string::npos) << e.message();
+    EXPECT_NE(e.message().find("DEFAULT must be a number"), std::string::npos) << e.message();
+  }
+  fs::remove_all(dir);
 }

@@ -45,11 +45,6 @@ rapport_target_warnings(test_link_can_dbc)
 target_compile_options(test_link_can_dbc PRIVATE -Wno-maybe-uninitialized)
 gtest_discover_tests(test_link_can_dbc PROPERTIES LABELS link TIMEOUT 300)
 
-# libFuzzer pass over the link's receive side (own clang build, see fuzz/run_fuzz.sh).
-find_program(RAPPORT_CLANGXX14_LINK clang++-14)
+# libFuzzer pass over the link's receive side (see fuzz/run_fuzz.sh).
 set(RAPPORT_LINK_FUZZ_SECONDS 30 CACHE STRING "Seconds the CTest fuzz pass of the link decoder runs")
-if(RAPPORT_CLANGXX14_LINK)
-  add_test(NAME link.fuzz_link
-    COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/run_fuzz.sh ${RAPPORT_LINK_FUZZ_SECONDS} ${CMAKE_CURRENT_BINARY_DIR}/fuzz)
-  set_tests_properties(link.fuzz_link PROPERTIES LABELS fuzz TIMEOUT 600)
-endif()
+rapport_fuzz_test(link.fuzz_link ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/run_fuzz.sh ${RAPPORT_LINK_FUZZ_SECONDS} 600)

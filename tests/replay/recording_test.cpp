@@ -1,4 +1,7 @@
 // Recording format: writer/reader round trip and every reader/writer error path.
+#include <sys/resource.h>
+#include <zlib.h>
+
 #include <cmath>
 #include <filesystem>
 
@@ -458,6 +461,35 @@ TEST_F(BrokenRecording, UndecodableImageAfterAGoodOneFailsInsteadOfRepeatingIt) 
 TEST_F(BrokenRecording, EightBitDepthFailsRead) {
   ASSERT_TRUE(cv::imwrite(tmp_ / "depth/000000.png", cv::Mat(kSize, CV_8UC1, cv::Scalar(9))));
   EXPECT_MENTIONS(read_error(0), "depth/000000.png");
+}
+
+// Issue 18, defect 11: a 12000x12000 PNG in a recording pushed peak RSS
+// from 256 MB to 668 MB, decoded before its size was checked. Its header
+// alone is here (a valid IHDR with its CRC, then no image data): refused on
+// the header, nothing decoded.
+TEST_F(BrokenRecording, AHugeImageIsRefusedOnItsHeader) {
+  std::string png = test::slurp(tmp_ / "left/000001.png");
+  ASSERT_EQ(png.substr(12, 4), "IHDR");
+  std::string ihdr = png.substr(12, 17);  // type, then 13 bytes of data
+  const auto put32 = [](std::string& s, std::size_t at, std::uint32_t v) {
+    for (int k = 0; k < 4; ++k) s[at + static_cast<std::size_t>(k)] = static_cast<char>(v >> (24 - 8 * k));
+  };
+  put32(ihdr, 4, 12000);  // width
+  put32(ihdr, 8, 12000);  // height
+  const auto crc = static_cast<std::uint32_t>(::crc32(0, reinterpret_cast<const Bytef*>(ihdr.data()),
+                                                      static_cast<uInt>(ihdr.size())));
+  std::string huge = png.substr(0, 12) + ihdr + std::string(4, '\0') + png.substr(33);
+  put32(huge, 29, crc);
+  test::spit(tmp_ / "left/000001.png", huge);
+  rusage before{};
+  ::getrusage(RUSAGE_SELF, &before);
+  const std::string e = read_error(1);
+  rusage after{};
+  ::getrusage(RUSAGE_SELF, &after);
+  EXPECT_MENTIONS(e, "left/000001.png");
+  EXPECT_MENTIONS(e, "12000x12000");
+  EXPECT_LT(after.ru_maxrss - before.ru_maxrss, 100 * 1024)
+      << "peak RSS grew by " << after.ru_maxrss - before.ru_maxrss << " KiB: the image was decoded";
 }
 
 TEST_F(BrokenRecording, IndexPastTheEnd) { EXPECT_MENTIONS(read_error(3), "past the end"); }

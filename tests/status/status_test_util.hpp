@@ -13,6 +13,7 @@
 #include <cstring>
 #include <deque>
 #include <filesystem>
+#include <memory>
 #include <mutex>
 #include <optional>
 #include <string>
@@ -216,6 +217,31 @@ class RawClient {
   bool connected_ = false;
   bool eof_ = false;
   std::string buf_;
+};
+
+// A server on its own thread, at a socket in a fresh directory.
+class StatusServerTest : public ::testing::Test {
+ protected:
+  TempDir dir;
+  FakePipeline pipe;
+  std::string path = dir.file("status.sock");
+  std::unique_ptr<ServerThread> srv;
+
+  void start(rapport::daemon::StatusServerOptions o) {
+    srv = std::make_unique<ServerThread>(pipe, std::move(o));
+    const rapport::Status s = srv->start();
+    ASSERT_TRUE(s) << s.message();
+  }
+  void start() { start(options(path)); }
+
+  // A connected client whose VERSION greeting has been consumed.
+  std::unique_ptr<RawClient> client() {
+    auto c = std::make_unique<RawClient>(path);
+    EXPECT_TRUE(c->connected());
+    auto v = c->json();
+    EXPECT_TRUE(v && (*v)["class"] == "VERSION");
+    return c;
+  }
 };
 
 inline bool wait_for(const std::function<bool()>& cond, std::chrono::milliseconds timeout = 5s) {

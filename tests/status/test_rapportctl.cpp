@@ -11,6 +11,7 @@
 #include <sstream>
 #include <vector>
 
+#include "rapport/hal/clock.hpp"
 #include "status_test_util.hpp"
 
 using namespace status_test;
@@ -95,19 +96,16 @@ std::vector<std::string> lines(const std::string& s) {
   return v;
 }
 
-class RapportctlTest : public ::testing::Test {
+class RapportctlTest : public StatusServerTest {
  protected:
-  TempDir dir;
-  FakePipeline pipe;
-  std::string path = dir.file("status.sock");
-  std::unique_ptr<ServerThread> srv;
-
   void SetUp() override {
     StatusSnapshot s;
     s.sequence = 321;
     s.processed = 1230;
     s.captured = 1240;
-    s.fps = 14.98f;
+    // 15 fps, the last frame just now (STATUS is asked within a few ms).
+    const std::int64_t now = rapport::hal::mono_ns();
+    for (int i = 0; i < 64; ++i) s.frame_times.add(now - (63 - i) * 66'666'667LL);
     std::strcpy(s.source_kind, "synthetic");
     s.source_state = rapport::hal::SourceState::Running;
     s.stages[1].p99_ms = 4.5f;
@@ -129,9 +127,7 @@ class RapportctlTest : public ::testing::Test {
     s.detection.faces[1].outcome = rapport::perception::FaceOutcome::FailedFst1;  // fst1
     s.detection.faces[1].verdict.visible_person = 0.25f;
     pipe.set(s);
-    srv = std::make_unique<ServerThread>(pipe, options(path));
-    const rapport::Status st = srv->start();
-    ASSERT_TRUE(st) << st.message();
+    start();
   }
 
   // Feeds frames at ~200 Hz while `body` runs rapportctl.
@@ -171,7 +167,7 @@ TEST_F(RapportctlTest, StatusHumanAndJson) {
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_NE(r.out.find("processed 1230"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("synthetic (running)"), std::string::npos) << r.out;
-  EXPECT_NE(r.out.find("14.98 fps"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("15.00 fps"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("detect"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("4.500"), std::string::npos) << r.out;
 
@@ -222,7 +218,7 @@ TEST_F(RapportctlTest, DetectionsHumanAndJson) {
 TEST_F(RapportctlTest, Version) {
   CtlRun r = rapportctl({"--socket", path, "version"});
   ASSERT_EQ(r.exit_code, 0) << r.err;
-  EXPECT_NE(r.out.find("rapportd 9.9.9-test (protocol 1.7)"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("rapportd 9.9.9-test (protocol 1.8)"), std::string::npos) << r.out;
   EXPECT_EQ(r.out.rfind("rapportctl ", 0), 0u) << r.out;
 }
 

@@ -29,7 +29,9 @@ StatusSnapshot sample_snapshot() {
   s.processed = 1230;
   s.dropped = 4;
   s.skipped = 6;
-  s.fps = 14.98f;
+  // 15 fps until 11.45 s (STATUS is asked at 11.5 s).
+  for (int i = 0; i < 40; ++i) s.frame_times.add(11'450'000'000LL - (39 - i) * 66'666'667LL);
+  s.last_capture_mono_ns = 11'460'000'000LL;
   s.budget_ms = 66.6667f;
   s.frame = {8.1f, 12.3f, 15.0f, 0};
   for (std::size_t i = 0; i < kStageCount; ++i)
@@ -58,18 +60,19 @@ TEST(StatusJson, VersionShape) {
   EXPECT_EQ(v["release"], "1.2.3");
   EXPECT_EQ(v["proto_major"], 1);
   EXPECT_EQ(v["proto_minor"], rapport::protocol::kProtoMinor);
-  EXPECT_EQ(v["proto_minor"], 7);
+  EXPECT_EQ(v["proto_minor"], 8);
 }
 
 TEST(StatusJson, StatusHasEveryKeyInOrder) {
   const StatusSnapshot s = sample_snapshot();
-  const ojson j = status_json(s, 11'500'000'000LL, {3, 42});
+  const ojson j = status_json(s, 11'500'000'000LL, {.connected = 3, .dropped_updates = 42});
   EXPECT_EQ(keys(j), (std::vector<std::string>{"class",
                                                "uptime_s",
                                                "sequence",
                                                "source",
                                                "frames",
                                                "fps",
+                                               "last_frame_age_s",
                                                "budget_ms",
                                                "frame_ms",
                                                "deadline_misses",
@@ -95,7 +98,9 @@ TEST(StatusJson, StatusHasEveryKeyInOrder) {
   EXPECT_EQ(keys(j["frames"]), (std::vector<std::string>{"captured", "processed", "dropped", "skipped"}));
   EXPECT_EQ(j["frames"]["processed"], 1230);
   EXPECT_EQ(j["frames"]["skipped"], 6);
-  EXPECT_DOUBLE_EQ(j["fps"].get<double>(), 14.98);
+  EXPECT_DOUBLE_EQ(j["fps"].get<double>(), 15.0);
+  EXPECT_DOUBLE_EQ(j["last_frame_age_s"].get<double>(), 0.05);
+  EXPECT_DOUBLE_EQ(j["source"]["last_capture_age_s"].get<double>(), 0.04);
   EXPECT_DOUBLE_EQ(j["budget_ms"].get<double>(), 66.667);
   EXPECT_EQ(keys(j["frame_ms"]), (std::vector<std::string>{"p50", "p99", "max"}));
   EXPECT_DOUBLE_EQ(j["frame_ms"]["p99"].get<double>(), 12.3);
@@ -109,8 +114,60 @@ TEST(StatusJson, StatusHasEveryKeyInOrder) {
   EXPECT_EQ(j["people"], 1);
   EXPECT_EQ(j["clients"]["connected"], 3);
   EXPECT_EQ(j["clients"]["dropped_updates"], 42);
+  EXPECT_EQ(keys(j["clients"]), (std::vector<std::string>{"connected", "max", "dropped_updates", "reports_dropped",
+                                                          "refused", "evicted", "idle_closed", "no_descriptor"}));
   // Floats are rounded, not widened: "12.3", not "12.300000190734863".
   EXPECT_NE(j.dump().find("\"p99\":12.3,"), std::string::npos) << j.dump();
+}
+
+// Issue 18, defect 5: a stalled pipeline kept STATUS at 14.99 fps for 6 s.
+TEST(StatusJson, FpsFallsToZeroOnceFramesStop) {
+  FrameTimes t;
+  const std::int64_t period = 100'000'000;  // 10 fps
+  for (int i = 0; i < 100; ++i) t.add(1'000'000'000LL + i * period);
+  const std::int64_t last = t.newest();
+  constexpr std::int64_t kWindow = 2'000'000'000;
+  EXPECT_NEAR(recent_fps(t, last + 10'000'000, kWindow), 10.0, 1e-9) << "exact while frames come";
+  EXPECT_NEAR(recent_fps(t, last + 3 * period, kWindow), 10.0, 1e-9) << "three periods late is not a stall yet";
+  const double half = recent_fps(t, last + kWindow / 2, kWindow);
+  EXPECT_GT(half, 0.0);
+  EXPECT_LT(half, 6.0) << "a second without frames halves the rate or more";
+  EXPECT_EQ(recent_fps(t, last + kWindow, kWindow), 0.0);
+  EXPECT_EQ(recent_fps(t, last + 6'000'000'000LL, kWindow), 0.0);
+  EXPECT_EQ(recent_fps(FrameTimes{}, last, kWindow), 0.0) << "no frame yet";
+
+  StatusSnapshot s = sample_snapshot();
+  const std::int64_t stopped = s.frame_times.newest();
+  EXPECT_DOUBLE_EQ(status_json(s, stopped + 6'000'000'000LL, {})["fps"].get<double>(), 0.0);
+  EXPECT_DOUBLE_EQ(status_json(s, stopped + 6'000'000'000LL, {})["last_frame_age_s"].get<double>(), 6.0);
+  EXPECT_TRUE(status_json(StatusSnapshot{}, stopped, {})["last_frame_age_s"].is_null()) << "null before any frame";
+}
+
+TEST(StatusJson, FpsIsExactWhateverTheRateAndAtStartUp) {
+  for (const double fps : {2.0, 7.5, 15.0, 30.0, 60.0}) {
+    FrameTimes t;
+    const auto period = static_cast<std::int64_t>(1e9 / fps);
+    for (int i = 0; i < 3; ++i) t.add(5'000'000'000LL + i * period);  // the first three frames
+    EXPECT_NEAR(recent_fps(t, t.newest() + period / 2, 2'000'000'000), 1e9 / static_cast<double>(period), 1e-6) << fps;
+    for (int i = 3; i < 200; ++i) t.add(5'000'000'000LL + i * period);  // the ring wrapped
+    EXPECT_NEAR(recent_fps(t, t.newest() + period / 2, 2'000'000'000), 1e9 / static_cast<double>(period), 1e-6) << fps;
+  }
+}
+
+// Issue 18, defect 5: a killed GigE camera was "running" at 15 fps for 3.6 s.
+TEST(StatusJson, ARunningSourceWithoutFramesForThreePeriodsIsStalled) {
+  StatusSnapshot s = sample_snapshot();  // 15 fps: a period of 66.7 ms
+  const std::int64_t cap = s.last_capture_mono_ns;
+  EXPECT_EQ(status_json(s, cap + 150'000'000, {})["source"]["state"], "running");
+  EXPECT_EQ(status_json(s, cap + 250'000'000, {})["source"]["state"], "stalled");
+  EXPECT_DOUBLE_EQ(status_json(s, cap + 250'000'000, {})["source"]["last_capture_age_s"].get<double>(), 0.25);
+  s.source_state = rapport::hal::SourceState::Failed;
+  EXPECT_EQ(status_json(s, cap + 250'000'000, {})["source"]["state"], "failed") << "a failure says more";
+  s.source_state = rapport::hal::SourceState::Running;
+  s.last_capture_mono_ns = 0;  // running, nothing ever delivered
+  EXPECT_EQ(status_json(s, s.start_mono_ns + 100'000'000, {})["source"]["state"], "running");
+  EXPECT_EQ(status_json(s, s.start_mono_ns + 300'000'000, {})["source"]["state"], "stalled");
+  EXPECT_TRUE(status_json(s, s.start_mono_ns + 300'000'000, {})["source"]["last_capture_age_s"].is_null());
 }
 
 TEST(StatusJson, StatusShowsTheLinkAndItsDriversCounters) {

@@ -11,41 +11,13 @@
 using namespace status_test;
 using namespace rapport::daemon;
 
-namespace {
-
-class StatusServerTest : public ::testing::Test {
- protected:
-  TempDir dir;
-  FakePipeline pipe;
-  std::string path = dir.file("status.sock");
-  std::unique_ptr<ServerThread> srv;
-
-  void start(StatusServerOptions o) {
-    srv = std::make_unique<ServerThread>(pipe, std::move(o));
-    const rapport::Status s = srv->start();
-    ASSERT_TRUE(s) << s.message();
-  }
-  void start() { start(options(path)); }
-
-  // A connected client whose VERSION greeting has been consumed.
-  std::unique_ptr<RawClient> client() {
-    auto c = std::make_unique<RawClient>(path);
-    EXPECT_TRUE(c->connected());
-    auto v = c->json();
-    EXPECT_TRUE(v && (*v)["class"] == "VERSION");
-    return c;
-  }
-};
-
-}  // namespace
-
 TEST_F(StatusServerTest, VersionOnConnectAndOnRequest) {
   start();
   RawClient c(path);
   ASSERT_TRUE(c.connected());
   auto v = c.json();
   ASSERT_TRUE(v);
-  EXPECT_EQ(v->dump(), R"({"class":"VERSION","release":"9.9.9-test","proto_major":1,"proto_minor":7})");
+  EXPECT_EQ(v->dump(), R"({"class":"VERSION","release":"9.9.9-test","proto_major":1,"proto_minor":8})");
   c.send("?VERSION;");
   auto v2 = c.json();
   ASSERT_TRUE(v2);
@@ -223,22 +195,6 @@ TEST_F(StatusServerTest, TwentyClientsAtOnce) {
   }
   cs.resize(5);
   EXPECT_TRUE(wait_for([&] { return srv->server.clients() == 5; }));
-}
-
-TEST_F(StatusServerTest, ClientsBeyondMaxAreTurnedAway) {
-  auto o = options(path);
-  o.max_clients = 2;
-  start(o);
-  auto a = client();
-  auto b = client();
-  RawClient third(path);
-  auto j = third.json();
-  ASSERT_TRUE(j);
-  EXPECT_EQ((*j)["class"], "ERROR");
-  EXPECT_FALSE(third.line(2s));
-  EXPECT_TRUE(third.eof());
-  a->send("?VERSION;");
-  EXPECT_TRUE(a->expect("VERSION"));
 }
 
 TEST_F(StatusServerTest, WatchStreamsFramesAndStops) {

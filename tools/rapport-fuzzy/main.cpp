@@ -87,6 +87,10 @@ int main(int argc, char** argv) {
     return 2;
   }
   const rf::Engine& engine = loaded.value();
+  // Valid FCL, but not a rule base rapportd would load.
+  if (const std::string why = rf::non_numeric_default(engine); !why.empty())
+    std::fprintf(stderr, "rapport-fuzzy: warning: %s: %s; rapportd refuses such a rule base\n", fcl.c_str(),
+                 why.c_str());
   rf::Workspace ws = engine.make_workspace();
   const Printer print{engine, decimals};
   const std::size_t n_in = engine.inputs().size();

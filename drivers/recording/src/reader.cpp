@@ -6,9 +6,8 @@
 #include <limits>
 #include <string_view>
 
-#include <opencv2/imgcodecs.hpp>
-
 #include "format.hpp"
+#include "png_decode.hpp"
 #include "rapport/drivers/recording.hpp"
 
 namespace rapport::drivers {
@@ -201,26 +200,9 @@ struct RecordingReader::Impl {
 
   // Decodes `file` into `scratch`; checks size and type before anything
   // reaches the caller's frame.
-  Status decode(const std::string& file, int flags, int type, cv::Mat& scratch) {
+  Status decode(const std::string& file, int type, cv::Mat& scratch) {
     if (auto s = format::read_file(file, bytes); !s) return s;
-    // imdecode leaves its destination as it was when no decoder takes the
-    // bytes or the header does not parse, so a reused buffer would still
-    // hold the previous frame and pass every check below. Starting empty
-    // costs an image allocation inside imdecode, beside the decoder's own.
-    scratch.release();
-    try {
-      cv::imdecode(bytes, flags, &scratch);
-    } catch (const cv::Exception& e) {
-      return Status::error("cannot decode '" + file + "': " + e.what());
-    }
-    if (scratch.empty()) return Status::error("cannot decode '" + file + "' as PNG");
-    if (scratch.size() != calib.image_size)
-      return Status::error("'" + file + "' is " + size_text(scratch.size()) + ", the calibration says " +
-                           size_text(calib.image_size));
-    if (scratch.type() != type)
-      return Status::error("'" + file + "' has pixel type " + std::to_string(scratch.type()) + ", expected " +
-                           std::to_string(type));
-    return Status::ok();
+    return decode_png(bytes.data(), bytes.size(), file, calib.image_size, type, scratch);
   }
 };
 
@@ -275,11 +257,10 @@ Status RecordingReader::read(std::size_t i, hal::StereoFrame& out) {
     return Status::error("frame " + std::to_string(i) + " is past the end of '" + r.dir + "' (" +
                          std::to_string(r.frames.size()) + " frames)");
   const RecordedFrame& f = r.frames[i];
-  constexpr int kColor = cv::IMREAD_COLOR | cv::IMREAD_IGNORE_ORIENTATION;
-  if (auto s = r.decode(f.left_path, kColor, CV_8UC3, r.left); !s) return s;
-  if (auto s = r.decode(f.right_path, kColor, CV_8UC3, r.right); !s) return s;
+  if (auto s = r.decode(f.left_path, CV_8UC3, r.left); !s) return s;
+  if (auto s = r.decode(f.right_path, CV_8UC3, r.right); !s) return s;
   if (!f.depth_path.empty()) {
-    if (auto s = r.decode(f.depth_path, cv::IMREAD_UNCHANGED, CV_16UC1, r.depth_mm); !s) return s;
+    if (auto s = r.decode(f.depth_path, CV_16UC1, r.depth_mm); !s) return s;
   }
   // Everything decoded: only now touch the caller's frame (create() is a
   // no-op when it is already allocated for this size).

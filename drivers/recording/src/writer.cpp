@@ -14,6 +14,7 @@
 
 #include "format.hpp"
 #include "rapport/drivers/recording.hpp"
+#include "rapport/hal/opencv_error.hpp"
 
 namespace rapport::drivers {
 
@@ -86,7 +87,7 @@ struct RecordingWriter::Impl {
     try {
       if (!cv::imencode(".png", img, png, png_params)) return Status::error("cannot encode '" + p + "' as PNG");
     } catch (const cv::Exception& e) {
-      return Status::error("cannot encode '" + p + "' as PNG: " + e.what());
+      return Status::error("cannot encode '" + p + "' as PNG: " + hal::opencv_error(e));
     }
     return format::write_file(p, png.data(), png.size());
   }

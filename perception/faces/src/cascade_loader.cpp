@@ -1,12 +1,15 @@
 // Loader for OpenCV's new-format cascade XML/YAML (what opencv_traincascade
 // writes and Debian's opencv-data ships). Start-up only: allocates freely.
 #include <algorithm>
+#include <filesystem>
 #include <string>
+#include <system_error>
 #include <vector>
 
 #include <opencv2/core.hpp>
 
 #include "cascade.hpp"
+#include "rapport/hal/opencv_error.hpp"
 
 namespace rapport::perception::faces {
 namespace {
@@ -130,12 +133,14 @@ Status parse(const cv::FileNode& root, const std::string& path, Cascade& c) {
 Status load_cascade(const std::string& path, Cascade& out) {
   Cascade c;
   c.path = path;
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec)) return fail(path, "is a directory, not a cascade file");
   try {
     cv::FileStorage fs;
     if (!fs.open(path, cv::FileStorage::READ) || !fs.isOpened()) return fail(path, "cannot open or parse");
     if (Status s = parse(fs.getFirstTopLevelNode(), path, c); !s) return s;
   } catch (const cv::Exception& e) {
-    return fail(path, std::string("malformed: ") + e.what());
+    return fail(path, std::string("malformed: ") + hal::opencv_error(e));
   }
   out = std::move(c);
   return {};

@@ -1,4 +1,5 @@
 #include "rapport/perception/learning/cnn.hpp"
+#include "rapport/hal/opencv_error.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -270,7 +271,7 @@ Result<Cnn> Cnn::parse(const std::string& text, const std::string& origin) {
       layers.push_back(std::move(l));
     }
   } catch (const cv::Exception& e) {
-    return Result<Cnn>::error(origin + ": " + e.what());
+    return Result<Cnn>::error(origin + ": " + hal::opencv_error(e));
   }
   auto n = assemble(c, h, w, std::move(layers));
   if (!n) return Result<Cnn>::error(origin + ": " + n.message());

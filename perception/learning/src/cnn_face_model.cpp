@@ -4,6 +4,7 @@
 
 #include <opencv2/core.hpp>
 
+#include "rapport/hal/opencv_error.hpp"
 #include "rapport/hal/text_file.hpp"
 
 namespace rapport::perception::learning {
@@ -52,7 +53,7 @@ Result<CnnFaceModel> CnnFaceModel::load(const ModelFileReader& read, const std::
     }
     man["command"] >> m.command_;
   } catch (const cv::Exception& e) {
-    return R::error(yml + ": " + e.what());
+    return R::error(yml + ": " + hal::opencv_error(e));
   }
   if (Status s = m.crop_.validate(); !s) return R::error(yml + ": " + s.message());
   if (!(m.angle_scale_ > 0)) return R::error(yml + ": angle_scale must be positive");

@@ -6,6 +6,7 @@
 
 #include <opencv2/core.hpp>
 
+#include "rapport/hal/opencv_error.hpp"
 #include "rapport/hal/text_file.hpp"
 
 namespace rapport::perception::learning {
@@ -119,7 +120,7 @@ Result<FaceModel> FaceModel::load(const ModelFileReader& read, const std::string
     m.manifest_.cv_yaw_mae_deg = f["cv_yaw_mae_deg"].empty() ? -1 : static_cast<double>(f["cv_yaw_mae_deg"]);
     m.manifest_.cv_pitch_mae_deg = f["cv_pitch_mae_deg"].empty() ? -1 : static_cast<double>(f["cv_pitch_mae_deg"]);
   } catch (const cv::Exception& ex) {
-    return Result<FaceModel>::error(yml + ": " + ex.what());
+    return Result<FaceModel>::error(yml + ": " + hal::opencv_error(ex));
   }
   if (Status s = m.crop_.validate(); !s) return Result<FaceModel>::error(yml + ": " + s.message());
   auto pca_text = read(kPcaFile);
@@ -203,7 +204,7 @@ Status FaceModel::save(const std::string& dir) const {
          << manifest_.cv_pitch_mae_deg;
     fs << "}";
   } catch (const cv::Exception& ex) {
-    return Status::error(yml + ": " + ex.what());
+    return Status::error(yml + ": " + hal::opencv_error(ex));
   }
   if (Status s = pca_.save(dir + "/" + kPcaFile); !s) return s;
   if (Status s = write_text(dir + "/" + kClassFile, class_text_); !s) return s;

@@ -6,6 +6,7 @@
 #include <opencv2/core.hpp>
 #include <opencv2/core/eigen.hpp>
 
+#include "rapport/hal/opencv_error.hpp"
 #include "rapport/hal/text_file.hpp"
 
 namespace rapport::perception::learning {
@@ -31,7 +32,7 @@ Status Pca::save(const std::string& path) const {
     fs << "dims" << dims() << "components" << components() << "whitened" << (whitened ? 1 : 0);
     fs << "mean" << m << "basis" << b << "eigenvalues" << e;
   } catch (const cv::Exception& ex) {
-    return Status::error(path + ": " + ex.what());
+    return Status::error(path + ": " + hal::opencv_error(ex));
   }
   return Status::ok();
 }
@@ -67,7 +68,7 @@ Result<Pca> Pca::parse(const std::string& text, const std::string& path) {
     if (!e.empty()) cv::cv2eigen(e.reshape(1, static_cast<int>(e.total())), p.eigenvalues);
     p.whitened = static_cast<int>(fs["whitened"]) != 0;
   } catch (const cv::Exception& ex) {
-    return Result<Pca>::error(path + ": " + ex.what());
+    return Result<Pca>::error(path + ": " + hal::opencv_error(ex));
   }
   if (!p.mean.allFinite() || !p.basis.allFinite()) return Result<Pca>::error(path + ": non-finite values");
   return p;

@@ -68,8 +68,12 @@ std::string render_status(const ojson& st) {
   o += fmt("rapportd up %s, source %s\n", uptime_text(num(st, "uptime_s")).c_str(), source_text(st).c_str());
   o += fmt("frames     captured %llu  processed %llu  dropped %llu  skipped %llu\n", count(fr, "captured"),
            count(fr, "processed"), count(fr, "dropped"), count(fr, "skipped"));
-  o += fmt("rate       %.2f fps  budget %.3f ms  deadline misses %llu\n", num(st, "fps"), num(st, "budget_ms"),
+  o += fmt("rate       %.2f fps  budget %.3f ms  deadline misses %llu", num(st, "fps"), num(st, "budget_ms"),
            count(st, "deadline_misses"));
+  // Only when it says something: a pipeline that stopped.
+  if (const ojson& age = field(st, "last_frame_age_s"); age.is_number() && age.get<double>() >= 1.0)
+    o += fmt("  last frame %.1f s ago", age.get<double>());
+  o += "\n";
   o += fmt("frame ms   p50 %.3f  p99 %.3f  max %.3f\n", num(fm, "p50"), num(fm, "p99"), num(fm, "max"));
   o += fmt("%-10s %9s %9s %9s %9s\n", "stage ms", "p50", "p99", "max", "overruns");
   const ojson& stages = field(st, "stages");
@@ -80,8 +84,9 @@ std::string render_status(const ojson& st) {
   }
   o += fmt("alloc/frame %.3f  tracker budget cuts %llu\n", num(st, "allocations_per_frame"),
            count(st, "tracker_budget_cuts"));
-  o += fmt("people %llu  clients %llu connected, %llu updates dropped\n", count(st, "people"), count(cl, "connected"),
-           count(cl, "dropped_updates"));
+  o += fmt("people %llu  clients %llu connected (max %llu), %llu updates dropped, %llu refused, %llu silent closed\n",
+           count(st, "people"), count(cl, "connected"), count(cl, "max"), count(cl, "dropped_updates"),
+           count(cl, "refused"), count(cl, "evicted") + count(cl, "idle_closed"));
   const ojson& det = field(st, "detection");
   if (det.is_object()) {
     const ojson& t = field(det, "totals");

@@ -77,6 +77,7 @@ struct StatusConfig {
   std::string socket;  // empty: $RUNTIME_DIRECTORY/status.sock, else /run/rapportd/status.sock
   unsigned mode = 0660;
   int max_clients = 32;
+  double idle_timeout_s = 10.0;  // a client that sends nothing is closed after it; 0: never
 };
 
 struct RecordConfig {
@@ -155,6 +156,10 @@ struct Config {
 // silently falls back to a default. Messages name file, key and reason.
 Result<Config> load_config(const std::string& path);
 Result<Config> parse_config(std::string_view toml_text, const std::string& origin);
+// A problem found after parsing ("[source.replay] dir: ..."), placed as
+// parse_config places its own: FILE:LINE:COL: at the key it names in the
+// file c came from.
+std::string locate_config_error(const Config& c, const std::string& message);
 
 // Applies `--source NAME[:ARG]`: selects that source and hands it ARG.
 Status apply_source_override(Config& config, const std::string& spec);

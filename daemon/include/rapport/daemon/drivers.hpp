@@ -86,6 +86,17 @@ class DriverTable {
     return Status::ok();
   }
 
+  // --check-config: what the chosen driver reads at start-up, read and
+  // checked: "[source.replay] dir: ...".
+  Status validate(const DriverChoice& choice) const {
+    if (Status s = check(choice); !s) return s;
+    const Entry* e = find(choice.kind);
+    if (!e->validate) return Status::ok();
+    if (Status s = e->validate(options(choice, *e)); !s)
+      return Status::error("[" + std::string(section_) + "." + choice.kind + "] " + s.message());
+    return Status::ok();
+  }
+
   // What the chosen driver reads at start-up (--check-config lists it).
   std::vector<std::string> files(const DriverChoice& choice) const {
     const Entry* e = find(choice.kind);

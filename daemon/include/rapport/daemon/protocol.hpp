@@ -24,8 +24,12 @@ namespace rapport::protocol {
 //        ?EXPLAIN
 //   1.7  STATUS.link.activity (the robot controller's activity requests),
 //        STATUS.link.latency_ms and STATUS.link.last_ack
+//   1.8  STATUS.fps over a wall-clock window, STATUS.last_frame_age_s,
+//        source.state "stalled" and source.last_capture_age_s; the slot
+//        counters in STATUS.clients (max, refused, evicted, idle_closed,
+//        no_descriptor)
 inline constexpr int kProtoMajor = 1;
-inline constexpr int kProtoMinor = 7;
+inline constexpr int kProtoMinor = 8;
 
 // The "class" of every object the daemon sends. A request "?NAME;" (or
 // "?NAME=JSON;") is answered by the object of class NAME; FRAME and ERROR

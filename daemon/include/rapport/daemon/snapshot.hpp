@@ -56,6 +56,32 @@ struct LinkReport {
   std::array<hal::LinkCounter, hal::kMaxLinkCounters> driver{};
 };
 
+// When the pipeline finished its recent frames (CLOCK_MONOTONIC), so the
+// status thread computes the frame rate over a wall-clock window at the time
+// it is asked: frames that stop show as a rate that falls, not a frozen one.
+inline constexpr std::size_t kFrameTimes = 64;
+
+struct FrameTimes {
+  std::array<std::int64_t, kFrameTimes> ns{};
+  std::uint64_t count = 0;  // frames ever added; the newest is ns[(count - 1) % kFrameTimes]
+
+  void add(std::int64_t t) noexcept {
+    ns[count % kFrameTimes] = t;
+    ++count;
+  }
+  std::int64_t newest() const noexcept { return count ? ns[(count - 1) % kFrameTimes] : 0; }
+};
+
+// Frames per second over the `window_ns` before `now_ns`. While frames keep
+// coming (none missing for 3 of their own periods) it is exact, frames over
+// the time between the first and last in the window; once they stop it is the
+// count left in the window over the window, which reaches 0 one window later.
+double recent_fps(const FrameTimes& t, std::int64_t now_ns, std::int64_t window_ns) noexcept;
+
+// A running source that delivered nothing for this many frame periods is
+// reported `stalled`.
+inline constexpr double kStalledPeriods = 3.0;
+
 struct StatusSnapshot {
   std::uint64_t sequence = 0;        // last processed frame's sequence number
   std::int64_t start_mono_ns = 0;    // daemon start, CLOCK_MONOTONIC
@@ -65,10 +91,11 @@ struct StatusSnapshot {
   char source_error[160] = {};  // empty unless the source failed
   std::uint64_t captured = 0;
   std::uint64_t processed = 0;
-  std::uint64_t dropped = 0;  // camera found no free buffer
-  std::uint64_t skipped = 0;  // pipeline passed over an older frame
-  float fps = 0.f;            // processed frames per second, recent
-  float budget_ms = 0.f;      // the frame budget, 1/fps
+  std::uint64_t dropped = 0;              // camera found no free buffer
+  std::uint64_t skipped = 0;              // pipeline passed over an older frame
+  FrameTimes frame_times{};               // processed frames, for STATUS.fps and last_frame_age_s
+  std::int64_t last_capture_mono_ns = 0;  // the camera's newest frame (0: none yet)
+  float budget_ms = 0.f;                  // the frame budget, 1/fps
   StageStats frame{};
   std::array<StageStats, kStageCount> stages{};  // by realtime::Stage
   std::uint64_t deadline_misses = 0;

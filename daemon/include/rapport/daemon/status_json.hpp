@@ -19,7 +19,12 @@ namespace rapport::daemon {
 // Counters only the status server knows; they go into STATUS.clients.
 struct ClientCounters {
   int connected = 0;
+  int max = 0;  // max_clients as in force (0: not known)
   std::uint64_t dropped_updates = 0;
+  std::uint64_t refused = 0;        // told every slot is busy
+  std::uint64_t evicted = 0;        // silent clients replaced by a newcomer
+  std::uint64_t idle_closed = 0;    // silent clients closed after idle_timeout_s
+  std::uint64_t no_descriptor = 0;  // refused for want of a file descriptor
 };
 
 // "2026-12-12T20:24:29.123Z" (millisecond precision, like gpsd's "time").

@@ -31,10 +31,19 @@ class ActivityPort {
   virtual bool send_summary(const hal::ActivitySummary& summary) noexcept = 0;
 };
 
+// Slots beyond max_clients for the daemon's own user and root (rapportctl,
+// an operator), taken only when every regular slot is busy.
+inline constexpr int kReservedSlots = 2;
+
 struct StatusServerOptions {
-  std::string socket_path;                       // e.g. /run/rapportd/status.sock
-  unsigned mode = 0660;                          // of the socket file we create
-  int max_clients = 32;                          // more are told ERROR and closed
+  std::string socket_path;  // e.g. /run/rapportd/status.sock
+  unsigned mode = 0660;     // of the socket file we create
+  // Slots for clients; when all are taken a newcomer replaces the oldest
+  // client that sent nothing, else the daemon's user (and root) gets one of
+  // kReservedSlots more, else it is told ERROR and closed. Lowered by open()
+  // to what RLIMIT_NOFILE allows.
+  int max_clients = 32;
+  double idle_timeout_s = 10.0;                  // a client that sends nothing is closed after it; 0: never
   std::size_t client_buffer_bytes = 256 * 1024;  // per-client output bound (min 8 KiB)
   std::string release = "0.1.0";                 // VERSION.release
   bool socket_activation = true;                 // adopt a socket passed by systemd
@@ -42,6 +51,7 @@ struct StatusServerOptions {
   // Where ?ACTIVITY's starts and summaries go (the daemon's log), one line
   // per call; unset, nowhere.
   std::function<void(const std::string&)> log_notice;
+  std::function<void(const std::string&)> log_warning;  // max_clients lowered to fit RLIMIT_NOFILE
   // ?EXPLAIN's rule bases (the daemon's [detection] fuzzy_dir; "" built in),
   // loaded by open().
   std::string fuzzy_dir;
@@ -49,6 +59,11 @@ struct StatusServerOptions {
   // Must outlive run().
   ActivityPort* activity_port = nullptr;
 };
+
+// What open() would find wrong with binding `path`, short of binding it (for
+// --check-config): too long for a Unix socket, a parent that is a file, a
+// file of another kind at the path.
+Status check_socket_path(const std::string& path);
 
 class StatusServer {
  public:

@@ -13,6 +13,7 @@ extern "C" {
 }
 
 #include "rapport/drivers/camera/aravis/stereo_unpack.hpp"
+#include "rapport/hal/opencv_error.hpp"
 
 namespace rapport::drivers {
 
@@ -303,7 +304,7 @@ hal::GrabStatus AravisSource::grab(hal::StereoFrame& out) noexcept {
     unpack_stereo(data, opts_.frame_size, opts_.layout, a.code, out.left, out.right);
   } catch (const cv::Exception& e) {
     arv_stream_push_buffer(a.stream, b);
-    return fail(std::string("aravis: conversion failed: ") + e.what());
+    return fail(std::string("aravis: conversion failed: ") + hal::opencv_error(e));
   }
   std::uint64_t missed = 0;
   out.sequence = a.ids.next(arv_buffer_get_frame_id(b), missed);

@@ -12,6 +12,13 @@ Status AravisDriver::apply_arg(Options& o, const std::string& arg) {
   return Status::ok();
 }
 
+Status AravisDriver::validate(const Options& o) {
+  if (o.calibration_path.empty()) return Status::ok();
+  auto c = hal::StereoCalibration::read_yaml(o.calibration_path);
+  if (!c) return Status::error("calibration: " + c.message());
+  return Status::ok();
+}
+
 Result<std::unique_ptr<hal::FrameSource>> AravisDriver::create(const Options& o, const hal::DriverContext& context) {
   Options with_rate = o;
   with_rate.fps = context.fps;

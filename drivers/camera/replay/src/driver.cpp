@@ -20,6 +20,12 @@ Status ReplayDriver::check(const Options& o) {
   return Status::ok();
 }
 
+Status ReplayDriver::validate(const Options& o) {
+  auto r = RecordingReader::open(o.dir);
+  if (!r) return Status::error("dir: " + r.message());
+  return Status::ok();
+}
+
 Result<std::unique_ptr<hal::FrameSource>> ReplayDriver::create(const Options& o, const hal::DriverContext&) {
   return std::unique_ptr<hal::FrameSource>(std::make_unique<ReplaySource>(o));
 }

@@ -39,6 +39,10 @@ struct DriverEntry {
   Status (*check)(const std::any& options);
   // The files the device reads at start-up, for --check-config; null: none.
   std::vector<std::string> (*files)(const std::any& options);
+  // --check-config: reads and checks those files as opening the device
+  // would (a recording's manifest, a calibration), touching no device;
+  // null: nothing to check beyond `check`.
+  Status (*validate)(const std::any& options);
   // A device not yet opened; for a link, null means "no link" (kind "none").
   Result<std::unique_ptr<Device>> (*create)(const std::any& options, const DriverContext& context);
 };
@@ -57,6 +61,7 @@ using LinkEntry = DriverEntry<RobotLink>;
 //   static void run_fast(Options&);
 //   static Status check(const Options&);
 //   static std::vector<std::string> files(const Options&);
+//   static Status validate(const Options&);
 template <typename D>
 constexpr DriverEntry<typename D::Device> driver_entry() {
   using O = typename D::Options;
@@ -74,6 +79,8 @@ constexpr DriverEntry<typename D::Device> driver_entry() {
   };
   if constexpr (requires(const O& o) { D::files(o); })
     e.files = [](const std::any& o) { return D::files(std::any_cast<const O&>(o)); };
+  if constexpr (requires(const O& o) { D::validate(o); })
+    e.validate = [](const std::any& o) { return D::validate(std::any_cast<const O&>(o)); };
   e.create = [](const std::any& o, const DriverContext& c) { return D::create(std::any_cast<const O&>(o), c); };
   return e;
 }

@@ -23,8 +23,12 @@ Result<Engine> parse_fcl(std::string_view text, std::string_view source_name = "
 Result<Engine> load_fcl(const std::string& path, const FclOptions& options = {});
 
 // Rule base `name` ("FST1"): dir/NAME.fcl, or with an empty `dir` the
-// built-in copy of config/fuzzy/NAME.fcl. Start-up only.
+// built-in copy of config/fuzzy/NAME.fcl. Start-up only. Unlike any FCL
+// file, a rule base rapport runs must give every output a numeric DEFAULT:
+// with NAN or NC, a frame where no rule fires would publish NaN.
 Result<Engine> load_rule_base(const std::string& dir, std::string_view name, const FclOptions& options = {});
+// "" when every output has a numeric DEFAULT, else what load_rule_base says.
+std::string non_numeric_default(const Engine& engine);
 // Where load_rule_base reads it from, for messages and --check-config.
 std::string rule_base_origin(const std::string& dir, std::string_view name);
 

@@ -23,6 +23,7 @@ struct ReplayDriver {
   static void run_fast(Options& o) { o.pace = ReplayOptions::Pace::Fast; }
   static Status check(const Options& o);  // a directory is required
   static std::vector<std::string> files(const Options& o) { return {o.dir}; }
+  static Status validate(const Options& o);  // the recording's manifest and index read
   static Result<std::unique_ptr<hal::FrameSource>> create(const Options& o, const hal::DriverContext&);
 };
 
