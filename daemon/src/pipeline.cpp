@@ -492,6 +492,7 @@ void Pipeline::read_snapshot(StatusSnapshot& out) {
   out.dropped = c.dropped;
   out.skipped = c.skipped;
   out.processed = m.processed.load(std::memory_order_relaxed);
+  out.source_counter_count = static_cast<std::uint32_t>(m.source->report_counters(out.source_counters));
 }
 bool Pipeline::pop_report(FrameReport& out) { return impl_->reports.try_pop(out); }
 

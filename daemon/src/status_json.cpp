@@ -29,6 +29,15 @@ double ms(float v) { return rounded(v, 1000.0); }
 // enough for a steady figure at a few frames per second.
 constexpr std::int64_t kFpsWindowNs = 2'000'000'000;
 
+// A driver's own counters by name (the first `count` of `all`).
+template <std::size_t N>
+ojson counters_json(const std::array<hal::Counter, N>& all, std::size_t count) {
+  ojson j = ojson::object();
+  for (std::size_t i = 0; i < std::min(count, N); ++i)
+    if (all[i].name && *all[i].name) j[all[i].name] = all[i].value;
+  return j;
+}
+
 // Seconds since a CLOCK_MONOTONIC time, to the millisecond; null for "never".
 ojson age_s(std::int64_t then_ns, std::int64_t now_ns) {
   if (then_ns <= 0) return nullptr;
@@ -205,10 +214,7 @@ ojson link_json(const LinkReport& l, std::int64_t now_mono_ns) {
                {"max", ns_to_ms(l.latency_max_ns)},
                {"samples", l.latency_samples}}},
              {"last_ack", last_ack_json(l, now_mono_ns)}};
-  ojson driver = ojson::object();
-  for (std::size_t i = 0; i < std::min<std::size_t>(l.driver_count, l.driver.size()); ++i)
-    if (l.driver[i].name && *l.driver[i].name) driver[l.driver[i].name] = l.driver[i].value;
-  j["counters"] = std::move(driver);
+  j["counters"] = counters_json(l.driver, l.driver_count);
   return j;
 }
 
@@ -252,6 +258,7 @@ ojson status_json(const StatusSnapshot& s, std::int64_t now_mono_ns, const Clien
                        static_cast<double>(now_mono_ns - quiet_since) > kStalledPeriods * period_ns;
   src["state"] = stalled ? "stalled" : hal::to_string(s.source_state);
   src["last_capture_age_s"] = age_s(s.last_capture_mono_ns, now_mono_ns);
+  src["counters"] = counters_json(s.source_counters, s.source_counter_count);
   if (const auto err = bounded(s.source_error); !err.empty()) src["error"] = err;
   j["source"] = std::move(src);
 

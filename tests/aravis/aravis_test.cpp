@@ -1,9 +1,12 @@
 // AravisSource against arv-fake-gv-camera-0.8 on 127.0.0.1. The fake camera
 // fills Mono8 images with the ramp ((x + y + block_id) % 255), which lets
 // the tests check exactly how the stereo image was split.
+#include <array>
 #include <chrono>
 #include <cstdlib>
 #include <filesystem>
+#include <iostream>
+#include <string_view>
 #include <thread>
 #include <vector>
 
@@ -203,6 +206,65 @@ TEST_F(FakeCameraTest, CameraGoneMeansErrorAndFailed) {
   EXPECT_EQ(src.state(), SourceState::Failed);
   EXPECT_NE(src.last_error().find("lost control"), std::string::npos) << src.last_error();
   EXPECT_EQ(src.grab(out), GrabStatus::Error);
+}
+
+std::uint64_t counter(const AravisSource& src, std::string_view name) {
+  std::array<hal::Counter, hal::kMaxSourceCounters> all{};
+  const std::size_t n = src.report_counters(all);
+  for (std::size_t i = 0; i < n; ++i)
+    if (name == all[i].name) return all[i].value;
+  ADD_FAILURE() << "no counter " << name;
+  return 0;
+}
+
+// Issue 16: Aravis' statistics and the stream thread's scheduling reach
+// STATUS through the source's counters.
+TEST_F(FakeCameraTest, CountersShowTheStreamStatisticsAndItsThread) {
+  AravisSource src(fake_options());
+  ASSERT_TRUE(src.open());
+  ASSERT_TRUE(src.start());
+  hal::StereoFrame out;
+  for (int i = 0; i < 10; ++i) ASSERT_EQ(grab_within(src, out), GrabStatus::Ok) << src.last_error();
+  EXPECT_GE(counter(src, "completed_buffers"), 9u);
+  EXPECT_EQ(counter(src, "failures"), 0u);
+  EXPECT_EQ(counter(src, "missing_packets"), 0u) << "loopback loses nothing";
+  (void)counter(src, "resent_packets");
+  (void)counter(src, "missed_frames");
+  // The stream thread started and asked for SCHED_FIFO: granted or refused.
+  EXPECT_EQ(counter(src, "stream_realtime") + counter(src, "stream_realtime_refused"), 1u);
+}
+
+// Issue 16: a GigE camera that went away comes back to frames within 2 s of
+// its return, reopened as the daemon's camera thread does: [source] retry_s
+// (0.5 s by default) after each failed attempt, then open, start, grab.
+TEST_F(FakeCameraTest, FramesFlowAgainWithinTwoSecondsOfTheCamerasReturn) {
+  AravisSource src(fake_options());
+  ASSERT_TRUE(src.open());
+  ASSERT_TRUE(src.start());
+  hal::StereoFrame out;
+  ASSERT_EQ(grab_within(src, out), GrabStatus::Ok) << src.last_error();
+  const std::uint64_t before = out.sequence;
+  camera_.stop();
+  const auto deadline = Clock::now() + std::chrono::seconds(30);
+  GrabStatus g = GrabStatus::Timeout;
+  while (Clock::now() < deadline && (g = src.grab(out)) != GrabStatus::Error) {
+  }
+  ASSERT_EQ(g, GrabStatus::Error) << "control-lost never came";
+  src.stop();
+  EXPECT_FALSE(src.open()) << "reopened with the camera away";
+  ASSERT_EQ(camera_.start(), "");
+  const auto back = Clock::now();
+  bool flowing = false;
+  while (!flowing && Clock::now() - back < std::chrono::seconds(10)) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(500));  // retry_s
+    src.stop();
+    flowing = src.open() && src.start() && grab_within(src, out, 0.5) == GrabStatus::Ok;
+  }
+  const double recovery = std::chrono::duration<double>(Clock::now() - back).count();
+  ASSERT_TRUE(flowing) << src.last_error();
+  std::cout << "aravis: frames again " << recovery << " s after the camera came back\n";
+  EXPECT_LE(recovery, 2.0);
+  EXPECT_GT(out.sequence, before) << "sequence numbers keep increasing across the reopen";
 }
 
 TEST_F(FakeCameraTest, GrabBeforeStartIsAnError) {

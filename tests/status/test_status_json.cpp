@@ -32,6 +32,9 @@ StatusSnapshot sample_snapshot() {
   // 15 fps until 11.45 s (STATUS is asked at 11.5 s).
   for (int i = 0; i < 40; ++i) s.frame_times.add(11'450'000'000LL - (39 - i) * 66'666'667LL);
   s.last_capture_mono_ns = 11'460'000'000LL;
+  s.source_counters[0] = {"resent_packets", 12};
+  s.source_counters[1] = {"missing_packets", 3};
+  s.source_counter_count = 2;
   s.budget_ms = 66.6667f;
   s.frame = {8.1f, 12.3f, 15.0f, 0};
   for (std::size_t i = 0; i < kStageCount; ++i)
@@ -101,6 +104,7 @@ TEST(StatusJson, StatusHasEveryKeyInOrder) {
   EXPECT_DOUBLE_EQ(j["fps"].get<double>(), 15.0);
   EXPECT_DOUBLE_EQ(j["last_frame_age_s"].get<double>(), 0.05);
   EXPECT_DOUBLE_EQ(j["source"]["last_capture_age_s"].get<double>(), 0.04);
+  EXPECT_EQ(j["source"]["counters"], ojson({{"resent_packets", 12}, {"missing_packets", 3}}));
   EXPECT_DOUBLE_EQ(j["budget_ms"].get<double>(), 66.667);
   EXPECT_EQ(keys(j["frame_ms"]), (std::vector<std::string>{"p50", "p99", "max"}));
   EXPECT_DOUBLE_EQ(j["frame_ms"]["p99"].get<double>(), 12.3);

@@ -17,6 +17,6 @@ target_include_directories(rapport_aravis PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/inc
 target_include_directories(rapport_aravis SYSTEM PRIVATE ${RAPPORT_ARAVIS_INCLUDE_DIR})
 target_link_libraries(rapport_aravis
   PUBLIC rapport_hal
-  PRIVATE ${RAPPORT_ARAVIS_LIBRARY} PkgConfig::RAPPORT_ARAVIS_GLIB opencv_imgproc)
+  PRIVATE ${RAPPORT_ARAVIS_LIBRARY} PkgConfig::RAPPORT_ARAVIS_GLIB opencv_imgproc rapport_realtime)
 rapport_target_warnings(rapport_aravis)
 rapport_register_driver(rapport_aravis)

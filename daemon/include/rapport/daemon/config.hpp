@@ -47,7 +47,7 @@ struct DriverChoice {
 // [source] and its [source.NAME] tables.
 struct SourceConfig : DriverChoice {
   SourceConfig();        // kind "synthetic", every source at its defaults
-  double retry_s = 2.0;  // reopen a failed source after this long (0 = never)
+  double retry_s = 0.5;  // reopen a failed source after this long (0 = never)
 };
 
 // [link] and its [link.NAME] tables: the robot controller's link.

@@ -25,7 +25,8 @@ namespace rapport::protocol {
 //   1.7  STATUS.link.activity (the robot controller's activity requests),
 //        STATUS.link.latency_ms and STATUS.link.last_ack
 //   1.8  STATUS.fps over a wall-clock window, STATUS.last_frame_age_s,
-//        source.state "stalled" and source.last_capture_age_s; the slot
+//        source.state "stalled", source.last_capture_age_s and
+//        source.counters (the driver's own); the slot
 //        counters in STATUS.clients (max, refused, evicted, idle_closed,
 //        no_descriptor)
 inline constexpr int kProtoMajor = 1;

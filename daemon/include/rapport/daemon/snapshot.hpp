@@ -91,11 +91,13 @@ struct StatusSnapshot {
   char source_error[160] = {};  // empty unless the source failed
   std::uint64_t captured = 0;
   std::uint64_t processed = 0;
-  std::uint64_t dropped = 0;              // camera found no free buffer
-  std::uint64_t skipped = 0;              // pipeline passed over an older frame
-  FrameTimes frame_times{};               // processed frames, for STATUS.fps and last_frame_age_s
-  std::int64_t last_capture_mono_ns = 0;  // the camera's newest frame (0: none yet)
-  float budget_ms = 0.f;                  // the frame budget, 1/fps
+  std::uint64_t dropped = 0;               // camera found no free buffer
+  std::uint64_t skipped = 0;               // pipeline passed over an older frame
+  FrameTimes frame_times{};                // processed frames, for STATUS.fps and last_frame_age_s
+  std::int64_t last_capture_mono_ns = 0;   // the camera's newest frame (0: none yet)
+  std::uint32_t source_counter_count = 0;  // the source driver's own counters
+  std::array<hal::Counter, hal::kMaxSourceCounters> source_counters{};
+  float budget_ms = 0.f;  // the frame budget, 1/fps
   StageStats frame{};
   std::array<StageStats, kStageCount> stages{};  // by realtime::Stage
   std::uint64_t deadline_misses = 0;

@@ -14,6 +14,7 @@ extern "C" {
 
 #include "rapport/drivers/camera/aravis/stereo_unpack.hpp"
 #include "rapport/hal/opencv_error.hpp"
+#include "rapport/realtime/rt_setup.hpp"
 
 namespace rapport::drivers {
 
@@ -72,10 +73,41 @@ struct AravisSource::Impl {
   bool acquiring = false;
   std::atomic<bool> control_lost{false};
   FrameIdUnwrapper ids;
+  int stream_priority = 0;
+  // Aravis' statistics as of the last grab() (the camera thread reads them,
+  // STATUS from another thread reads these); relaxed: counters only.
+  std::atomic<std::uint64_t> completed{0}, failures{0}, underruns{0}, resent{0}, missing{0};
+  std::atomic<int> stream_rt{0};
 
   // Emitted from Aravis' heartbeat thread.
   static void on_control_lost(ArvDevice* /*device*/, gpointer self) {
     static_cast<Impl*>(self)->control_lost.store(true, std::memory_order_release);
+  }
+
+  // Called on Aravis' stream thread; INIT once when it starts.
+  static void on_stream_event(void* self, ArvStreamCallbackType type, ArvBuffer* /*buffer*/) {
+    if (type != ARV_STREAM_CALLBACK_TYPE_INIT) return;
+    Impl& a = *static_cast<Impl*>(self);
+    (void)realtime::set_thread_name("rapport-gvsp");
+    if (a.stream_priority <= 0) return;
+    realtime::ThreadRtConfig c;
+    c.enable_fifo = true;
+    c.priority = a.stream_priority;
+    a.stream_rt.store(realtime::apply_thread_rt(c) ? 1 : -1, std::memory_order_relaxed);
+  }
+
+  void read_statistics() noexcept {
+    guint64 n_completed = 0, n_failures = 0, n_underruns = 0;
+    arv_stream_get_statistics(stream, &n_completed, &n_failures, &n_underruns);
+    completed.store(n_completed, std::memory_order_relaxed);
+    failures.store(n_failures, std::memory_order_relaxed);
+    underruns.store(n_underruns, std::memory_order_relaxed);
+    if (ARV_IS_GV_STREAM(stream)) {
+      guint64 n_resent = 0, n_missing = 0;
+      arv_gv_stream_get_statistics(ARV_GV_STREAM(stream), &n_resent, &n_missing);
+      resent.store(n_resent, std::memory_order_relaxed);
+      missing.store(n_missing, std::memory_order_relaxed);
+    }
   }
 };
 
@@ -222,7 +254,9 @@ Status AravisSource::open() {
     return failed("aravis: " + who + " payload " + std::to_string(payload) + " bytes is smaller than a " +
                   size_text(region_.width, region_.height) + " " + opts_.pixel_format + " image");
 
-  a.stream = arv_camera_create_stream(a.camera, nullptr, nullptr, &err);
+  a.stream_priority = opts_.stream_priority;
+  a.stream_rt.store(0, std::memory_order_relaxed);
+  a.stream = arv_camera_create_stream(a.camera, &Impl::on_stream_event, &a, &err);
   if (a.stream == nullptr) return failed(take_error(err, "aravis: " + who + ": cannot create the stream"));
   for (int i = 0; i < opts_.buffer_count; ++i) arv_stream_push_buffer(a.stream, arv_buffer_new(payload, nullptr));
 
@@ -286,6 +320,7 @@ hal::GrabStatus AravisSource::grab(hal::StereoFrame& out) noexcept {
     return hal::GrabStatus::Timeout;
   }
   // From here on the buffer goes back to the stream on every path.
+  a.read_statistics();
   if (arv_buffer_get_status(b) != ARV_BUFFER_STATUS_SUCCESS) {
     incomplete_.fetch_add(1, std::memory_order_relaxed);
     arv_stream_push_buffer(a.stream, b);
@@ -321,6 +356,21 @@ hal::GrabStatus AravisSource::grab(hal::StereoFrame& out) noexcept {
   out.truth.valid = false;
   out.truth.count = 0;
   return hal::GrabStatus::Ok;
+}
+
+std::size_t AravisSource::report_counters(std::span<hal::Counter> out) const noexcept {
+  const Impl& a = *impl_;
+  const auto r = [](const std::atomic<std::uint64_t>& v) { return v.load(std::memory_order_relaxed); };
+  const int rt = a.stream_rt.load(std::memory_order_relaxed);
+  return hal::put_counters(out, {{"missed_frames", r(missed_)},
+                                 {"incomplete_buffers", r(incomplete_)},
+                                 {"completed_buffers", r(a.completed)},
+                                 {"failures", r(a.failures)},
+                                 {"underruns", r(a.underruns)},
+                                 {"resent_packets", r(a.resent)},
+                                 {"missing_packets", r(a.missing)},
+                                 {"stream_realtime", rt > 0 ? 1u : 0u},
+                                 {"stream_realtime_refused", rt < 0 ? 1u : 0u}});
 }
 
 }  // namespace rapport::drivers

@@ -5,6 +5,7 @@ namespace rapport::drivers {
 void AravisDriver::parse(hal::OptionReader& t, Options& o) {
   t.get("camera", o.camera);
   t.get("calibration", o.calibration_path);
+  t.get_in("stream_priority", o.stream_priority, 0, 99);
 }
 
 Status AravisDriver::apply_arg(Options& o, const std::string& arg) {

@@ -1,15 +1,20 @@
 // Where stereo frames come from: cameras, recordings, the synthetic world.
 #pragma once
 
+#include <cstddef>
 #include <cstdint>
+#include <span>
 #include <string>
 #include <string_view>
 
 #include "rapport/hal/calibration.hpp"
+#include "rapport/hal/counter.hpp"
 #include "rapport/hal/status.hpp"
 #include "rapport/hal/stereo_frame.hpp"
 
 namespace rapport::hal {
+
+inline constexpr std::size_t kMaxSourceCounters = 16;
 
 enum class SourceState : std::uint8_t { Closed, Open, Running, Stopped, EndOfStream, Failed };
 const char* to_string(SourceState s) noexcept;
@@ -56,6 +61,14 @@ class FrameSource {
 
   // Why the source failed (not real-time; may allocate).
   virtual std::string last_error() const = 0;
+
+  // Any thread, any time (STATUS asks from the status thread): the driver's
+  // own counters into `out` (packets resent, buffers incomplete, ...),
+  // returning how many it wrote. Must not allocate or lock.
+  virtual std::size_t report_counters(std::span<Counter> out) const noexcept {
+    (void)out;
+    return 0;
+  }
 };
 
 }  // namespace rapport::hal

@@ -9,6 +9,7 @@
 #include <string>
 #include <string_view>
 
+#include "rapport/hal/counter.hpp"
 #include "rapport/hal/person.hpp"
 #include "rapport/hal/status.hpp"
 
@@ -72,20 +73,9 @@ struct LinkAck {
 const char* to_string(RequestResult r) noexcept;
 const char* to_string(LinkAck::Request r) noexcept;
 
-// One of a driver's own counters, for STATUS: frames sent, errors by kind.
-// `name` is a string literal (it outlives every snapshot that copies it).
-struct LinkCounter {
-  const char* name = "";
-  std::uint64_t value = 0;
-};
+// A link driver's own counters (frames sent, errors by kind) in STATUS.
+using LinkCounter = Counter;
 inline constexpr std::size_t kMaxLinkCounters = 24;
-
-// Copies as many of `all` as fit into `out`; returns how many.
-inline std::size_t put_counters(std::span<LinkCounter> out, std::initializer_list<LinkCounter> all) noexcept {
-  const std::size_t n = std::min(out.size(), all.size());
-  std::copy_n(all.begin(), n, out.begin());
-  return n;
-}
 
 // Life cycle: open() -> publish()* -> close(), all on the daemon's link
 // thread, never the pipeline's: a slow or blocked link costs frames of the

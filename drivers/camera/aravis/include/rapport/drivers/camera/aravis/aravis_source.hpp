@@ -44,7 +44,12 @@ struct AravisOptions {
   // OpenCV FileStorage YAML (hal::StereoCalibration); its image size must be
   // frame_size. Empty: an ideal calibration (bring-up only).
   std::string calibration_path;
-  int buffer_count = 8;       // preallocated stream buffers
+  int buffer_count = 8;  // preallocated stream buffers
+  // SCHED_FIFO priority of Aravis' stream thread (the one reassembling GVSP
+  // packets), where the process may; 0 leaves it a normal thread. Refused
+  // (no CAP_SYS_NICE or RLIMIT_RTPRIO), it runs as a normal thread and the
+  // `stream_realtime_refused` counter says so.
+  int stream_priority = 20;
   int grab_timeout_ms = 100;  // longest a grab() waits before returning Timeout
   std::uint32_t source_id = 0;
 };
@@ -78,6 +83,11 @@ class AravisSource final : public hal::FrameSource {
   // and we never received.
   std::uint64_t missed_frames() const noexcept { return missed_.load(std::memory_order_relaxed); }
   std::uint64_t incomplete_buffers() const noexcept { return incomplete_.load(std::memory_order_relaxed); }
+  // missed_frames, incomplete_buffers, Aravis' stream statistics (completed,
+  // failures, underruns; for GigE resent_packets and missing_packets),
+  // stream_realtime (1: the stream thread runs SCHED_FIFO) and
+  // stream_realtime_refused (1: asked for, not permitted).
+  std::size_t report_counters(std::span<hal::Counter> out) const noexcept override;
   cv::Size sensor_region() const noexcept { return region_; }
   const std::string& device_id() const noexcept { return device_id_; }
 

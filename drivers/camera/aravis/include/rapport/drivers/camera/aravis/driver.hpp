@@ -16,7 +16,8 @@ struct AravisDriver {
   using Options = AravisOptions;
   static constexpr std::string_view kName = "aravis";
 
-  // camera, calibration (the rest of AravisOptions keeps its defaults).
+  // camera, calibration, stream_priority (the rest of AravisOptions keeps
+  // its defaults).
   static void parse(hal::OptionReader& table, Options& o);
   // `--source aravis[:CAMERA]`; no CAMERA takes the first camera found.
   static Status apply_arg(Options& o, const std::string& arg);
