@@ -1,6 +1,8 @@
 // SvmModel against libsvm itself: models trained and saved by libsvm, read
 // by rapport's evaluator, on vectors neither saw: every decision value,
 // probability and label agrees to 1e-9 (the issue asks 1e-6), and a prediction allocates nothing.
+#include <unistd.h>
+
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -77,7 +79,9 @@ void train(const Data& d, svm_parameter p, Trained& t) {
   ASSERT_EQ(svm_check_parameter(&prob, &p), nullptr);
   std::srand(1);
   t.trained = svm_train(&prob, &p);
-  const std::string path = ::testing::TempDir() + "/parity.model";
+  // One file per test process: CTest runs the parameterised cases side by
+  // side, and a model file another case is rewriting crashes libsvm's reader.
+  const std::string path = ::testing::TempDir() + "/parity-" + std::to_string(::getpid()) + ".model";
   ASSERT_EQ(svm_save_model(path.c_str(), t.trained), 0);
   // Both sides read the same file: its values are rounded to what it prints.
   t.model = svm_load_model(path.c_str());
