@@ -50,6 +50,7 @@ std::string read_detection(const toml::table& root, const std::string& origin, C
     s.get("depth_gate", p.faces.depth_gate);
     s.get_in("width_tolerance", p.faces.width_tolerance, 0.0, 0.99);
     s.get_in("max_windows", p.faces.max_windows, 0, 10000000);
+    s.get_in("background_face_windows", p.background_face_windows, 0, 10000000);
     s.get("upscale_small_faces", p.faces.upscale_small_faces);
     s.get_in("camera_height_m", p.faces.camera_height_m, 0.0, 10.0);
     s.get_in("face_height_min_m", p.faces.face_height_min_m, 0.0, 5.0);

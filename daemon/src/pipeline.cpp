@@ -54,6 +54,8 @@ void report_detection(const perception::FrameResult& r, const perception::People
   const perception::DetectionFrame& d = r.detection;
   out.background_ready = d.background_ready;
   out.accepted = d.accepted;
+  out.background_faces = d.background_faces;
+  out.unlearnt = d.unlearnt;
   const std::size_t n = std::min<std::size_t>(d.faces.size(), out.faces.size());
   std::copy_n(d.faces.begin(), n, out.faces.begin());
   out.faces_count = static_cast<std::int32_t>(n);

@@ -341,6 +341,7 @@ ojson totals_json(const perception::FrameTotals& t) {
   j["faces"] = t.faces;
   for (std::size_t i = 0; i < perception::kFaceOutcomeNames.size(); ++i)
     j[perception::kFaceOutcomeNames[i]] = t.outcomes[i];
+  j["unlearnt"] = t.unlearnt;
   j["errors"] = t.errors;
   return j;
 }
@@ -366,14 +367,14 @@ ojson detections_json(const StatusSnapshot& s) {
   j["enabled"] = s.detection_enabled;
   j["background_ready"] = d.background_ready;
   const perception::DetectionTimings& t = d.timings;
-  j["timings_ms"] = {{"convert", ms(t.convert_ms)},
-                     {"stereo", ms(t.stereo_ms)},
-                     {"background", ms(t.background_ms)},
-                     {"faces", ms(t.faces_ms)},
-                     {"tests", ms(t.tests_ms)}};
+  j["timings_ms"] = {{"convert", ms(t.convert_ms)},       {"stereo", ms(t.stereo_ms)},
+                     {"background", ms(t.background_ms)}, {"background_faces", ms(t.background_faces_ms)},
+                     {"faces", ms(t.faces_ms)},           {"tests", ms(t.tests_ms)}};
   j["stereo_density"] = rounded(d.stereo_density, 1000.0);
   j["foreground_fraction"] = rounded(d.foreground_fraction, 1000.0);
   j["accepted"] = d.accepted;
+  j["background_faces"] = d.background_faces;
+  j["unlearnt"] = d.unlearnt;
   ojson faces = ojson::array();
   for (int i = 0; i < face_count(d); ++i) faces.push_back(face_json(d.faces[static_cast<std::size_t>(i)]));
   j["faces"] = std::move(faces);

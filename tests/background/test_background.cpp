@@ -42,6 +42,18 @@ cv::Mat plane(cv::Size size, float z) { return cv::Mat(size, CV_32FC1, cv::Scala
 
 int count_fg(const cv::Mat& fg, cv::Rect r) { return cv::countNonZero(fg(r)); }
 
+// The plane at 3 m with kSquare at z; the scene with kSquare painted.
+cv::Mat square_at(float z) {
+  cv::Mat d = plane(kSize, 3.f);
+  d(kSquare).setTo(z);
+  return d;
+}
+cv::Mat painted(const cv::Mat& scene, cv::Scalar colour) {
+  cv::Mat s = scene.clone();
+  s(kSquare).setTo(colour);
+  return s;
+}
+
 // A model that has learnt `scene` at 3 m (depth NaN inside `unknown`, if any).
 BackgroundModel learnt(const cv::Mat& scene, BackgroundConfig cfg = {}, cv::Rect unknown = {}) {
   BackgroundModel m;
@@ -167,6 +179,135 @@ TEST(BackgroundModel, ValidNearDepthOverUnknownBackgroundIsForeground) {
   depth(kSquare).setTo(6.f);  // beyond unknown_background_near_m
   ASSERT_TRUE(m.apply(same, depth));
   EXPECT_EQ(count_fg(m.foreground(), kSquare), 0);
+}
+
+// Ghosts heal. Something at 2 m stood in the square all through learning
+// and then went, uncovering the textured wall at 3 m (another colour): the
+// pixels are foreground until heal_frames frames of the farther depth have
+// passed, then background, with the wall's colour learnt.
+TEST(BackgroundModel, AGhostHealsAfterHealFramesOfTheFartherWall) {
+  const cv::Mat wall = texture(kSize, 20), with_object = painted(wall, cv::Scalar(40, 60, 200));
+  BackgroundConfig cfg;
+  BackgroundModel m;
+  ASSERT_TRUE(m.init(cfg, kSize));
+  for (int i = 0; i < cfg.learn_frames; ++i) ASSERT_TRUE(m.apply(shot(with_object, 1.0, 200 + i), square_at(2.f)));
+  int healed_at = -1;
+  for (int i = 0; i < 2 * cfg.heal_frames && healed_at < 0; ++i) {
+    ASSERT_TRUE(m.apply(shot(wall, 1.0, 300 + i), plane(kSize, 3.f)));
+    if (count_fg(m.foreground(), kSquare) == 0) healed_at = i + 1;
+    else EXPECT_GT(count_fg(m.foreground(), kSquare), kSquare.area() * 9 / 10) << "frame " << i;
+  }
+  EXPECT_EQ(healed_at, cfg.heal_frames);
+  EXPECT_EQ(m.healed_pixels(), kSquare.area());
+  // The wall's colour and depth are learnt: it stays background, and the
+  // object coming back is foreground again.
+  for (int i = 0; i < 20; ++i) ASSERT_TRUE(m.apply(shot(wall, 1.0, 400 + i), plane(kSize, 3.f)));
+  EXPECT_EQ(count_fg(m.foreground(), kSquare), 0);
+  ASSERT_TRUE(m.apply(shot(with_object, 1.0, 500), square_at(kNan)));
+  EXPECT_GT(count_fg(m.foreground(), kSquare), kSquare.area() * 9 / 10) << "by colour alone";
+  // A matching depth between farther ones resets the count (stereo noise
+  // is not a ghost); an unmatched one holds it.
+  for (const float between : {3.f, kNan}) {
+    BackgroundModel noisy;
+    ASSERT_TRUE(noisy.init(cfg, kSize));
+    for (int i = 0; i < cfg.learn_frames; ++i) ASSERT_TRUE(noisy.apply(shot(wall, 1.0, 600 + i), plane(kSize, 3.f)));
+    const cv::Mat farther = square_at(4.f), other = square_at(between);
+    for (int i = 0; i < 2 * cfg.heal_frames; ++i)
+      ASSERT_TRUE(noisy.apply(shot(wall, 1.0, 700 + i), i % 2 ? other : farther));
+    EXPECT_EQ(noisy.healed_pixels(), std::isnan(between) ? kSquare.area() : 0) << "between: " << between;
+  }
+}
+
+// Harville's farthest mode: someone stood in the square for the first third
+// of learning, then the wall showed. The background is the wall, not a mean
+// between the two, so a person at 2.5 m there afterwards is foreground.
+TEST(BackgroundModel, LearnsTheFarthestDepthModeNotTheMean) {
+  const cv::Mat wall = texture(kSize, 21), with_person = painted(wall, cv::Scalar(90, 120, 170));
+  BackgroundConfig cfg;
+  BackgroundModel m;
+  ASSERT_TRUE(m.init(cfg, kSize));
+  for (int i = 0; i < cfg.learn_frames; ++i) {
+    const bool present = i < cfg.learn_frames / 3;
+    ASSERT_TRUE(m.apply(shot(present ? with_person : wall, 1.0, 800 + i), square_at(present ? 2.f : 3.f)));
+  }
+  const BackgroundModel::PixelDepth p = m.depth_at(kSquare.x + 5, kSquare.y + 5);
+  EXPECT_NEAR(p.z, 3.f, 0.01f);
+  EXPECT_LT(p.sigma, 0.01f);
+  EXPECT_FLOAT_EQ(p.validity, 1.f);
+  EXPECT_EQ(p.age, 0.f) << "its colour saw the person too: relearnt";
+  ASSERT_TRUE(m.apply(shot(wall, 1.0, 900), plane(kSize, 3.f)));
+  EXPECT_EQ(count_fg(m.foreground(), kSquare), 0);
+  ASSERT_TRUE(m.apply(shot(wall, 1.0, 901), square_at(2.5f)));
+  EXPECT_EQ(count_fg(m.foreground(), kSquare), kSquare.area());
+}
+
+// forget(): a person stood still all through learning and is background.
+// Unlearnt, with the wall's depth found beside them, they are foreground
+// while they stay, and once they leave the uncovered wall is background at
+// once (the depth matches; the colour, unlearnt, is no evidence) and its
+// colour is learnt within colour_frames.
+TEST(BackgroundModel, AForgottenPersonIsForegroundAndTheirPlaceRelearnt) {
+  const cv::Mat wall = texture(kSize, 22), with_person = painted(wall, cv::Scalar(90, 120, 170));
+  const cv::Mat person_depth = square_at(2.f);
+  BackgroundConfig cfg;
+  BackgroundModel m;
+  ASSERT_TRUE(m.init(cfg, kSize));
+  for (int i = 0; i < cfg.learn_frames; ++i) ASSERT_TRUE(m.apply(shot(with_person, 1.0, 1000 + i), person_depth));
+  ASSERT_TRUE(m.apply(shot(with_person, 1.0, 1100), person_depth));
+  EXPECT_EQ(count_fg(m.foreground(), kSquare), 0) << "learnt";
+  cv::Mat mask = cv::Mat::zeros(kSize, CV_8UC1);
+  mask(kSquare).setTo(255);
+  const cv::Rect roi(kSquare.x - 4, kSquare.y - 4, kSquare.width + 8, kSquare.height + 8);
+  m.forget(mask, roi, 3.f);
+  for (int i = 0; i < 40; ++i) {
+    ASSERT_TRUE(m.apply(shot(with_person, 1.0, 1200 + i), person_depth));
+    ASSERT_EQ(count_fg(m.foreground(), kSquare), kSquare.area()) << "frame " << i;
+  }
+  ASSERT_TRUE(m.apply(shot(wall, 1.0, 1300), plane(kSize, 3.f)));
+  EXPECT_EQ(count_fg(m.foreground(), kSquare), 0);
+  for (int i = 0; i < cfg.colour_frames; ++i) ASSERT_TRUE(m.apply(shot(wall, 1.0, 1301 + i), plane(kSize, 3.f)));
+  ASSERT_TRUE(m.apply(shot(wall, 1.0, 1400), square_at(kNan)));
+  EXPECT_EQ(count_fg(m.foreground(), kSquare), 0) << "the wall's colour, learnt";
+  ASSERT_TRUE(m.apply(shot(with_person, 1.0, 1401), square_at(kNan)));
+  EXPECT_GT(count_fg(m.foreground(), kSquare), kSquare.area() * 9 / 10) << "the person's colour is not the wall's";
+  // Outside the mask nothing changed.
+  EXPECT_FLOAT_EQ(m.depth_at(kSquare.x - 2, kSquare.y).z, 3.f);
+}
+
+// A forgotten person whose pixels have no depth (a plain shirt) is held
+// foreground for forget_hold_frames; renew() keeps the hold while they are
+// found again, and once it runs out colour decides again.
+TEST(BackgroundModel, AForgottenPixelWithoutDepthIsHeldThenRenewed) {
+  const cv::Mat wall = texture(kSize, 23), with_person = painted(wall, cv::Scalar(90, 120, 170));
+  BackgroundConfig cfg;
+  BackgroundModel m;
+  ASSERT_TRUE(m.init(cfg, kSize));
+  for (int i = 0; i < cfg.learn_frames; ++i) ASSERT_TRUE(m.apply(shot(with_person, 1.0, 1500 + i), square_at(2.f)));
+  cv::Mat mask = cv::Mat::zeros(kSize, CV_8UC1);
+  mask(kSquare).setTo(255);
+  m.forget(mask, kSquare, 3.f);
+  const cv::Mat no_depth = square_at(kNan);
+  int frame = 0;
+  for (int renewals = 0; renewals < 3; ++renewals) {
+    // Renewed before the hold runs out, as the detector does each frame it
+    // finds the person again.
+    for (int i = 0; i + 1 < cfg.forget_hold_frames; ++i, ++frame) {
+      ASSERT_TRUE(m.apply(shot(with_person, 1.0, 1600 + frame), no_depth));
+      ASSERT_EQ(count_fg(m.foreground(), kSquare), kSquare.area()) << "frame " << frame;
+    }
+    m.renew(mask, kSquare);
+  }
+  for (int i = 0; i < cfg.forget_hold_frames + 1; ++i, ++frame)
+    ASSERT_TRUE(m.apply(shot(with_person, 1.0, 1600 + frame), no_depth));
+  EXPECT_EQ(count_fg(m.foreground(), kSquare), 0) << "the hold ran out: background until its colour is relearnt";
+  // renew() touches only pixels forget() took: elsewhere nothing is held.
+  const cv::Rect left(0, 0, 20, 60);
+  cv::Mat everywhere = cv::Mat(kSize, CV_8UC1, cv::Scalar(255));
+  m.renew(everywhere, cv::Rect(0, 0, kSize.width, kSize.height));
+  cv::Mat d = plane(kSize, 3.f);
+  d(left).setTo(kNan);
+  ASSERT_TRUE(m.apply(shot(wall, 1.0, 1700), d));
+  EXPECT_EQ(count_fg(m.foreground(), left), 0);
 }
 
 TEST(BackgroundModel, TracksAGlobalLightingGain) {

@@ -168,6 +168,49 @@ TEST(BackgroundWorld, SlowLightingChange) {
 
 // NaN depth is never evidence: an empty room learnt with holes, then shown
 // with half its pixels more unmatched in moving blobs, stays background.
+// Ghosts heal: a person stands in view from the first frame, so the model
+// learns them, and walks out at 4 s (gone from view by about 6.5 s). The
+// wall they uncover is foreground until the heal rule has seen its farther
+// depth for heal_frames frames. What is left is where the wall has no
+// stereo (the fixed holes stand in for textureless surfaces), which this
+// rule cannot see: in the detector, forget() covers the people it finds
+// there. With healing off the whole ghost stays.
+TEST(BackgroundWorld, TheWallAPersonPresentWhileLearningUncoversHeals) {
+#ifdef RAPPORT_SANITIZER
+  GTEST_SKIP() << "a 14 s accuracy run: measured in the release build";
+#endif
+  const Scenario sc = room_with(R"(
+[[person]]
+id = 1
+skin_tone = 2
+head_height_m = 1.6
+shirt_color = [60, 90, 150]
+path = [[0.0, -0.2, 2.5], [4.0, -0.2, 2.5], [6.5, 2.8, 2.5], [14.0, 2.8, 2.5]]
+)",
+                                "background_ghost", 14.0);
+  BackgroundConfig healing, frozen;
+  frozen.heal_frames = 0;
+  const WorldRun run = run_world(sc, static_cast<int>(14.0 * kFps), healing);
+  const WorldRun off = run_world(sc, static_cast<int>(14.0 * kFps), frozen);
+  // The person stood in view while the model learnt.
+  ASSERT_GT(run.learning_truth, 0.05);
+  const double heal_s = healing.heal_frames / kFps;
+  for (double t = 4.0; t < 14.0; t += 1.0)
+    std::printf(
+        "t %4.1f-%4.1f s: false foreground %.2f%% (StereoBM) / %.2f%% (truth + holes), healing off %.2f%% / %.2f%%\n",
+        t, t + 1, 100 * mean_false_rate(run, OursStereo, t, t + 1),
+        100 * mean_false_rate(run, OursTruthHoles, t, t + 1), 100 * mean_false_rate(off, OursStereo, t, t + 1),
+        100 * mean_false_rate(off, OursTruthHoles, t, t + 1));
+  // Gone from view at 6.5 s; healed heal_frames later, with a second of
+  // margin for the pixels uncovered last.
+  const double healed_by = 6.5 + heal_s + 1.0;
+  for (int m : {OursTruthHoles, OursStereo}) {
+    EXPECT_GT(mean_false_rate(off, m, 5.0, 6.0), 0.02) << method_name(m) << ": a ghost to heal";
+    EXPECT_GT(mean_false_rate(off, m, 12.0, 14.0), 0.02) << method_name(m) << ": without healing it stays";
+    EXPECT_LT(max_false_rate(run, m, healed_by, 14.0), 0.1 * mean_false_rate(off, m, 5.0, 6.0)) << method_name(m);
+  }
+}
+
 TEST(BackgroundWorld, UnmatchedPixelsNeverBecomeForegroundByThemselves) {
   const Scenario sc = without_people(walk_in_scenario(10.0));
   auto src = open_source(sc);

@@ -39,17 +39,19 @@ left_arm = [[0.0, "down"], [14.0, "waving"], [17.0, "down"]]
 
 }  // namespace
 
-Scenario walk_in_scenario(double duration_s) {
+Scenario walk_in_scenario(double duration_s) { return room_with(kPeople, "background_walk_in", duration_s); }
+
+Scenario room_with(const std::string& people_toml, const std::string& name, double duration_s) {
   // The default room and distractors, without the default's people.
   std::string toml(default_scenario_toml());
-  toml = toml.substr(0, toml.find("[[person]]")) + kPeople;
-  auto sc = parse_scenario(toml, "background_walk_in", ".");
+  toml = toml.substr(0, toml.find("[[person]]")) + people_toml;
+  auto sc = parse_scenario(toml, name, ".");
   if (!sc) {
     std::fprintf(stderr, "%s\n", sc.message().c_str());
     std::abort();
   }
   Scenario s = std::move(sc.value());
-  s.name = "background_walk_in";
+  s.name = name;
   s.fps = kFps;
   s.duration_s = duration_s;
   s.lighting.gain.clear();  // constant; tests add their own schedule

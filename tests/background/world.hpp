@@ -25,6 +25,8 @@ inline constexpr double kEnterS = 2.0;  // people start walking in after 30 fram
 // to the right; person 2 crosses behind her at z = 4.2 m from 10 s to 22 s.
 // After 23 s the room is empty again.
 Scenario walk_in_scenario(double duration_s);
+// The same room with other people ([[person]] tables), constant lighting.
+Scenario room_with(const std::string& people_toml, const std::string& name, double duration_s);
 constexpr double kStandFromS = 4.5, kStandToS = 16.5;
 constexpr float kPerson1MaxDepthM = 3.2f;  // person 1's pixels, in depth
 constexpr int kAwayPx = 8;

@@ -53,6 +53,26 @@ TEST(EvalDetect, MeetsTheTargetsOnTheDetectionScenarios) {
   ASSERT_EQ(o["bands"].size(), 5u);
 }
 
+// Issue 17: people in view while the background learns, and people who
+// stand still for a minute. The stage must find them as the detector alone
+// does (it would find none of them if the learnt background kept them),
+// without accepting the face poster beside them.
+TEST(EvalDetect, FindsPeoplePresentAtStartAndPeopleStandingStill) {
+  if (!have_genki()) GTEST_SKIP() << "../shared/data/faces/genki4k not present";
+  const EvalRun r = run(kEval + kFrames + " --json " + kScenarios + "startup_present.toml " + kScenarios +
+                        "poster_distractors.toml " + kScenarios + "stand_still_leave.toml");
+  ASSERT_EQ(r.rc, 0) << r.out;
+  const auto j = nlohmann::json::parse(r.out);
+  ASSERT_EQ(j["scenarios"].size(), 3u);
+  for (const auto& s : j["scenarios"]) {
+    const double ratio = s["recall"].get<double>() / s["raw_recall"].get<double>();
+    std::printf("%s: precision %s recall %s raw %s (ratio %.3f)\n", s["name"].get<std::string>().c_str(),
+                s["precision"].dump().c_str(), s["recall"].dump().c_str(), s["raw_recall"].dump().c_str(), ratio);
+    EXPECT_GE(s["precision"].get<double>(), 0.98) << s.dump();
+    EXPECT_GE(ratio, 0.9) << s.dump();
+  }
+}
+
 TEST(EvalDetect, TableAndErrors) {
   // The built-in default scenario needs no ../shared.
   EvalRun r = run(kEval + " --frames 40 " + kScenarios + "default.toml");

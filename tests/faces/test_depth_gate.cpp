@@ -214,3 +214,49 @@ TEST(FaceDetector, DetectDoesNotAllocate) {
   EXPECT_EQ(allocations, 0u);
   EXPECT_GT(found_total, 0u);
 }
+
+// A window budget smaller than one pyramid level, with resume_rows: each
+// frame resumes the level at the row where the last one stopped (less a few
+// rows of overlap), so every window is searched within a cycle and a face low
+// in the image is found. Without it, a level that alone used the budget is
+// left for the next one, and its lower rows are never searched.
+TEST(FaceBudget, ALevelLargerThanTheBudgetIsResumedWhereItStopped) {
+  REQUIRE_DATA();
+  test::SyntheticFrame f;
+  ASSERT_TRUE(test::render(test::genki_scenario({{0.1, 1.4}}, 77), f));
+  ASSERT_EQ(f.faces.size(), 1u);
+  FaceDetectorConfig cfg = test::ungated_config();
+  FaceDetector unbounded;
+  ASSERT_TRUE(unbounded.init(cfg, f.gray.size(), f.focal));
+  ASSERT_TRUE(found(unbounded.detect(f.gray, cv::Mat(), cv::Mat()), f.faces[0]));
+  const std::int64_t all = unbounded.stats().windows_evaluated;
+
+  cfg.max_windows = 500;
+  cfg.resume_rows = true;
+  FaceDetector bounded;
+  ASSERT_TRUE(bounded.init(cfg, f.gray.size(), f.focal));
+  // A cycle: every window once, with the overlap rows searched again (at
+  // most as many as the budget: without room for them a frame resumes
+  // without) and one partial frame per level.
+  const std::int64_t cycle = 2 * all / cfg.max_windows + bounded.levels() + 1;
+  int first_hit = -1, hits = 0;
+  for (int frame = 0; frame < cycle; ++frame) {
+    const bool hit = found(bounded.detect(f.gray, cv::Mat(), cv::Mat()), f.faces[0]);
+    EXPECT_LE(bounded.stats().windows_evaluated, cfg.max_windows + 320);  // the budget, give or take a row
+    if (hit && first_hit < 0) first_hit = frame;
+    hits += hit;
+  }
+  std::printf("%lld windows unbounded; budget %d: face first found at frame %d of a %lld-frame cycle, %d hits\n",
+              static_cast<long long>(all), cfg.max_windows, first_hit, static_cast<long long>(cycle), hits);
+  EXPECT_GE(first_hit, 0);
+
+  // Without resume_rows the rows below the first 500 windows of a level
+  // never come: the face is not found in a cycle.
+  cfg.resume_rows = false;
+  FaceDetector skipping;
+  ASSERT_TRUE(skipping.init(cfg, f.gray.size(), f.focal));
+  int skipped_hits = 0;
+  for (int frame = 0; frame < cycle; ++frame)
+    skipped_hits += found(skipping.detect(f.gray, cv::Mat(), cv::Mat()), f.faces[0]);
+  EXPECT_EQ(skipped_hits, 0);
+}

@@ -218,7 +218,7 @@ TEST_F(RapportctlTest, DetectionsHumanAndJson) {
 TEST_F(RapportctlTest, Version) {
   CtlRun r = rapportctl({"--socket", path, "version"});
   ASSERT_EQ(r.exit_code, 0) << r.err;
-  EXPECT_NE(r.out.find("rapportd 9.9.9-test (protocol 1.8)"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("rapportd 9.9.9-test (protocol 1.9)"), std::string::npos) << r.out;
   EXPECT_EQ(r.out.rfind("rapportctl ", 0), 0u) << r.out;
 }
 

@@ -63,7 +63,7 @@ TEST(StatusJson, VersionShape) {
   EXPECT_EQ(v["release"], "1.2.3");
   EXPECT_EQ(v["proto_major"], 1);
   EXPECT_EQ(v["proto_minor"], rapport::protocol::kProtoMinor);
-  EXPECT_EQ(v["proto_minor"], 8);
+  EXPECT_EQ(v["proto_minor"], 9);
 }
 
 TEST(StatusJson, StatusHasEveryKeyInOrder) {
@@ -243,6 +243,8 @@ StatusSnapshot detection_snapshot() {
   d.background_ready = true;
   d.faces_count = 3;
   d.accepted = 1;
+  d.background_faces = 2;
+  d.unlearnt = 1;
   d.timings.stereo_ms = 1.23456f;
   d.stereo_density = 0.8123f;
   rapport::perception::FaceReport& a = d.faces[0];
@@ -268,12 +270,15 @@ StatusSnapshot detection_snapshot() {
 TEST(StatusJson, DetectionsShape) {
   const StatusSnapshot s = detection_snapshot();
   const ojson j = detections_json(s);
-  EXPECT_EQ(keys(j),
-            (std::vector<std::string>{"class", "sequence", "enabled", "background_ready", "timings_ms",
-                                      "stereo_density", "foreground_fraction", "accepted", "faces", "totals"}));
+  EXPECT_EQ(keys(j), (std::vector<std::string>{"class", "sequence", "enabled", "background_ready", "timings_ms",
+                                               "stereo_density", "foreground_fraction", "accepted", "background_faces",
+                                               "unlearnt", "faces", "totals"}));
+  EXPECT_EQ(j["background_faces"], 2);
+  EXPECT_EQ(j["unlearnt"], 1);
   EXPECT_EQ(j["class"], "DETECTIONS");
   EXPECT_EQ(j["sequence"], 1234);
-  EXPECT_EQ(keys(j["timings_ms"]), (std::vector<std::string>{"convert", "stereo", "background", "faces", "tests"}));
+  EXPECT_EQ(keys(j["timings_ms"]),
+            (std::vector<std::string>{"convert", "stereo", "background", "background_faces", "faces", "tests"}));
   EXPECT_DOUBLE_EQ(j["timings_ms"]["stereo"].get<double>(), 1.235);
   EXPECT_DOUBLE_EQ(j["stereo_density"].get<double>(), 0.812);
   ASSERT_EQ(j["faces"].size(), 3u);
@@ -291,9 +296,10 @@ TEST(StatusJson, DetectionsShape) {
   // No depth: null, and neither test ran.
   EXPECT_TRUE(ojson::parse(j.dump())["faces"][2]["depth_m"].is_null());  // NaN goes out as null
   EXPECT_FALSE(j["faces"][2].contains("fst1"));
-  EXPECT_EQ(j["totals"],
-            ojson::parse(
-                R"({"frames":100,"faces":150,"accepted":90,"known":10,"no_depth":5,"fst1":40,"fst2":5,"errors":0})"));
+  EXPECT_EQ(
+      j["totals"],
+      ojson::parse(
+          R"({"frames":100,"faces":150,"accepted":90,"known":10,"no_depth":5,"fst1":40,"fst2":5,"unlearnt":0,"errors":0})"));
 
   const ojson st = status_json(s, 0, {});
   EXPECT_EQ(st["detection"]["faces"], 3);

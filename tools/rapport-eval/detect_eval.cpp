@@ -62,6 +62,7 @@ void DetectCounts::add(const DetectCounts& o) {
   stage_ms.insert(stage_ms.end(), o.stage_ms.begin(), o.stage_ms.end());
   stereo_ms.insert(stereo_ms.end(), o.stereo_ms.begin(), o.stereo_ms.end());
   background_ms.insert(background_ms.end(), o.background_ms.begin(), o.background_ms.end());
+  background_faces_ms.insert(background_faces_ms.end(), o.background_faces_ms.begin(), o.background_faces_ms.end());
   faces_ms.insert(faces_ms.end(), o.faces_ms.begin(), o.faces_ms.end());
   tests_ms.insert(tests_ms.end(), o.tests_ms.begin(), o.tests_ms.end());
 }
@@ -101,6 +102,12 @@ struct StagedFrame {
   std::vector<cv::Rect> accepted;
   std::array<bool, hal::kMaxTruthPeople> accepted_person{};
   cv::Mat gray, depth;  // the stage's, the raw detector's input
+  // For --explain: the stage's foreground and whether its window budget ran out.
+  cv::Mat foreground;
+  bool budget_exhausted = false;
+  std::array<bool, hal::kMaxTruthPeople> candidate{};  // the stage's detector found a face there
+  int frame = 0;
+  std::array<std::array<float, 4>, hal::kMaxTruthPeople> learnt{};  // depth now, learnt z, sigma, validity
 };
 
 void explain_rejections(int frame, const perc::DetectionFrame& d, const hal::FrameTruth& truth) {
@@ -140,14 +147,26 @@ StagedFrame stage_frame(const perc::DetectionFrame& d, const hal::FrameTruth& tr
       ++c.accepted_true[band];
     }
   }
+  for (const perc::FaceReport& r : d.faces)
+    if (const int who = match_person(r.rect, truth); who >= 0) f.candidate[static_cast<std::size_t>(who)] = true;
   f.gray = det.gray().clone();
   f.depth = det.depth().clone();
+  f.foreground = det.foreground().clone();
+  f.budget_exhausted = det.faces().stats().budget_exhausted;
+  // The learnt depth at each true face's centre, for --explain.
+  for (const FaceTruth& ft : f.faces) {
+    const cv::Point centre(ft.rect.x + ft.rect.width / 2, ft.rect.y + ft.rect.height / 2);
+    const auto b = det.background().depth_at(centre.x, centre.y);
+    const bool inside = centre.x >= 0 && centre.y >= 0 && centre.x < det.depth().cols && centre.y < det.depth().rows;
+    const float z = inside ? det.depth().at<float>(centre) : NAN;
+    f.learnt[static_cast<std::size_t>(ft.person)] = {z, b.z, b.sigma, b.validity};
+  }
   return f;
 }
 
 // The raw detector on one staged frame, the face posters, and recall.
 void score_raw(const StagedFrame& f, perc::FaceDetector& raw_detector, const std::vector<cv::Rect>& posters,
-               DetectCounts& c) {
+               bool explain, DetectCounts& c) {
   std::array<bool, hal::kMaxTruthPeople> raw_person{};
   for (const perc::FaceCandidate& r : raw_detector.detect(f.gray, f.depth, cv::Mat())) {
     const int who = match_person(r.rect, f.truth);
@@ -181,6 +200,17 @@ void score_raw(const StagedFrame& f, perc::FaceDetector& raw_detector, const std
     ++c.expected[b];
     c.found[b] += found;
     c.raw_found[b] += raw_found;
+    if (explain && raw_found && !found && !f.candidate[static_cast<std::size_t>(ft.person)]) {
+      const cv::Rect r = ft.rect & cv::Rect(0, 0, f.foreground.cols, f.foreground.rows);
+      const double fg = r.area() ? static_cast<double>(cv::countNonZero(f.foreground(r))) / r.area() : 0.0;
+      const auto& l = f.learnt[static_cast<std::size_t>(ft.person)];
+      std::fprintf(stderr,
+                   "frame %d person %d at %.2f m: no candidate; foreground %.2f of the face; at its centre depth %.2f, "
+                   "learnt %.2f sd %.2f valid %.2f%s\n",
+                   f.frame, f.truth.people[static_cast<std::size_t>(ft.person)].id, static_cast<double>(ft.distance_m),
+                   fg, static_cast<double>(l[0]), static_cast<double>(l[1]), static_cast<double>(l[2]),
+                   static_cast<double>(l[3]), f.budget_exhausted ? ", window budget exhausted" : "");
+    }
     if (in_07_3(ft.distance_m)) {
       ++c.expected_07_3;
       c.found_07_3 += found;
@@ -235,18 +265,24 @@ Result<DetectCounts> evaluate_detect(const std::string& path, const DetectOption
     if (d.background_ready) {
       ++c.frames;
       const perc::DetectionTimings& t = d.timings;
-      c.stage_ms.push_back(t.convert_ms + t.stereo_ms + t.background_ms + t.faces_ms + t.tests_ms);
+      c.stage_ms.push_back(t.convert_ms + t.stereo_ms + t.background_ms + t.background_faces_ms + t.faces_ms +
+                           t.tests_ms);
       c.stereo_ms.push_back(t.stereo_ms);
       c.background_ms.push_back(t.background_ms);
+      c.background_faces_ms.push_back(t.background_faces_ms);
       c.faces_ms.push_back(t.faces_ms);
       c.tests_ms.push_back(t.tests_ms);
       if (opt.explain) explain_rejections(i, d, frame.truth);
+      if (opt.explain && d.background_faces > 0)
+        std::fprintf(stderr, "frame %d: %d of %d faces in the background unlearnt\n", i, d.unlearnt,
+                     d.background_faces);
       block.push_back(stage_frame(d, frame.truth, calib, det, c));
+      block.back().frame = i;
     } else {
       ++c.learning_frames;
     }
     if (static_cast<int>(block.size()) == kBlock || (i + 1 == n && !block.empty())) {
-      for (const StagedFrame& f : block) score_raw(f, raw_detector, posters, c);
+      for (const StagedFrame& f : block) score_raw(f, raw_detector, posters, opt.explain, c);
       block.clear();
     }
   }
@@ -284,6 +320,7 @@ ojson to_json(const DetectCounts& c) {
   j["stage_ms_p99"] = num(static_cast<double>(percentile(c.stage_ms, 0.99)));
   j["stage_ms_p99_parts"] = {{"stereo", num(static_cast<double>(percentile(c.stereo_ms, 0.99)))},
                              {"background", num(static_cast<double>(percentile(c.background_ms, 0.99)))},
+                             {"background_faces", num(static_cast<double>(percentile(c.background_faces_ms, 0.99)))},
                              {"faces", num(static_cast<double>(percentile(c.faces_ms, 0.99)))},
                              {"tests", num(static_cast<double>(percentile(c.tests_ms, 0.99)))}};
   return j;

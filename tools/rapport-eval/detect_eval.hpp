@@ -35,7 +35,7 @@ struct DetectCounts {
   Bands raw{}, raw_true{};                                             // raw detector faces, by measured depth
   std::int64_t expected_07_3 = 0, found_07_3 = 0, raw_found_07_3 = 0;  // 0.7-3 m
   std::int64_t poster_raw = 0, poster_accepted = 0;                    // raw faces on face posters
-  std::vector<float> stage_ms, stereo_ms, background_ms, faces_ms, tests_ms;  // per frame
+  std::vector<float> stage_ms, stereo_ms, background_ms, background_faces_ms, faces_ms, tests_ms;  // per frame
 
   void add(const DetectCounts& o);
 };

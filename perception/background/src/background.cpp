@@ -40,6 +40,10 @@ Status BackgroundConfig::validate() const {
   if (!(unknown_background_near_m >= 0.f && std::isfinite(unknown_background_near_m)))
     return Status::error("unknown_background_near_m must be >= 0");
   if (!(adapt_rate >= 0.f && adapt_rate < 1.f)) return Status::error("adapt_rate must be in [0, 1)");
+  if (heal_frames < 0 || heal_frames > 100000) return Status::error("heal_frames must be in 0..100000");
+  if (colour_frames < 0 || colour_frames > 1000) return Status::error("colour_frames must be in 0..1000");
+  if (forget_hold_frames < 0 || forget_hold_frames > 100000)
+    return Status::error("forget_hold_frames must be in 0..100000");
   return Status::ok();
 }
 
@@ -51,9 +55,10 @@ Status BackgroundModel::init(const BackgroundConfig& config, cv::Size size) {
   // Rows padded to a multiple of 8 pixels, the classification's step.
   stride_ = (static_cast<std::size_t>(size.width) + 7) & ~std::size_t{7};
   const std::size_t n = stride_ * static_cast<std::size_t>(size.height);
-  for (auto* plane :
-       {&model_.s, &model_.var_s, &model_.r, &model_.g, &model_.var_c, &model_.z, &model_.var_z, &model_.depth_valid})
+  for (auto* plane : {&model_.s, &model_.var_s, &model_.r, &model_.g, &model_.var_c, &model_.z, &model_.var_z,
+                      &model_.depth_valid, &model_.age, &model_.farther})
     plane->assign(n, 0.f);
+  for (auto* plane : {&learning_.z, &learning_.ss, &learning_.n, &learning_.valid}) plane->assign(n, 0.f);
   for (auto* row : {&row_s_, &row_r_, &row_g_, &row_z_}) row->assign(stride_, 0.f);
   row_out_.assign(stride_, 0);
   inv_count_.resize(static_cast<std::size_t>(config.learn_frames) + 1);
@@ -64,6 +69,8 @@ Status BackgroundModel::init(const BackgroundConfig& config, cv::Size size) {
   work_.create(size, CV_8UC1);
   tmp_.create(size, CV_8UC1);
   gain_hist_.assign(kGainBins, 0);
+  // A frozen model (rate 0) never matures into a rate of its own.
+  mature_age_ = config.adapt_rate > 0.f ? 1.f / config.adapt_rate : 1e9f;
   initialised_ = true;
   reset();
   return Status::ok();
@@ -73,8 +80,10 @@ void BackgroundModel::reset() noexcept {
   learnt_ = 0;
   gain_ = 1.0;
   fraction_ = 0.0;
+  healed_ = 0;
   for (auto* plane :
-       {&model_.s, &model_.var_s, &model_.r, &model_.g, &model_.var_c, &model_.z, &model_.var_z, &model_.depth_valid})
+       {&model_.s, &model_.var_s, &model_.r, &model_.g, &model_.var_c, &model_.z, &model_.var_z, &model_.depth_valid,
+        &model_.age, &model_.farther, &learning_.z, &learning_.ss, &learning_.n, &learning_.valid})
     std::fill(plane->begin(), plane->end(), 0.f);
   if (!mask_.empty()) {
     mask_.setTo(cv::Scalar::all(0));
@@ -131,27 +140,106 @@ void BackgroundModel::learn(const cv::Mat& bgr, const cv::Mat& depth) noexcept {
       m.r[i] += dr * inv_n;
       m.g[i] += dg * inv_n;
       m.var_c[i] += dr * (r - m.r[i]) + dg * (g - m.g[i]);
-      if (zr && zr[x] > 0.f && zr[x] < std::numeric_limits<float>::infinity()) {
-        const float z = zr[x];
-        const float k = m.depth_valid[i] + 1.f;
-        const float dz = z - m.z[i];
-        m.z[i] += dz * inv_count_[static_cast<std::size_t>(k)];
-        m.var_z[i] += dz * (z - m.z[i]);
-        m.depth_valid[i] = k;
-      }
+      if (zr && zr[x] > 0.f && zr[x] < std::numeric_limits<float>::infinity()) learn_depth(i, zr[x]);
     }
   }
   if (++learnt_ == config_.learn_frames) finish_learning();
 }
 
+// Two depth modes per pixel while learning (Harville's mixture, cut to what
+// a short learning phase needs): someone who walks through, or stands part
+// of the time, makes a second mode rather than a mean between them and the
+// wall. Mode A lives in the model's planes (z, var_z as a sum of squares,
+// depth_valid as its count), mode B and the count of valid samples in
+// learning_. A sample that fits neither replaces the weaker mode.
+void BackgroundModel::learn_depth(std::size_t i, float z) noexcept {
+  Planes& m = model_;
+  ModeB& b = learning_;
+  b.valid[i] += 1.f;
+  const auto fits = [&](float mean) {
+    const float tol = config_.depth_sigmas * std::max(config_.depth_sigma_per_m2 * mean * mean, config_.depth_floor_m);
+    return std::fabs(z - mean) <= tol;
+  };
+  const auto welford = [&](float& mean, float& ss, float& n) {
+    n += 1.f;
+    const float d = z - mean;
+    mean += d * inv_count_[static_cast<std::size_t>(n)];
+    ss += d * (z - mean);
+  };
+  if (m.depth_valid[i] == 0.f || fits(m.z[i])) {
+    welford(m.z[i], m.var_z[i], m.depth_valid[i]);
+  } else if (b.n[i] == 0.f || fits(b.z[i])) {
+    welford(b.z[i], b.ss[i], b.n[i]);
+  } else if (m.depth_valid[i] <= b.n[i]) {
+    m.z[i] = z, m.var_z[i] = 0.f, m.depth_valid[i] = 1.f;
+  } else {
+    b.z[i] = z, b.ss[i] = 0.f, b.n[i] = 1.f;
+  }
+}
+
+// The background is the farthest mode seen often enough (a fifth of the
+// frames, at least 3); a pixel whose mode held fewer than 4 in 5 of its
+// valid samples saw something else too, so its colour statistics are mixed:
+// it relearns them as a young pixel.
 void BackgroundModel::finish_learning() noexcept {
   const float inv_n = inv_count_[static_cast<std::size_t>(learnt_)];
+  const float min_n = std::max(3.f, 0.2f * static_cast<float>(learnt_));
   Planes& m = model_;
+  ModeB& b = learning_;
   for (std::size_t i = 0; i < m.s.size(); ++i) {
     m.var_s[i] *= inv_n;
     m.var_c[i] *= inv_n;
-    m.var_z[i] *= inv_count_[static_cast<std::size_t>(m.depth_valid[i])];
-    m.depth_valid[i] *= inv_n;
+    const float na = m.depth_valid[i], nb = b.n[i];
+    const bool take_b = nb >= min_n ? (na < min_n || b.z[i] > m.z[i]) : (na < min_n && nb > na);
+    if (take_b) {
+      m.z[i] = b.z[i];
+      m.var_z[i] = b.ss[i];
+    }
+    const float n = take_b ? nb : na;
+    m.var_z[i] *= inv_count_[static_cast<std::size_t>(n)];
+    m.depth_valid[i] = b.valid[i] * inv_n;
+    m.age[i] = n < 0.8f * b.valid[i] ? 0.f : mature_age_;
+  }
+}
+
+BackgroundModel::PixelDepth BackgroundModel::depth_at(int x, int y) const noexcept {
+  if (!initialised_ || x < 0 || y < 0 || x >= size_.width || y >= size_.height) return {};
+  const std::size_t i = static_cast<std::size_t>(y) * stride_ + static_cast<std::size_t>(x);
+  return {model_.z[i], std::sqrt(std::max(model_.var_z[i], 0.f)), model_.depth_valid[i], model_.age[i]};
+}
+
+void BackgroundModel::forget(const cv::Mat& mask, cv::Rect roi, float far_z_m) noexcept {
+  if (!initialised_ || mask.type() != CV_8UC1 || mask.size() != size_ || !(far_z_m > 0.f) || !std::isfinite(far_z_m))
+    return;
+  roi &= cv::Rect(0, 0, size_.width, size_.height);
+  Planes& m = model_;
+  for (int y = roi.y; y < roi.y + roi.height; ++y) {
+    const std::uint8_t* row = mask.ptr<std::uint8_t>(y);
+    const std::uint8_t* fg = mask_.ptr<std::uint8_t>(y);
+    const std::size_t o = static_cast<std::size_t>(y) * stride_;
+    for (int x = roi.x; x < roi.x + roi.width; ++x) {
+      // Foreground already (someone else, in front or passing): the model is
+      // right there and keeps its colour.
+      if (!row[x] || fg[x]) continue;
+      const std::size_t i = o + static_cast<std::size_t>(x);
+      m.z[i] = far_z_m;
+      m.var_z[i] = 0.f;
+      m.depth_valid[i] = 1.f;
+      m.age[i] = -static_cast<float>(config_.forget_hold_frames);
+      m.farther[i] = 0.f;
+    }
+  }
+}
+
+void BackgroundModel::renew(const cv::Mat& mask, cv::Rect roi) noexcept {
+  if (!initialised_ || mask.type() != CV_8UC1 || mask.size() != size_) return;
+  roi &= cv::Rect(0, 0, size_.width, size_.height);
+  const float hold = -static_cast<float>(config_.forget_hold_frames);
+  for (int y = roi.y; y < roi.y + roi.height; ++y) {
+    const std::uint8_t* row = mask.ptr<std::uint8_t>(y);
+    float* age = model_.age.data() + static_cast<std::size_t>(y) * stride_;
+    for (int x = roi.x; x < roi.x + roi.width; ++x)
+      if (row[x] && age[x] < 0.f) age[x] = hold;
   }
 }
 

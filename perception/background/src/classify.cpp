@@ -77,6 +77,11 @@ void BackgroundModel::classify(const cv::Mat& bgr, const cv::Mat& depth) noexcep
   const V near = cv::v_setall_f32(c.unknown_background_near_m), min_valid = cv::v_setall_f32(c.min_depth_validity);
   const V a = cv::v_setall_f32(c.adapt_rate), zero = cv::v_setzero_f32(), one = cv::v_setall_f32(1.f);
   const V inf = cv::v_setall_f32(std::numeric_limits<float>::infinity());
+  const V mature = cv::v_setall_f32(mature_age_), colour_age = cv::v_setall_f32(static_cast<float>(c.colour_frames));
+  // heal_frames 0: a count that is never reached.
+  const V heal_at = cv::v_setall_f32(c.heal_frames > 0 ? static_cast<float>(c.heal_frames) : 1e30f);
+  const cv::v_uint32x4 lane_one = cv::v_setall_u32(1);
+  int healed = 0;
 
   const int w = size_.width;
   const float* S = row_s_.data();
@@ -99,6 +104,8 @@ void BackgroundModel::classify(const cv::Mat& bgr, const cv::Mat& depth) noexcep
     float* mz = model_.z.data() + o;
     float* vz = model_.var_z.data() + o;
     float* dv = model_.depth_valid.data() + o;
+    float* ag = model_.age.data() + o;
+    float* fa = model_.farther.data() + o;
 
     // Four pixels; returns the foreground lanes (all ones) after adapting.
     const auto step = [&](int x) noexcept {
@@ -114,8 +121,14 @@ void BackgroundModel::classify(const cv::Mat& bgr, const cv::Mat& depth) noexcep
       const V chr = dr * dr + dg * dg;
       const V chr_d2 = chr & chroma_ok;
       const V chr_t2 = cv::v_max(kc2 * v_c, c_floor2);
-      const V colour_fg = (lum_d2 > lum_t2) | (chr_d2 > chr_t2);
-      const V colour_strong = (lum_d2 > strong2 * lum_t2) | (chr_d2 > strong2 * chr_t2);
+      // A colour seeded only a few frames ago is no evidence yet.
+      // Negative ages count a forgotten pixel's hold down (forget()).
+      const V age_raw = cv::v_load(ag + x);
+      const V forgotten = age_raw < zero;
+      const V age = cv::v_max(age_raw, zero);
+      const V trusted = age >= colour_age;
+      const V colour_fg = trusted & ((lum_d2 > lum_t2) | (chr_d2 > chr_t2));
+      const V colour_strong = trusted & ((lum_d2 > strong2 * lum_t2) | (chr_d2 > strong2 * chr_t2));
       const V colour_same = same_on & (lum_d2 <= same2 * lum_t2) & (chr_d2 <= same2 * chr_t2);
 
       // Depth first, where both sides know it. NaN compares false: not valid.
@@ -135,27 +148,48 @@ void BackgroundModel::classify(const cv::Mat& bgr, const cv::Mat& depth) noexcep
       // Harville: no depth was ever seen here (textureless), yet now a valid
       // near one is: something textured has come in front.
       const V fg_noref = (z < near) | colour_fg;
-      // Unknown current depth is no evidence either way: colour decides.
-      const V fg = cv::v_select(valid, cv::v_select(has_ref, fg_ref, fg_noref), colour_fg);
+      // Unknown current depth is no evidence either way: colour decides --
+      // except on a forgotten person, who is still there until the depth
+      // shows the surface behind or the hold runs out.
+      V fg = cv::v_select(valid, cv::v_select(has_ref, fg_ref, fg_noref), colour_fg | forgotten);
 
       // Adapt background pixels only (rate 0 at foreground), in gain-
-      // normalised units. Selects, not rate * dz: dz is NaN where unmatched.
-      const V ab = cv::v_select(fg, zero, a);
+      // normalised units, at 1/(n+1) while young (a running mean, as in
+      // learning), then at adapt_rate. The variances by the exact update of
+      // an exponentially weighted variance, (1 - r)(v + r d^2), which starts
+      // at 0 for a pixel's first sample. Selects, not rate * dz: dz is NaN
+      // where unmatched.
+      const V rate = cv::v_max(a, one / (age + one));
+      const V ab = cv::v_select(fg, zero, rate);
       const V dsn = s * vinv_gain - m_s;
-      cv::v_store(ms + x, m_s + ab * dsn);
-      cv::v_store(vs + x, v_s + ab * (dsn * dsn - v_s));
       const V ac = ab & chroma_ok;
-      cv::v_store(mr + x, m_r + ac * dr);
-      cv::v_store(mg + x, m_g + ac * dg);
-      cv::v_store(vc + x, v_c + ac * (chr - v_c));
       // The first depth ever seen here is taken as is; a far outlier moves
       // the mean a little but must not inflate the spread.
       const V update_z = valid & ~fg;
-      const V z_new = cv::v_select(has_ref, bz + a * dz, z);
-      const V vz_new = cv::v_select(has_ref, cv::v_select(matched, v_z + a * (dz2 - v_z), v_z), zero);
-      cv::v_store(mz + x, cv::v_select(update_z, z_new, bz));
-      cv::v_store(vz + x, cv::v_select(update_z, vz_new, v_z));
-      cv::v_store(dv + x, d_v + ab * ((one & valid) - d_v));
+      const V z_new = cv::v_select(has_ref, bz + rate * dz, z);
+      const V vz_new = cv::v_select(has_ref, cv::v_select(matched, (one - rate) * (v_z + rate * dz2), v_z), zero);
+
+      // Heal: a valid depth farther than the background's, frame after
+      // frame, with no valid depth at or in front of it in between.
+      const V farther = valid & has_ref & (dz > zero) & (dz2 > tol2);
+      const V f_old = cv::v_load(fa + x);
+      const V f_new = cv::v_select(farther, f_old + one, cv::v_select(valid, zero, f_old));
+      const V heal = f_new >= heal_at;
+      const V R_ = cv::v_load(R + x), G_ = cv::v_load(G + x);
+      cv::v_store(ms + x, cv::v_select(heal, s * vinv_gain, m_s + ab * dsn));
+      cv::v_store(vs + x, cv::v_select(heal, zero, (one - ab) * (v_s + ab * dsn * dsn)));
+      cv::v_store(mr + x, cv::v_select(heal, R_, m_r + ac * dr));
+      cv::v_store(mg + x, cv::v_select(heal, G_, m_g + ac * dg));
+      cv::v_store(vc + x, cv::v_select(heal, zero, (one - ac) * (v_c + ac * chr)));
+      cv::v_store(mz + x, cv::v_select(heal, z, cv::v_select(update_z, z_new, bz)));
+      cv::v_store(vz + x, cv::v_select(heal, zero, cv::v_select(update_z, vz_new, v_z)));
+      cv::v_store(dv + x, cv::v_select(heal, one, d_v + ab * ((one & valid) - d_v)));
+      const V aged = cv::v_select(forgotten, cv::v_select(fg, age_raw + one, zero),
+                                  cv::v_select(fg, age, cv::v_min(age + one, mature)));
+      cv::v_store(ag + x, cv::v_select(heal, zero, aged));
+      cv::v_store(fa + x, cv::v_select(heal, zero, f_new));
+      healed += static_cast<int>(cv::v_reduce_sum(cv::v_reinterpret_as_u32(heal) & lane_one));
+      fg = fg & ~heal;
       return cv::v_reinterpret_as_s32(fg);
     };
 
@@ -166,6 +200,7 @@ void BackgroundModel::classify(const cv::Mat& bgr, const cv::Mat& depth) noexcep
     }
     std::memcpy(raw_.ptr<std::uint8_t>(y), out, static_cast<std::size_t>(w));
   }
+  healed_ += healed;
 }
 
 }  // namespace rapport::perception

@@ -35,6 +35,7 @@ Status DetectionConfig::validate() const {
   if (!(alpha1 > 0.f && alpha1 < 1.f) || !(alpha2 > 0.f && alpha2 < 1.f))
     return Status::error("alpha1 and alpha2 must lie in (0, 1)");
   if (!(dist_new_face_m > 0.f && dist_new_face_m < 5.f)) return Status::error("dist_new_face_m must lie in (0, 5)");
+  if (background_face_windows < 0) return Status::error("background_face_windows must be >= 0");
   return Status::ok();
 }
 
@@ -48,6 +49,15 @@ Status PeopleDetector::init(const DetectionConfig& config, const hal::StereoCali
     return Status::error("stereo: " + s.message());
   if (Status s = background_.init(config.background, size); !s) return Status::error("background: " + s.message());
   if (Status s = faces_.init(config.faces, size, calib.fx, calib.cy); !s) return Status::error("faces: " + s.message());
+  if (config.background_face_windows > 0) {
+    FaceDetectorConfig bf = config.faces;
+    bf.max_windows = config.background_face_windows;
+    bf.resume_rows = true;
+    if (Status s = background_faces_.init(bf, size, calib.fx, calib.cy); !s)
+      return Status::error("faces: " + s.message());
+  }
+  not_foreground_.create(size, CV_8UC1);
+  depth_foreground_.create(size, CV_8UC1);
   if (Status s = occlusion_.init(size, config.silhouette, calib); !s) return s;
   if (Status s = tests_.init(std::move(fst1), std::move(fst2), config.alpha1, config.alpha2); !s) return s;
   gray_left_.create(size, CV_8UC1);
@@ -74,7 +84,8 @@ Status PeopleDetector::prepare(const cv::Mat& left, const cv::Mat& right) {
   prepared_ = true;
   faces_found_ = false;
   found_ = 0;
-  frame_.timings.faces_ms = frame_.timings.tests_ms = 0.f;
+  frame_.timings.faces_ms = frame_.timings.tests_ms = frame_.timings.background_faces_ms = 0.f;
+  frame_.background_faces = frame_.unlearnt = 0;
   return Status::ok();
 }
 
@@ -93,6 +104,8 @@ std::span<const cv::Rect> PeopleDetector::find_faces() {
       neighbours_[i] = found[i].neighbours;
     }
     frame_.timings.faces_ms = ms_since(t);
+    unlearn_background_people();
+    frame_.timings.background_faces_ms = ms_since(t);
   }
   return {rects_.data(), prepared_ ? found_ : 0};
 }
@@ -150,14 +163,16 @@ const DetectionFrame& PeopleDetector::verify(std::span<const cv::Rect> faces, co
                         distance(reports_[j].position_m, r.position_m) < config_.dist_new_face_m);
     if (known) {
       r.outcome = FaceOutcome::Known;
+      hold_forgotten(r.projection);
       continue;
     }
-    r.measures = measure_projection(r.projection, r.depth_m, fg, depth, occlusion);
+    r.measures = measure_projection(r.projection, r.depth_m, fg, depth, occlusion, kFirstNewLabel);
     r.verdict = tests_.evaluate(r.measures);
     if (r.verdict.passed_fst1 && !r.verdict.passed_fst2) {
       r.outcome = FaceOutcome::FailedFst2;
     } else if (r.verdict.passed() && background_ready && next_label <= OcclusionMap::kMaxLabels) {
       r.outcome = FaceOutcome::Accepted;
+      hold_forgotten(r.projection);
       r.label = next_label++;
       (void)occlusion.draw(r.label, r.projection, fg, depth);
       ++frame_.accepted;

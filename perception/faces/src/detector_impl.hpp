@@ -63,7 +63,10 @@ struct FaceDetector::Impl {
   std::vector<cv::Rect> raw;
   int nraw = 0;
   int last_level = -1;  // the level search_region last counted in stats.scales
-  int first_level = 0;  // where the next frame starts (max_windows)
+  int first_level = 0;  // where the next frame starts (max_windows) ...
+  int first_row = 0;    // ... and the window row in it
+  int row_floor = 0;    // rows of the level being searched that this frame skips
+  int stopped_row = 0;  // the first row left unsearched when the budget ran out
   faces::RectGrouper grouper;
   std::vector<faces::GroupedRect> grouped;
   std::vector<FaceCandidate> result;

@@ -165,6 +165,9 @@ const FaceDetectorStats& FaceDetector::stats() const noexcept {
 void FaceDetector::set_far_search(bool enabled) noexcept {
   if (impl_) impl_->far_search = enabled;
 }
+void FaceDetector::set_max_windows(int windows) noexcept {
+  if (impl_ && windows >= 0) impl_->cfg.max_windows = windows;
+}
 bool FaceDetector::ready() const noexcept { return impl_ && impl_->ready; }
 const FaceDetectorConfig& FaceDetector::config() const noexcept {
   static const FaceDetectorConfig defaults{};

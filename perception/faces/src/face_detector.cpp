@@ -11,6 +11,9 @@ namespace {
 
 // OpenCV's grouping tolerance (GROUP_EPS in cascadedetect.cpp).
 constexpr double kGroupEps = 0.2;
+// Rows (in level steps) a level resumed in the next frame searches again:
+// about half a cascade window, the spread of one face's raw hits.
+constexpr int kResumeOverlapRows = 6;
 
 bool is_image(const cv::Mat& m, cv::Size size, int type) {
   return !m.empty() && m.dims == 2 && m.size() == size && m.type() == type;
@@ -145,7 +148,7 @@ void FaceDetector::Impl::search_region(int li, int xa, int xb, int ya, int yb, c
   const cv::Size win = cascade.window;
   // Keep OpenCV's window grid (multiples of the step) inside the region.
   xa = (xa + L.step - 1) / L.step * L.step;
-  ya = (ya + L.step - 1) / L.step * L.step;
+  ya = (std::max(ya, row_floor) + L.step - 1) / L.step * L.step;
   if (xa > xb || ya > yb) return;
   const cv::Rect roi(xa, ya, xb - xa + win.width, yb - ya + win.height);
   if (li != last_level) ++stats.scales;
@@ -161,7 +164,11 @@ void FaceDetector::Impl::search_region(int li, int xa, int xb, int ya, int yb, c
   const auto cap = static_cast<int>(raw.size());
   const bool batch = compiled.batches();
   const std::int64_t budget = cfg.max_windows > 0 ? cfg.max_windows : std::numeric_limits<std::int64_t>::max();
-  for (int y = ya; y <= yb && stats.windows_evaluated < budget; y += L.step) {
+  for (int y = ya; y <= yb; y += L.step) {
+    if (stats.windows_evaluated >= budget) {
+      stopped_row = std::min(stopped_row, y);  // bands run top to bottom: the first one left
+      break;
+    }
     const auto yi = static_cast<std::size_t>(y);
     const std::int32_t* srow = sum.data() + static_cast<std::ptrdiff_t>(y - roi.y) * stride - roi.x;
     const std::uint32_t* qrow = sqsum.data() + static_cast<std::ptrdiff_t>(y - roi.y) * stride - roi.x;
@@ -267,16 +274,32 @@ std::span<const FaceCandidate> FaceDetector::detect(const cv::Mat& gray, const c
     // Below the cascade window only where depth says a far face could be:
     // searching 2x-upscaled images blindly would cost ~4x the whole pyramid.
     if (d.levels[static_cast<std::size_t>(li)].upscaled && !(gated && d.far_search)) continue;
+    d.row_floor = k == 0 ? d.first_row : 0;
+    d.stopped_row = std::numeric_limits<int>::max();
     d.search_level(li, gray, foreground, gated || !foreground.empty());
     if (d.stats.windows_evaluated >= budget) {
-      // Out of windows during level li: the next frame starts there, or
-      // past it if it alone took the whole budget (else it would starve the
-      // others).
+      // Out of windows during level li. resume_rows: the next frame resumes
+      // it at the row where this one stopped, less a margin of rows so that
+      // a face there still gathers its neighbours in one frame -- unless the
+      // margin would take it back to where it started (no progress). Else it
+      // starts there, or past it if it alone took the whole budget (else it
+      // would starve the others).
       d.stats.budget_exhausted = true;
-      d.first_level = li == start ? li + 1 : li;
+      d.first_level = li;
+      d.first_row = 0;
+      if (!d.cfg.resume_rows) {
+        if (li == start) d.first_level = li + 1;
+      } else if (d.stopped_row != std::numeric_limits<int>::max()) {
+        const int back = d.stopped_row - kResumeOverlapRows * d.levels[static_cast<std::size_t>(li)].step;
+        d.first_row = back > d.row_floor ? back : d.stopped_row;
+      } else {
+        d.first_level = li + 1;  // the level's last row used the budget up: it is done
+      }
       break;
     }
   }
+  d.row_floor = 0;
+  if (!d.stats.budget_exhausted) d.first_row = 0;
   if (!d.stats.budget_exhausted) d.first_level = 0;
   return d.finish(have_depth);
 }

@@ -146,6 +146,7 @@ void PeopleFrame::step_tracks(FrameBudget& budget) noexcept {
 
 void PeopleFrame::count(const DetectionFrame& d) noexcept {
   totals_.faces += d.faces.size();
+  totals_.unlearnt += static_cast<std::uint64_t>(d.unlearnt);
   for (const FaceReport& f : d.faces) ++totals_.outcomes[static_cast<std::size_t>(f.outcome)];
   if (tracking_) totals_.tracking = tracker_.totals();
 }

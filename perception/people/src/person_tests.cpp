@@ -57,7 +57,8 @@ float face_depth(const cv::Rect& face, const cv::Mat& depth) noexcept {
 }
 
 ProjectionMeasures measure_projection(const PersonProjection& p, float face_depth_m, const cv::Mat& foreground,
-                                      const cv::Mat& depth, const OcclusionMap& occlusion) noexcept {
+                                      const cv::Mat& depth, const OcclusionMap& occlusion,
+                                      std::uint8_t first_depth_checked_label) noexcept {
   ProjectionMeasures m;
   m.face_depth_m = face_depth_m;
   const cv::Mat& labels = occlusion.labels();
@@ -67,6 +68,17 @@ ProjectionMeasures measure_projection(const PersonProjection& p, float face_dept
   std::int64_t total = 0, fg = 0, stereo = 0, free = 0, n = 0;
   double sum = 0.0, sum2 = 0.0;
   const double z0 = std::isfinite(face_depth_m) ? static_cast<double>(face_depth_m) : 0.0;
+  // A pixel a just-accepted nearer person's silhouette took hides this one
+  // only if it is in front of the face: one at the face's depth or behind it
+  // is this person's own body, which that silhouette (whose depth tolerance
+  // grows as Z^2, to most of a metre at 4-5 m) took in. The margin is a body's
+  // front-to-back plus the stereo error, 0.01 m per m^2 as the background's.
+  // The trackers' silhouettes hide whatever they cover: a track is followed
+  // over time, and a face under it is most likely the tracked person's own
+  // (rapport-eval track: the depth rule for them too started new tracks on
+  // people a track had briefly lost, and switched identities).
+  const float in_front = std::isfinite(face_depth_m) ? face_depth_m - (0.2f + 0.01f * face_depth_m * face_depth_m)
+                                                     : -1.f;
   for (const Ellipse* e : {&p.head, &p.torso}) {
     for (Span s : EllipseSpans(*e, depth.size())) {
       const std::uint8_t* f = foreground.ptr<std::uint8_t>(s.y);
@@ -75,10 +87,11 @@ ProjectionMeasures measure_projection(const PersonProjection& p, float face_dept
       total += s.x1 - s.x0;
       for (int x = s.x0; x < s.x1; ++x) {
         const bool has_depth = std::isfinite(d[x]);
+        const bool hidden = l[x] != 0 && (l[x] < first_depth_checked_label || !(has_depth && d[x] >= in_front));
         fg += f[x] != 0;
         stereo += has_depth;
-        free += l[x] == 0;
-        if (has_depth && f[x] != 0 && l[x] == 0) {
+        free += !hidden;
+        if (has_depth && f[x] != 0 && !hidden) {
           // Relative to the face depth, so the sums stay well conditioned.
           const double dz = static_cast<double>(d[x]) - z0;
           sum += dz;

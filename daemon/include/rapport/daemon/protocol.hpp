@@ -29,8 +29,10 @@ namespace rapport::protocol {
 //        source.counters (the driver's own); the slot
 //        counters in STATUS.clients (max, refused, evicted, idle_closed,
 //        no_descriptor)
+//   1.9  DETECTIONS: timings_ms.background_faces, background_faces and
+//        unlearnt (people the background had learnt), totals.unlearnt
 inline constexpr int kProtoMajor = 1;
-inline constexpr int kProtoMinor = 8;
+inline constexpr int kProtoMinor = 9;
 
 // The "class" of every object the daemon sends. A request "?NAME;" (or
 // "?NAME=JSON;") is answered by the object of class NAME; FRAME and ERROR

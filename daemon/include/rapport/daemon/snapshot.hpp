@@ -35,6 +35,7 @@ struct DetectionReport {
   bool background_ready = false;
   std::int32_t faces_count = 0;
   std::int32_t accepted = 0;
+  std::int32_t background_faces = 0, unlearnt = 0;  // DetectionFrame's
   std::array<perception::FaceReport, kMaxFaces> faces{};
   perception::DetectionTimings timings{};
   float stereo_density = 0.f;  // matched pixels / pixels

@@ -2,10 +2,12 @@
 // 3.2.1 "Background Extraction", after Harville, Gordon & Woodfill 2001,
 // "Foreground segmentation using adaptive mixture models in color and depth").
 //
-// One Gaussian per pixel and feature: the thesis learns the background in a
-// static start-up phase, so a single mode suffices and keeps the state at 32
-// bytes a pixel (a mixture multiplies the memory traffic, the real cost: at
-// 640x480 the per-frame loop is bound by memory bandwidth, not arithmetic).
+// One Gaussian per pixel and feature after learning: a mixture multiplies
+// the memory traffic, the real cost (at 640x480 the per-frame loop is bound
+// by memory bandwidth, not arithmetic). Harville's point, that the
+// background is the farthest stable depth, is kept where it matters: the
+// learning phase keeps two depth modes and takes the farther, and after it
+// a depth that stays farther than the background heals it (README.md).
 // Features:
 //   * intensity S = B+G+R and chromaticity (r, g) = (R, G) / S, so a global
 //     lighting gain moves S only; S is compared after dividing out a gain
@@ -67,7 +69,23 @@ struct BackgroundConfig {
   // is never absorbed, so people standing still stay foreground).
   float adapt_rate = 0.005f;  // mean/variance update rate (~13 s at 15 fps)
   bool track_gain = true;     // follow a global lighting gain
-  bool morphology = true;     // 3x3 open then close of the mask
+
+  // Ghosts heal (Harville: the background is the farthest stable depth).
+  // Nothing stands behind the background, so a valid depth farther than the
+  // learnt one, for this many frames with no valid depth at or nearer than
+  // it in between, means the model learnt something that has gone (someone
+  // present while it learnt): the pixel takes the new depth and colour.
+  // 0 disables.
+  int heal_frames = 30;
+  // A pixel seeded anew (healed, or forgotten by forget()) learns at
+  // 1/(n+1) for its first n background frames, as in learning, then at
+  // adapt_rate; its colour is no evidence until this many frames.
+  int colour_frames = 5;
+  // A forgotten pixel (forget()) with no valid depth is foreground for up
+  // to this many frames -- the person is still there -- unless its depth
+  // shows the surface behind first; forget() again renews it.
+  int forget_hold_frames = 30;
+  bool morphology = true;  // 3x3 open then close of the mask
 
   Status validate() const;
 };
@@ -93,8 +111,27 @@ class BackgroundModel {
   cv::Size size() const noexcept { return size_; }
   void reset() noexcept;  // relearn from the next frame
 
+  // Unlearns what the model took for background where `mask` (CV_8UC1 of
+  // size(), nonzero) is set inside `roi` and the last frame's foreground is
+  // not: a person who stood there while it learnt. Those pixels get the background depth `far_z_m` (the surface
+  // behind them, found beside them), are foreground where their depth is
+  // unknown for forget_hold_frames, and relearn their colour once they are
+  // background. No allocation.
+  void forget(const cv::Mat& mask, cv::Rect roi, float far_z_m) noexcept;
+  // Renews the hold of the pixels under `mask` that forget() took and that
+  // still hold (a forgotten person still there); touches no other pixel.
+  void renew(const cv::Mat& mask, cv::Rect roi) noexcept;
+  std::int64_t healed_pixels() const noexcept { return healed_; }  // since init/reset
+
+  // One pixel's learnt depth, for evaluations and tests (z 0: none seen).
+  struct PixelDepth {
+    float z = 0.f, sigma = 0.f, validity = 0.f, age = 0.f;
+  };
+  PixelDepth depth_at(int x, int y) const noexcept;
+
  private:
   void learn(const cv::Mat& bgr, const cv::Mat& depth) noexcept;
+  void learn_depth(std::size_t i, float z) noexcept;
   void finish_learning() noexcept;
   void estimate_gain(const cv::Mat& bgr) noexcept;
   void classify(const cv::Mat& bgr, const cv::Mat& depth) noexcept;
@@ -109,6 +146,13 @@ class BackgroundModel {
     std::vector<float> r, g, var_c;  // chromaticity; var_c = E[dr^2 + dg^2]
     std::vector<float> z, var_z;     // depth, metres; z <= 0: none seen yet
     std::vector<float> depth_valid;  // fraction of frames with valid depth
+    std::vector<float> age;          // background frames since seeded (capped)
+    std::vector<float> farther;      // frames of valid depth farther than z (heal)
+  };
+
+  // The second depth mode while learning, and each pixel's valid samples.
+  struct ModeB {
+    std::vector<float> z, ss, n, valid;
   };
 
   BackgroundConfig config_;
@@ -117,7 +161,10 @@ class BackgroundModel {
   int learnt_ = 0;
   double gain_ = 1.0;
   double fraction_ = 0.0;
+  std::int64_t healed_ = 0;
+  float mature_age_ = 0.f;  // 1 / adapt_rate: a learnt pixel's age
   Planes model_;
+  ModeB learning_;
   std::size_t stride_ = 0;                    // plane row length, padded
   std::vector<float> row_s_, row_r_, row_g_;  // one row's features
   std::vector<float> row_z_;                  // one row's depth (zeros: colour only)

@@ -55,12 +55,15 @@ struct FaceReport {
 
 struct DetectionTimings {
   float convert_ms = 0.f, stereo_ms = 0.f, background_ms = 0.f, faces_ms = 0.f, tests_ms = 0.f;
+  float background_faces_ms = 0.f;  // the search for people the background learnt
 };
 
 struct DetectionFrame {
   std::span<const FaceReport> faces;  // every candidate, nearest first
   int accepted = 0;
   bool background_ready = false;
+  int background_faces = 0;  // faces found where the mask says background
+  int unlearnt = 0;          // ... of them people the background had learnt, now unlearnt
   DetectionTimings timings{};
 };
 

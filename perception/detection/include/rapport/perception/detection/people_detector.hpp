@@ -39,6 +39,11 @@ struct DetectionConfig {
   // person is that person, not a new one. Metres rather than pixels so one
   // value serves the whole 0.5-5 m range.
   float dist_new_face_m = 0.5f;
+  // People the background learnt (present while it learnt): each frame,
+  // after the main search, a second face search of at most this many
+  // windows (or what the main search left of faces.max_windows, if more)
+  // looks where the mask says background (background_faces.cpp). 0 = off.
+  int background_face_windows = 3000;
 
   Status validate() const;
 };
@@ -86,11 +91,18 @@ class PeopleDetector {
   const DetectionFrame& last() const noexcept { return frame_; }
 
  private:
+  void unlearn_background_people() noexcept;
+  void hold_forgotten(const PersonProjection& p) noexcept;
+  float surface_behind(const PersonProjection& p, float face_z, const cv::Mat& depth) noexcept;
+
   DetectionConfig config_;
   hal::StereoCalibration calib_;
   StereoMatcher stereo_;
   BackgroundModel background_;
   FaceDetector faces_;
+  FaceDetector background_faces_;  // the search where the mask says background
+  cv::Mat not_foreground_, depth_foreground_;
+  std::array<float, 1024> behind_{};  // depths sampled beside a person
   OcclusionMap occlusion_;
   PersonTests tests_;
   cv::Mat gray_left_, gray_right_;

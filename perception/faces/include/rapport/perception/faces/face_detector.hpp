@@ -58,6 +58,14 @@ struct FaceDetectorConfig {
   // bound). When a frame runs out, the next one starts at the pyramid level
   // where it stopped, so every level is still searched within a few frames.
   int max_windows = 0;
+  // With a budget smaller than a pyramid level, the level it ran out in is
+  // resumed in the next frame at the row where it stopped (less a few rows
+  // of overlap), so every window is searched within a cycle. Off, the next
+  // frame starts past a level that alone used the budget up: its lower rows
+  // wait for a frame with fewer windows elsewhere. The daemon's main search
+  // (12000) is off, which rapport-eval track and detect measured better; the
+  // search for people the background learnt (3000) is on.
+  bool resume_rows = false;
 
   // Window step in pyramid-level pixels. 0 = OpenCV's rule (2 px at levels
   // scaled by < 2, 1 px above), which is also what parity needs.
@@ -110,6 +118,9 @@ class FaceDetector {
   // re-init. Only meaningful when init() had upscale_small_faces; no
   // allocation. The daemon leaves it on and bounds the search by max_windows.
   void set_far_search(bool enabled) noexcept;
+  // The window budget (max_windows) from the next detect() on; no
+  // allocation. Negative values are ignored.
+  void set_max_windows(int windows) noexcept;
 
   bool ready() const noexcept;
   const FaceDetectorConfig& config() const noexcept;

@@ -55,6 +55,7 @@ struct FrameTotals {
   std::uint64_t faces = 0;                                  // candidates reported
   std::uint64_t errors = 0;                                 // frames whose images did not fit
   std::array<std::uint64_t, kFaceOutcomeCount> outcomes{};  // by FaceOutcome
+  std::uint64_t unlearnt = 0;                               // people the background had learnt, found and unlearnt
   TrackingTotals tracking{};
   std::uint64_t particle_cuts = 0;  // tracker steps given fewer particles than configured
   std::uint64_t cue_runs = 0;       // (person, cue) pairs processed

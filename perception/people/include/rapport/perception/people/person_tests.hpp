@@ -19,11 +19,13 @@ namespace rapport::perception {
 
 // What the tests read from RP_ri(DF) / RP_di(DF) (the same pixels here).
 struct ProjectionMeasures {
-  std::int32_t pixels = 0;         // in-image pixels of the head and torso ellipses
-  float foreground_ratio = 0.f;    // FST1 ForegroundPixels
-  float stereo_ratio = 0.f;        // FST1 StereoPixels
-  float non_occluded_ratio = 0.f;  // FST1 NonOccludedPixels
-  float face_depth_m = NAN;        // FST2 Depth: Z(DF)
+  std::int32_t pixels = 0;       // in-image pixels of the head and torso ellipses
+  float foreground_ratio = 0.f;  // FST1 ForegroundPixels
+  float stereo_ratio = 0.f;      // FST1 StereoPixels
+  // FST1 NonOccludedPixels: not in the occlusion map, or (labels from
+  // first_depth_checked_label) in it at the face's depth or behind.
+  float non_occluded_ratio = 0.f;
+  float face_depth_m = NAN;  // FST2 Depth: Z(DF)
   // Eq. 3.11 and the spread, over the foreground pixels with a depth that no
   // nearer person hides: the distance image the thesis reads is
   // background-subtracted (its Fig. 3.4e), the background around a person is
@@ -40,8 +42,12 @@ struct ProjectionMeasures {
 // nothing nearby matched.
 float face_depth(const cv::Rect& face, const cv::Mat& depth) noexcept;
 
+// Occlusion-map labels from first_depth_checked_label up hide a pixel only
+// when it is in front of the face (person_tests.cpp says why); lower labels
+// hide whatever they cover.
 ProjectionMeasures measure_projection(const PersonProjection& p, float face_depth_m, const cv::Mat& foreground,
-                                      const cv::Mat& depth, const OcclusionMap& occlusion) noexcept;
+                                      const cv::Mat& depth, const OcclusionMap& occlusion,
+                                      std::uint8_t first_depth_checked_label = 255) noexcept;
 
 struct TestVerdict {
   float visible_person = 0.f;  // FST1 output
