@@ -38,14 +38,14 @@ cv::Mat shot(const cv::Mat& scene, double gain, std::uint64_t seed) {
   return f;
 }
 
-cv::Mat plane(cv::Size size, float z) { return cv::Mat(size, CV_32FC1, cv::Scalar(z)); }
+cv::Mat plane(cv::Size size, float z) { return cv::Mat(size, CV_32FC1, cv::Scalar(static_cast<double>(z))); }
 
 int count_fg(const cv::Mat& fg, cv::Rect r) { return cv::countNonZero(fg(r)); }
 
 // The plane at 3 m with kSquare at z; the scene with kSquare painted.
 cv::Mat square_at(float z) {
   cv::Mat d = plane(kSize, 3.f);
-  d(kSquare).setTo(z);
+  d(kSquare).setTo(static_cast<double>(z));
   return d;
 }
 cv::Mat painted(const cv::Mat& scene, cv::Scalar colour) {
@@ -59,7 +59,7 @@ BackgroundModel learnt(const cv::Mat& scene, BackgroundConfig cfg = {}, cv::Rect
   BackgroundModel m;
   EXPECT_TRUE(m.init(cfg, scene.size()));
   cv::Mat depth = plane(scene.size(), 3.f);
-  if (unknown.area()) depth(unknown).setTo(kNan);
+  if (unknown.area()) depth(unknown).setTo(static_cast<double>(kNan));
   for (int i = 0; i < cfg.learn_frames; ++i) EXPECT_TRUE(m.apply(shot(scene, 1.0, 100 + i), depth));
   EXPECT_TRUE(m.ready());
   return m;
@@ -141,11 +141,11 @@ TEST(BackgroundModel, DepthEvidenceComesFirst) {
   };
   const cv::Mat same = shot(scene, 1.0, 7);
   cv::Mat nearer = plane(kSize, 3.f);
-  nearer(kSquare).setTo(2.f);
+  nearer(kSquare).setTo(2.0);
   EXPECT_EQ(run(same, nearer), n) << "nearer with the background's colour";
 
   cv::Mat farther = plane(kSize, 3.f);
-  farther(kSquare).setTo(5.f);
+  farther(kSquare).setTo(5.0);
   EXPECT_EQ(run(same, farther), 0) << "farther (a stereo outlier or revealed background)";
 
   // +45 grey levels: beyond the colour tolerance (12 + 15% of 100..160 =
@@ -153,7 +153,7 @@ TEST(BackgroundModel, DepthEvidenceComesFirst) {
   cv::Mat brighter = same.clone();
   brighter(kSquare) += cv::Scalar::all(45);
   cv::Mat unknown = plane(kSize, 3.f);
-  unknown(kSquare).setTo(kNan);
+  unknown(kSquare).setTo(static_cast<double>(kNan));
   EXPECT_EQ(run(brighter, plane(kSize, 3.f)), 0) << "matching depth outweighs a moderate colour change";
   EXPECT_GT(run(brighter, unknown), n * 9 / 10) << "without depth, colour decides";
   EXPECT_EQ(run(same, unknown), 0) << "unknown depth alone is no evidence";
@@ -170,13 +170,13 @@ TEST(BackgroundModel, ValidNearDepthOverUnknownBackgroundIsForeground) {
   BackgroundModel m = learnt(scene, {}, kSquare);
   const cv::Mat same = shot(scene, 1.0, 8);
   cv::Mat depth = plane(kSize, 3.f);
-  depth(kSquare).setTo(kNan);
+  depth(kSquare).setTo(static_cast<double>(kNan));
   ASSERT_TRUE(m.apply(same, depth));
   EXPECT_EQ(count_fg(m.foreground(), kSquare), 0);
-  depth(kSquare).setTo(2.f);
+  depth(kSquare).setTo(2.0);
   ASSERT_TRUE(m.apply(same, depth));
   EXPECT_EQ(count_fg(m.foreground(), kSquare), kSquare.area());
-  depth(kSquare).setTo(6.f);  // beyond unknown_background_near_m
+  depth(kSquare).setTo(6.0);  // beyond unknown_background_near_m
   ASSERT_TRUE(m.apply(same, depth));
   EXPECT_EQ(count_fg(m.foreground(), kSquare), 0);
 }
@@ -305,7 +305,7 @@ TEST(BackgroundModel, AForgottenPixelWithoutDepthIsHeldThenRenewed) {
   cv::Mat everywhere = cv::Mat(kSize, CV_8UC1, cv::Scalar(255));
   m.renew(everywhere, cv::Rect(0, 0, kSize.width, kSize.height));
   cv::Mat d = plane(kSize, 3.f);
-  d(left).setTo(kNan);
+  d(left).setTo(static_cast<double>(kNan));
   ASSERT_TRUE(m.apply(shot(wall, 1.0, 1700), d));
   EXPECT_EQ(count_fg(m.foreground(), left), 0);
 }
@@ -340,7 +340,7 @@ TEST(BackgroundModel, AdaptsBackgroundButNeverAbsorbsForeground) {
   cv::Mat object = scene.clone();
   object(kSquare).setTo(cv::Scalar(40, 40, 200));
   cv::Mat depth = plane(kSize, 3.f);
-  depth(kSquare).setTo(2.f);
+  depth(kSquare).setTo(2.0);
   for (int i = 0; i < 400; ++i) {
     // The left strip brightens by 0.1 grey levels a frame (+40 at the end);
     // the model lags by rate / drift = 20 grey levels, inside the tolerance.
@@ -350,7 +350,7 @@ TEST(BackgroundModel, AdaptsBackgroundButNeverAbsorbsForeground) {
     cv::Mat noisy = shot(strip, 1.0, 5000 + i);
     noisy.copyTo(img(left));
     cv::Mat d = depth.clone();
-    d(left).setTo(kNan);  // colour alone judges the strip
+    d(left).setTo(static_cast<double>(kNan));  // colour alone judges the strip
     ASSERT_TRUE(adapting.apply(img, d));
     ASSERT_TRUE(fixed.apply(img, d));
   }
@@ -362,7 +362,7 @@ TEST(BackgroundModel, AdaptsBackgroundButNeverAbsorbsForeground) {
   // 27 s later (15 fps), remove the depth evidence: the colour model must not have
   // learnt the object.
   cv::Mat d = plane(kSize, 3.f);
-  d(kSquare).setTo(kNan);
+  d(kSquare).setTo(static_cast<double>(kNan));
   ASSERT_TRUE(adapting.apply(shot(object, 1.0, 9999), d));
   EXPECT_EQ(count_fg(adapting.foreground(), kSquare), kSquare.area());
 }
@@ -395,7 +395,7 @@ TEST(BackgroundModel, MorphologyRemovesSpecks) {
   cv::Mat depth = plane(kSize, 3.f);
   depth.at<float>(10, 10) = 1.f;  // single-pixel stereo outliers
   depth.at<float>(40, 60) = 1.f;
-  depth(kSquare).setTo(1.5f);  // and a real object
+  depth(kSquare).setTo(1.5);  // and a real object
   const cv::Mat img = shot(scene, 1.0, 3);
   ASSERT_TRUE(open.apply(img, depth));
   ASSERT_TRUE(plain.apply(img, depth));
@@ -417,8 +417,8 @@ TEST(BackgroundModel, OddWidthsAndImageViews) {
   const cv::Rect view(cv::Point(9, 17), size);
   cv::Mat img = big_img(view), depth = big_depth(view);
   shot(scene, 1.0, 77).copyTo(img);
-  depth.setTo(3.f);
-  depth(edge).setTo(1.5f);
+  depth.setTo(3.0);
+  depth(edge).setTo(1.5);
   ASSERT_FALSE(img.isContinuous());
   ASSERT_TRUE(m.apply(img, depth));
   EXPECT_EQ(count_fg(m.foreground(), edge), edge.area());
@@ -445,8 +445,8 @@ TEST(BackgroundModel, ApplyDoesNotAllocate) {
   std::vector<cv::Mat> frames;
   for (int i = 0; i < 4; ++i) frames.push_back(shot(scene, 1.0 - 0.05 * i, 20 + i));
   cv::Mat depth = plane(size, 3.f), holes = depth.clone(), none;
-  holes(cv::Rect(100, 50, 80, 80)).setTo(kNan);
-  holes(cv::Rect(10, 10, 40, 40)).setTo(1.f);
+  holes(cv::Rect(100, 50, 80, 80)).setTo(static_cast<double>(kNan));
+  holes(cv::Rect(10, 10, 40, 40)).setTo(1.0);
   BackgroundModel m;
   ASSERT_TRUE(m.init(BackgroundConfig{}, size));
   const void* mask = m.foreground().data;

@@ -235,7 +235,7 @@ TEST(BackgroundWorld, UnmatchedPixelsNeverBecomeForegroundByThemselves) {
     // the image more goes unmatched in blobs that move every frame.
     const cv::Mat unmatched = blob_mask(src.frame_size(), 0.5, 1000 + static_cast<std::uint64_t>(i));
     holes.apply(f.truth.depth_m, static_cast<std::uint64_t>(i), depth);
-    depth.setTo(std::numeric_limits<float>::quiet_NaN(), unmatched);
+    depth.setTo(std::numeric_limits<double>::quiet_NaN(), unmatched);
     ASSERT_TRUE(m.apply(f.right, i % 5 == 0 ? cv::Mat() : depth));  // and some frames colour only
     cv::Mat both;
     cv::bitwise_and(m.foreground(), unmatched, both);

@@ -100,8 +100,8 @@ Holes::Holes(cv::Size size, double fraction, std::uint64_t seed) {
 void Holes::apply(const cv::Mat& depth, std::uint64_t frame, cv::Mat& out) const {
   depth.copyTo(out);
   const float nan = std::numeric_limits<float>::quiet_NaN();
-  out.setTo(nan, fixed_);
-  out.setTo(nan, moving_[frame % moving_.size()]);
+  out.setTo(static_cast<double>(nan), fixed_);
+  out.setTo(static_cast<double>(nan), moving_[frame % moving_.size()]);
 }
 
 Score score(const cv::Mat& fg, const cv::Mat& truth, const cv::Mat* roi) {
@@ -172,7 +172,7 @@ WorldRun run_world(const Scenario& sc, int frames, const perception::BackgroundC
       run.learning_truth = std::max(run.learning_truth, truth_fraction);
       continue;
     }
-    cv::compare(f.truth.depth_m, kPerson1MaxDepthM, near, cv::CMP_LT);
+    cv::compare(f.truth.depth_m, static_cast<double>(kPerson1MaxDepthM), near, cv::CMP_LT);
     cv::bitwise_and(truth, near, person1);
     cv::dilate(truth, grown, dilation);
     cv::bitwise_not(grown, away);

@@ -97,7 +97,7 @@ inline bool render(const std::string& toml, SyntheticFrame& out, bool with_foreg
     if (!empty.open() || empty.render(0, e) != hal::GrabStatus::Ok) return false;
     cv::Mat diff;
     cv::absdiff(f.truth.depth_m, e.truth.depth_m, diff);
-    out.foreground = diff > 0.05f;
+    out.foreground = diff > 0.05;
   }
   cv::cvtColor(f.right, out.gray, cv::COLOR_BGR2GRAY);
   out.depth = f.truth.depth_m.clone();

@@ -66,7 +66,7 @@ Status FaceDetector::Impl::setup(const FaceDetectorConfig& config, cv::Size size
 
   // A level survives only if some depth in the working range makes its window
   // a plausible face: w*Z/f within tolerance of face_width_m.
-  const double fw = cfg.face_width_m, tol = cfg.width_tolerance;
+  const double fw = static_cast<double>(cfg.face_width_m), tol = static_cast<double>(cfg.width_tolerance);
   const double wmin = fw * (1.0 - tol), wmax = fw * (1.0 + tol);
   levels.clear();
   int max_w = size.width, max_h = size.height;
@@ -82,8 +82,8 @@ Status FaceDetector::Impl::setup(const FaceDetectorConfig& config, cv::Size size
     L.rect = {cvRound(static_cast<float>(win.width) * s), cvRound(static_cast<float>(win.height) * s)};
     if (L.size.width < win.width || L.size.height < win.height) continue;
     const double w = L.rect.width;
-    L.z_near = static_cast<float>(std::max<double>(cfg.min_distance_m, wmin * focal / w));
-    L.z_far = static_cast<float>(std::min<double>(cfg.max_distance_m, wmax * focal / w));
+    L.z_near = static_cast<float>(std::max(static_cast<double>(cfg.min_distance_m), wmin * focal / w));
+    L.z_far = static_cast<float>(std::min(static_cast<double>(cfg.max_distance_m), wmax * focal / w));
     if (L.z_near > L.z_far) continue;
     // OpenCV's rule: 2 px below scale 2, 1 px above. On the synthetic faces at
     // 1-5 m of tests/faces FaceDepthGate.RecallAgainstDistance (run with

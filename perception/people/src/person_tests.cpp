@@ -148,18 +148,18 @@ TestVerdict PersonTests::evaluate(const ProjectionMeasures& m) noexcept {
   if (!fst1_ || m.pixels == 0) return v;
   std::array<double, 3> in{};
   std::array<double, 4> out{};  // the FST files have one output; room for a few
-  in[static_cast<std::size_t>(in1_[0])] = m.foreground_ratio;
-  in[static_cast<std::size_t>(in1_[1])] = m.stereo_ratio;
-  in[static_cast<std::size_t>(in1_[2])] = m.non_occluded_ratio;
+  in[static_cast<std::size_t>(in1_[0])] = static_cast<double>(m.foreground_ratio);
+  in[static_cast<std::size_t>(in1_[1])] = static_cast<double>(m.stereo_ratio);
+  in[static_cast<std::size_t>(in1_[2])] = static_cast<double>(m.non_occluded_ratio);
   const std::size_t n1 = std::min(out.size(), fst1_->outputs().size());
   const std::size_t n2 = std::min(out.size(), fst2_->outputs().size());
   if (fst1_->evaluate(in, std::span(out.data(), n1), ws1_) > fuzzy::EvalStatus::clamped) return v;
   v.visible_person = static_cast<float>(out[static_cast<std::size_t>(out1_)]);
   v.passed_fst1 = v.visible_person > alpha1_;
   if (!v.passed_fst1 || !std::isfinite(m.face_depth_m)) return v;
-  in[static_cast<std::size_t>(in2_[0])] = m.average_difference_m;
-  in[static_cast<std::size_t>(in2_[1])] = m.depth_sd_m;
-  in[static_cast<std::size_t>(in2_[2])] = m.face_depth_m;
+  in[static_cast<std::size_t>(in2_[0])] = static_cast<double>(m.average_difference_m);
+  in[static_cast<std::size_t>(in2_[1])] = static_cast<double>(m.depth_sd_m);
+  in[static_cast<std::size_t>(in2_[2])] = static_cast<double>(m.face_depth_m);
   if (fst2_->evaluate(in, std::span(out.data(), n2), ws2_) > fuzzy::EvalStatus::clamped) return v;
   v.similar_depth = static_cast<float>(out[static_cast<std::size_t>(out2_)]);
   v.passed_fst2 = v.similar_depth > alpha2_;
