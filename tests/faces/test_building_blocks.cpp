@@ -222,7 +222,7 @@ TEST(FaceDetector, BadInputGivesAnEmptyResult) {
   if (!test::cascade_present()) GTEST_SKIP();
   FaceDetector d;
   ASSERT_TRUE(d.init(FaceDetectorConfig{}, {320, 240}, 400));
-  const cv::Mat depth(240, 320, CV_32F, cv::Scalar(1.5f));
+  const cv::Mat depth(240, 320, CV_32F, cv::Scalar(1.5));
   const cv::Mat fg(240, 320, CV_8U, cv::Scalar(255));
   const struct {
     cv::Mat gray, depth, fg;
@@ -233,8 +233,8 @@ TEST(FaceDetector, BadInputGivesAnEmptyResult) {
       {cv::Mat(120, 160, CV_8U, cv::Scalar(128)), {}, {}, "small"},
       {cv::Mat(240, 320, CV_16U, cv::Scalar(128)), {}, {}, "16-bit"},
       {g, cv::Mat(240, 320, CV_64F, cv::Scalar(1.5)), {}, "double depth"},
-      {g, cv::Mat(120, 160, CV_32F, cv::Scalar(1.5f)), {}, "small depth"},
-      {g, depth, cv::Mat(240, 320, CV_32F, cv::Scalar(1.f)), "float mask"},
+      {g, cv::Mat(120, 160, CV_32F, cv::Scalar(1.5)), {}, "small depth"},
+      {g, depth, cv::Mat(240, 320, CV_32F, cv::Scalar(1.0)), "float mask"},
       {g, depth, fg(cv::Rect(0, 0, 100, 100)), "small mask"},
   };
   for (const auto& c : cases) {
@@ -242,7 +242,7 @@ TEST(FaceDetector, BadInputGivesAnEmptyResult) {
     EXPECT_FALSE(d.stats().input_ok) << c.what;
   }
   // A flat image, a NaN depth, an empty mask: valid, nothing found.
-  EXPECT_TRUE(d.detect(g, cv::Mat(240, 320, CV_32F, cv::Scalar(NAN)), fg).empty());
+  EXPECT_TRUE(d.detect(g, cv::Mat(240, 320, CV_32F, cv::Scalar(std::nan(""))), fg).empty());
   EXPECT_TRUE(d.stats().input_ok);
   EXPECT_EQ(d.stats().windows_evaluated, 0);  // every centre of unknown depth
   EXPECT_TRUE(d.detect(g, depth, cv::Mat(240, 320, CV_8U, cv::Scalar(0))).empty());
