@@ -1,12 +1,15 @@
 // The camera source table: one line per driver. A driver owns its options,
 // its [source.NAME] parser and its factory (its folder's driver.hpp); a
-// driver left out of the build (no Aravis) has no RAPPORT_HAVE_ and no line.
+// driver left out of the build (no Aravis, no libdc1394) has no RAPPORT_HAVE_ and no line.
 #include "rapport/daemon/drivers.hpp"
 #include "rapport/daemon/pipeline.hpp"
 #include "rapport/drivers/camera/replay/driver.hpp"
 #include "rapport/drivers/camera/synthetic/driver.hpp"
 #ifdef RAPPORT_HAVE_ARAVIS
 #include "rapport/drivers/camera/aravis/driver.hpp"
+#endif
+#ifdef RAPPORT_HAVE_DC1394
+#include "rapport/drivers/camera/dc1394/driver.hpp"
 #endif
 
 namespace rapport::daemon {
@@ -18,6 +21,9 @@ constexpr hal::SourceEntry kSources[] = {
     hal::driver_entry<drivers::ReplayDriver>(),
 #ifdef RAPPORT_HAVE_ARAVIS
     hal::driver_entry<drivers::AravisDriver>(),
+#endif
+#ifdef RAPPORT_HAVE_DC1394
+    hal::driver_entry<drivers::Dc1394Driver>(),
 #endif
 };
 

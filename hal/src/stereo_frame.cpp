@@ -6,6 +6,12 @@ namespace rapport::hal {
 
 Timestamp now() noexcept { return {mono_ns(), wall_ns()}; }
 
+Timestamp arrived_at_wall(std::int64_t wall) noexcept {
+  const Timestamp t = now();
+  const std::int64_t age = t.wall_ns - wall;
+  return (age >= 0 && age < 1'000'000'000) ? Timestamp{t.mono_ns - age, wall} : t;
+}
+
 const char* to_string(ArmState s) noexcept {
   switch (s) {
     case ArmState::Down: return "down";

@@ -268,6 +268,15 @@ dir = "/r"
     e = parse_err("[source.aravis]\ncamera = \"cam\"\nexposure = 3\n");
     EXPECT_NE(e.find("test.toml:3:12: [source.aravis] exposure: unknown key"), std::string::npos) << e;
   }
+  if (source_table().find("dc1394")) {
+    e = parse_err("[source.dc1394]\nleft_byte = 2\n");
+    EXPECT_NE(e.find("test.toml:2:13: [source.dc1394] left_byte: must be between 0 and 1"), std::string::npos) << e;
+    e = parse_err("[source.dc1394]\ndemosaic = \"vng\"\n");
+    EXPECT_NE(e.find("[source.dc1394] demosaic: must be one of bilinear, edge_aware (got 'vng')"), std::string::npos)
+        << e;
+    e = parse_err("[source]\nkind = \"dc1394\"\n[source.dc1394]\nlayout = \"pair\"\nguid_left = \"a1\"\n");
+    EXPECT_NE(e.find("[source.dc1394] a pair needs guid_left and guid_right"), std::string::npos) << e;
+  }
   // The old flat keys are gone from [source].
   e = parse_err("[source]\nreplay_dir = \"/r\"\n");
   EXPECT_NE(e.find("test.toml:2:14: [source] replay_dir: unknown key"), std::string::npos) << e;

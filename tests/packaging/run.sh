@@ -182,6 +182,13 @@ out=$(runuser -u rapportd -- /usr/sbin/rapportd --check-config 2>&1) \
   && ! printf '%s\n' "$out" | grep -q 'reads <built-in>/FST1.fcl' \
   && pass "daemon: installed rapportd --check-config on /etc/rapportd/rapportd.toml (as rapportd), reading /etc/rapportd/fuzzy" \
   || fail "daemon: installed rapportd --check-config on /etc/rapportd/rapportd.toml" "$out"
+# The FireWire driver is in the packaged daemon (libdc1394 linked, its table
+# line compiled in): a Bumblebee2 configuration checks.
+out=$(runuser -u rapportd -- /usr/sbin/rapportd --source dc1394 --check-config 2>&1) \
+  && [ "$(printf '%s\n' "$out" | head -n 1)" = "/etc/rapportd/rapportd.toml: configuration OK (source dc1394, link none)" ] \
+  && ldd /usr/sbin/rapportd | grep -q 'libdc1394\.so' \
+  && pass "daemon: installed rapportd has the dc1394 (FireWire) source" \
+  || fail "daemon: installed rapportd has the dc1394 (FireWire) source" "$out"
 # The shipped calibration through the daemon's own reader (hal/src/calibration.cpp).
 cat >"$work/calib.cpp" <<'EOF'
 #include <cstdio>

@@ -344,12 +344,9 @@ hal::GrabStatus AravisSource::grab(hal::StereoFrame& out) noexcept {
   std::uint64_t missed = 0;
   out.sequence = a.ids.next(arv_buffer_get_frame_id(b), missed);
   missed_.fetch_add(missed, std::memory_order_relaxed);
-  // Aravis stamps buffers with CLOCK_REALTIME at arrival; carry that age
-  // over to the monotonic clock (arrival, not the end of conversion).
-  const hal::Timestamp now = hal::now();
-  const auto arrival_wall = static_cast<std::int64_t>(arv_buffer_get_system_timestamp(b));
-  const std::int64_t age = now.wall_ns - arrival_wall;
-  out.capture = (age >= 0 && age < 1'000'000'000) ? hal::Timestamp{now.mono_ns - age, arrival_wall} : now;
+  // Aravis stamps buffers with CLOCK_REALTIME at arrival (not the end of
+  // conversion).
+  out.capture = hal::arrived_at_wall(static_cast<std::int64_t>(arv_buffer_get_system_timestamp(b)));
   arv_stream_push_buffer(a.stream, b);
 
   out.source_id = opts_.source_id;

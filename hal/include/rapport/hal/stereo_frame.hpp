@@ -15,6 +15,10 @@ struct Timestamp {
 };
 
 Timestamp now() noexcept;
+// A frame a driver or the kernel stamped on CLOCK_REALTIME when it arrived
+// (Aravis, libdc1394): the wall stamp kept, the monotonic one back-dated by
+// the frame's age. An age outside [0, 1 s) (the wall clock stepped) gives now().
+Timestamp arrived_at_wall(std::int64_t wall_ns) noexcept;
 
 inline constexpr int kMaxTruthPeople = 6;
 

@@ -1,0 +1,54 @@
+#include "rapport/drivers/camera/dc1394/driver.hpp"
+
+namespace rapport::drivers {
+
+void Dc1394Driver::parse(hal::OptionReader& t, Options& o) {
+  if (const int layout = t.get_choice("layout", {"bumblebee2", "pair"}); layout >= 0)
+    o.layout = static_cast<Dc1394Options::Layout>(layout);
+  t.get("guid", o.guid);
+  t.get("guid_left", o.guid_left);
+  t.get("guid_right", o.guid_right);
+  t.get("mode", o.mode);
+  t.get("iso_speed", o.iso_speed);
+  t.get_in("left_byte", o.left_byte, 0, 1);
+  t.get("bayer", o.bayer);
+  if (const int d = t.get_choice("demosaic", {"bilinear", "edge_aware"}); d >= 0) o.demosaic = static_cast<Demosaic>(d);
+  t.get_in("sensor_width", o.sensor_size.width, 4, 8192);
+  t.get_in("sensor_height", o.sensor_size.height, 4, 8192);
+  t.get_in("width", o.frame_size.width, 4, 8192);
+  t.get_in("height", o.frame_size.height, 4, 8192);
+  t.get("calibration", o.calibration_path);
+  t.get_in("dma_buffers", o.dma_buffers, 2, 64);
+  t.get_in("capture_priority", o.capture_priority, 0, 99);
+}
+
+Status Dc1394Driver::apply_arg(Options& o, const std::string& arg) {
+  o.guid = arg;
+  return Status::ok();
+}
+
+Status Dc1394Driver::check(const Options& o) {
+  // [pipeline] fps is applied at create(); any positive rate passes here.
+  Options at_rate = o;
+  at_rate.fps = 15.0;
+  return check_options(at_rate);
+}
+
+Status Dc1394Driver::validate(const Options& o) {
+  if (o.calibration_path.empty()) return Status::ok();
+  auto c = hal::StereoCalibration::read_yaml(o.calibration_path);
+  if (!c) return Status::error("calibration: " + c.message());
+  if (c->image_size != o.frame_size)
+    return Status::error("calibration: '" + o.calibration_path + "' is for " + std::to_string(c->image_size.width) +
+                         "x" + std::to_string(c->image_size.height) + ", [source.dc1394] width x height is " +
+                         std::to_string(o.frame_size.width) + "x" + std::to_string(o.frame_size.height));
+  return Status::ok();
+}
+
+Result<std::unique_ptr<hal::FrameSource>> Dc1394Driver::create(const Options& o, const hal::DriverContext& context) {
+  Options with_rate = o;
+  with_rate.fps = context.fps;
+  return std::unique_ptr<hal::FrameSource>(std::make_unique<Dc1394Source>(std::move(with_rate)));
+}
+
+}  // namespace rapport::drivers
