@@ -1,12 +1,12 @@
 #include "fake_bus.hpp"
 
 #include <sys/eventfd.h>
-#include <time.h>
 #include <unistd.h>
 
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <ctime>
 
 namespace rapport::drivers::testing {
 
@@ -98,7 +98,7 @@ struct FakeBus::Camera {
     }
   }
   void setup_ring(std::uint32_t n) {
-    const auto stride = static_cast<std::size_t>(spec.size.width * spec.bytes_per_pixel);
+    const auto stride = static_cast<std::size_t>(spec.size.width) * static_cast<std::size_t>(spec.bytes_per_pixel);
     const std::size_t bytes = stride * static_cast<std::size_t>(spec.size.height);
     images.assign(n, std::vector<std::uint8_t>(bytes, 0));
     frames.assign(n, dc1394video_frame_t{});

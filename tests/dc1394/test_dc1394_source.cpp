@@ -232,7 +232,7 @@ TEST_F(Dc1394Test, TheBayerTileIsReadFromTheCameraOrOverridden) {
 }
 
 TEST_F(Dc1394Test, BadOptionsAreRefusedWithTheReason) {
-  const auto refused = [](Dc1394Options o, const char* why) {
+  const auto refused = [](const Dc1394Options& o, const char* why) {
     const Status s = check_options(o);
     EXPECT_FALSE(s) << why;
     EXPECT_NE(s.message().find(why), std::string::npos) << s.message();

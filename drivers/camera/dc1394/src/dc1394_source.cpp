@@ -8,8 +8,8 @@
 #include <cerrno>
 #include <cmath>
 #include <cstdio>
-#include <cstring>
 #include <string_view>
+#include <system_error>
 
 #include "rapport/hal/opencv_error.hpp"
 #include "rapport/realtime/rt_setup.hpp"
@@ -362,7 +362,8 @@ hal::GrabStatus Dc1394Source::newest(Camera& c, dc1394video_frame_t*& frame) noe
   const int r = ::poll(&p, 1, opts_.grab_timeout_ms);
   if (r < 0) {
     if (errno == EINTR) return hal::GrabStatus::Timeout;
-    return fail(std::string("dc1394: waiting for camera ") + guid_text(c.guid) + ": " + std::strerror(errno));
+    return fail(std::string("dc1394: waiting for camera ") + guid_text(c.guid) + ": " +
+                std::error_code(errno, std::generic_category()).message());
   }
   if (r == 0) return hal::GrabStatus::Timeout;
   if ((p.revents & (POLLERR | POLLHUP | POLLNVAL)) != 0)
@@ -443,7 +444,7 @@ bool frame_fits(const dc1394video_frame_t& f, cv::Size sensor, std::uint32_t byt
   const auto w = static_cast<std::uint32_t>(sensor.width), h = static_cast<std::uint32_t>(sensor.height);
   return f.image != nullptr && f.size[0] == w && f.size[1] == h && f.stride >= w * bytes_per_pixel &&
          static_cast<std::uint64_t>(f.image_bytes) >=
-             static_cast<std::uint64_t>(f.stride) * (h - 1) + w * bytes_per_pixel;
+             static_cast<std::uint64_t>(f.stride) * (h - 1) + static_cast<std::uint64_t>(w) * bytes_per_pixel;
 }
 
 std::string frame_text(const dc1394video_frame_t& f) {

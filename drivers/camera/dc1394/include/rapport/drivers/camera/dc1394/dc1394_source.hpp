@@ -116,7 +116,6 @@ class Dc1394Source final : public hal::FrameSource {
   RawStereo raw_;
   hal::StereoCalibration calib_{};
   std::uint64_t sequence_ = 0;
-  std::uint64_t last_stamp_us_ = 0;
   std::uint64_t opens_ = 0;
   bool rt_tried_ = false;
   std::atomic<int> capture_rt_{0};  // 1 real-time, -1 refused, 0 not asked
