@@ -33,14 +33,49 @@ Status StereoCalibration::validate() const {
   return Status::ok();
 }
 
+Status StereoCalibration::rectify(cv::Mat& R1, cv::Mat& R2, cv::Mat& P1, cv::Mat& P2) const {
+  if (!has_raw_model()) return Status::error("no raw model to rectify");
+  try {
+    // Zero disparity at infinity and no invalid pixels (alpha 0): the
+    // rectified pair shares fx, fy, cx, cy, so either eye can be the reference.
+    cv::Mat Q;
+    cv::stereoRectify(K_left, D_left, K_right, D_right, image_size, R, T, R1, R2, P1, P2, Q, cv::CALIB_ZERO_DISPARITY,
+                      0.0, image_size);
+  } catch (const cv::Exception& e) {
+    return Status::error("cannot rectify: " + hal::opencv_error(e));
+  }
+  return Status::ok();
+}
+
+Result<StereoCalibration> StereoCalibration::from_raw_model(cv::Size size, const cv::Mat& K_l, const cv::Mat& D_l,
+                                                            const cv::Mat& K_r, const cv::Mat& D_r, const cv::Mat& R_lr,
+                                                            const cv::Mat& T_lr) {
+  StereoCalibration c;
+  c.image_size = size;
+  K_l.convertTo(c.K_left, CV_64F);
+  D_l.convertTo(c.D_left, CV_64F);
+  K_r.convertTo(c.K_right, CV_64F);
+  D_r.convertTo(c.D_right, CV_64F);
+  R_lr.convertTo(c.R, CV_64F);
+  T_lr.convertTo(c.T, CV_64F);
+  cv::Mat R1, R2, P1, P2;
+  if (Status s = c.rectify(R1, R2, P1, P2); !s) return s;
+  c.fx = P2.at<double>(0, 0);
+  c.fy = P2.at<double>(1, 1);
+  c.cx = P2.at<double>(0, 2);
+  c.cy = P2.at<double>(1, 2);
+  c.baseline_m = std::abs(P2.at<double>(0, 3) / P2.at<double>(0, 0));
+  if (Status s = c.validate(); !s) return s;
+  return c;
+}
+
 Result<RectificationMaps> StereoCalibration::rectification_maps() const {
   if (auto s = validate(); !s) return s;
   RectificationMaps maps;
   if (!has_raw_model()) return maps;  // identity: the pair is already rectified
 
-  cv::Mat R1, R2, P1, P2, Q;
-  cv::stereoRectify(K_left, D_left, K_right, D_right, image_size, R, T, R1, R2, P1, P2, Q, cv::CALIB_ZERO_DISPARITY,
-                    0.0, image_size);
+  cv::Mat R1, R2, P1, P2;
+  if (Status s = rectify(R1, R2, P1, P2); !s) return s;
   cv::initUndistortRectifyMap(K_left, D_left, R1, P1, image_size, CV_16SC2, maps.left_x, maps.left_y);
   cv::initUndistortRectifyMap(K_right, D_right, R2, P2, image_size, CV_16SC2, maps.right_x, maps.right_y);
   maps.identity = false;

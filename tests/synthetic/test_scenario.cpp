@@ -43,6 +43,11 @@ TEST(SyntheticScenario, StructuralErrors) {
   std::string seven;
   for (int i = 0; i < 7; ++i) seven += "[[person]]\npath = [[0.0, 0.0, 2.0]]\n";
   EXPECT_THAT(error_of(seven), HasSubstr("person[6]: at most 6 people"));
+  EXPECT_THAT(error_of("[[board]]\nsquares = [10, 7]\n"), HasSubstr("board[0].pose: a board needs at least one"));
+  EXPECT_THAT(error_of("[[board]]\nsquares = [9.5, 7]\npose = [[0.0, 0, 1.2, 1, 0, 0, 0]]\n"),
+              HasSubstr("board[0].squares: expected whole numbers of squares"));
+  EXPECT_THAT(error_of("[[board]]\npose = [[0.0, 0, 1.2, 1]]\n"),
+              HasSubstr("board[0].pose[0]: expected [time, x, y, z, yaw, pitch, roll]"));
   // TOML syntax errors carry line and column.
   EXPECT_THAT(error_of("[camera\nwidth = 3\n"), HasSubstr("bad.toml:1:"));
 }

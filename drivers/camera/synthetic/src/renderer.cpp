@@ -27,6 +27,11 @@ cv::Matx33f rot_x(float a) {
   const float c = std::cos(a), s = std::sin(a);
   return {1, 0, 0, 0, c, -s, 0, s, c};
 }
+
+cv::Matx33f rot_z(float g) {
+  const float c = std::cos(g), s = std::sin(g);
+  return {c, -s, 0, s, c, 0, 0, 0, 1};
+}
 // Rotation whose local y axis is `dir` (unit).
 cv::Matx33f along(const cv::Vec3f& dir) {
   const cv::Vec3f helper = std::abs(dir[2]) < 0.9f ? cv::Vec3f(0, 0, 1) : cv::Vec3f(1, 0, 0);
@@ -138,12 +143,32 @@ Result<std::unique_ptr<Renderer>> Renderer::create(const Scenario& sc, std::uint
                                    static_cast<float>(b.z + b.depth / 2)),
                          b.bgr});
   }
+  for (const BoardSpec& b : sc.boards) {
+    Board bd;
+    bd.square = static_cast<float>(b.square_m);
+    bd.cols = b.cols;
+    bd.rows = b.rows;
+    bd.half_w = static_cast<float>((b.cols + 2) * b.square_m / 2);
+    bd.half_h = static_cast<float>((b.rows + 2) * b.square_m / 2);
+    r->boards_.push_back(bd);
+  }
   r->noise_seed_ = mix64(seed ^ 0x5eedull);
   r->light_ = cv::normalize(cv::Vec3f(-0.35f, 0.8f, -0.5f));
   return r;
 }
 
 void Renderer::build_scene(double t) noexcept {
+  for (std::size_t i = 0; i < boards_.size(); ++i) {
+    const BoardSpec& spec = sc_->boards[i];
+    const BoardPose q = sample_step(spec.pose, t, BoardPose{});
+    const cv::Matx33f R = rot_y(-deg2rad(static_cast<float>(q.yaw))) * rot_x(deg2rad(static_cast<float>(q.pitch))) *
+                          rot_z(deg2rad(static_cast<float>(q.roll)));
+    Board& b = boards_[i];
+    b.c = cv::Vec3f(q.centre);
+    b.ex = R * cv::Vec3f(1, 0, 0);
+    b.ey = R * cv::Vec3f(0, 1, 0);
+    b.n = R * cv::Vec3f(0, 0, -1);
+  }
   n_ell_ = 0;
   const int n = std::min<int>(static_cast<int>(sc_->people.size()), hal::kMaxTruthPeople);
   auto add = [&](const cv::Vec3f& c, const cv::Vec3f& r, const cv::Matx33f& R, int person, Part part) {
@@ -204,6 +229,26 @@ cv::Rect Renderer::project_bounds(const cv::Vec3f& lo, const cv::Vec3f& hi, cons
   return {x0, y0, x1 - x0, y1 - y0};
 }
 
+float Renderer::board_albedo(const Board& b, float s, float q, float fp) noexcept {
+  constexpr float kBlack = 25.f, kWhite = 230.f;
+  // In squares from the top-left corner of the squares (the margin is
+  // outside [0, cols) x [0, rows)).
+  const float x = (s + b.half_w) / b.square - 1.f, y = (b.half_h - q) / b.square - 1.f;
+  const auto tone = [&b](int i, int j) {
+    if (i < 0 || j < 0 || i >= b.cols || j >= b.rows) return kWhite;
+    return (i + j) % 2 == 0 ? kBlack : kWhite;
+  };
+  // The nearest edge in each direction, and how much of the footprint lies
+  // on its far side.
+  const float ex = std::round(x), ey = std::round(y);
+  const float half = 0.5f * fp / b.square;
+  const float wx = std::clamp(0.5f + (x - ex) / (2 * half), 0.f, 1.f);
+  const float wy = std::clamp(0.5f + (y - ey) / (2 * half), 0.f, 1.f);
+  const int i = static_cast<int>(ex), j = static_cast<int>(ey);
+  return wx * wy * tone(i, j) + (1 - wx) * wy * tone(i - 1, j) + wx * (1 - wy) * tone(i, j - 1) +
+         (1 - wx) * (1 - wy) * tone(i - 1, j - 1);
+}
+
 void Renderer::render_view(const cv::Vec3f& o, cv::Mat& bgr, bool reference, float gain,
                            std::uint64_t noise_key) noexcept {
   const RoomSpec& room = sc_->room;
@@ -255,6 +300,38 @@ void Renderer::render_view(const cv::Vec3f& o, cv::Mat& bgr, bool reference, flo
           z[u] = tn;
           id[u] = static_cast<std::uint16_t>(kBoxBase + k);
         }
+      }
+    }
+  }
+  // 2b. Boards: a ray-plane hit inside the board's rectangle.
+  for (std::size_t k = 0; k < boards_.size(); ++k) {
+    const Board& bd = boards_[k];
+    cv::Vec3f lo = bd.c, hi = bd.c;
+    for (const float sx : {-1.f, 1.f}) {
+      for (const float sy : {-1.f, 1.f}) {
+        const cv::Vec3f corner = bd.c + bd.ex * (sx * bd.half_w) + bd.ey * (sy * bd.half_h);
+        for (int i = 0; i < 3; ++i) {
+          lo[i] = std::min(lo[i], corner[i]);
+          hi[i] = std::max(hi[i], corner[i]);
+        }
+      }
+    }
+    const cv::Rect r = project_bounds(lo, hi, o);
+    const float num = bd.n.dot(bd.c - o);
+    for (int v = r.y; v < r.y + r.height; ++v) {
+      const float b = ray_b_[static_cast<std::size_t>(v)];
+      float* z = zbuf_.ptr<float>(v);
+      auto* id = idbuf_.ptr<std::uint16_t>(v);
+      for (int u = r.x; u < r.x + r.width; ++u) {
+        const cv::Vec3f d(ray_a_[static_cast<std::size_t>(u)], b, 1);
+        const float den = bd.n.dot(d);
+        if (std::abs(den) < 1e-6f) continue;
+        const float t = num / den;
+        if (t <= 1e-3f || t >= z[u]) continue;
+        const cv::Vec3f rel = o + d * t - bd.c;
+        if (std::abs(rel.dot(bd.ex)) > bd.half_w || std::abs(rel.dot(bd.ey)) > bd.half_h) continue;
+        z[u] = t;
+        id[u] = static_cast<std::uint16_t>(kBoardBase + k);
       }
     }
   }
@@ -317,6 +394,14 @@ void Renderer::render_view(const cv::Vec3f& o, cv::Mat& bgr, bool reference, flo
         albedo = shade_room(k, p, z[u] * inv_fx, a);
         static const cv::Vec3f normals[5] = {{0, 1, 0}, {0, -1, 0}, {0, 0, -1}, {1, 0, 0}, {-1, 0, 0}};
         n = normals[k];
+      } else if (k >= kBoardBase && k < kEllBase) {
+        const Board& bd = boards_[static_cast<std::size_t>(k - kBoardBase)];
+        const cv::Vec3f rel = p - bd.c;
+        // The footprint grows as the board turns from the ray.
+        const float slant = std::max(std::abs(bd.n.dot(cv::normalize(d))), 0.2f);
+        const float tone = board_albedo(bd, rel.dot(bd.ex), rel.dot(bd.ey), z[u] * inv_fx / slant);
+        albedo = cv::Vec3f(tone, tone, tone);
+        n = bd.n;
       } else if (k < kEllBase) {
         const Box& bx = boxes_[static_cast<std::size_t>(k - kBoxBase)];
         // The face hit is the slab plane the point lies on (closest).

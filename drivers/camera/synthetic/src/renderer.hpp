@@ -25,8 +25,8 @@ struct PersonPose {
 PersonPose evaluate_pose(const PersonSpec& p, double t) noexcept;
 
 // What a pixel's nearest hit is (id buffer): a room face, a box from
-// kBoxBase on, an ellipsoid from kEllBase on.
-inline constexpr std::uint16_t kBoxBase = 16, kEllBase = 256;
+// kBoxBase on, a board from kBoardBase on, an ellipsoid from kEllBase on.
+inline constexpr std::uint16_t kBoxBase = 16, kBoardBase = 128, kEllBase = 256;
 enum RoomFace : std::uint16_t { kFloor = 0, kCeiling, kBack, kLeftWall, kRightWall };
 
 // Body measurements (metres) from the thesis' person model: a 20x30 cm head
@@ -54,6 +54,14 @@ class Renderer {
     cv::Vec3f lo{}, hi{};
     cv::Vec3f bgr{};
   };
+  // A chessboard as placed at the frame's time: centre, in-plane axes (ex
+  // along its rows, ey up its columns) and the normal towards the viewer.
+  struct Board {
+    cv::Vec3f c{}, ex{}, ey{}, n{};
+    float half_w = 0, half_h = 0;  // margin included
+    float square = 0;
+    int cols = 0, rows = 0;
+  };
 
  private:
   Renderer() = default;
@@ -68,6 +76,10 @@ class Renderer {
   cv::Vec3f shade_ellipsoid(const Ellipsoid& e, const cv::Vec3f& local, const cv::Vec3f& dp, float px_m,
                             cv::Vec3f& n) const noexcept;
   float detail(float x_m, float y_m, float texel_m, int salt) const noexcept;
+  // The board's albedo at in-plane point (s, q) metres from its centre,
+  // averaged over a pixel footprint of fp metres (a box filter across the
+  // square edges, so corners are placed to a fraction of a pixel).
+  static float board_albedo(const Board& b, float s, float q, float fp) noexcept;
 
   const Scenario* sc_ = nullptr;
   int w_ = 0, h_ = 0;
@@ -89,6 +101,7 @@ class Renderer {
   std::array<int, hal::kMaxTruthPeople> head_index_{};
   std::array<cv::Rect, hal::kMaxTruthPeople> body_rect_{};
   std::vector<Box> boxes_;
+  std::vector<Board> boards_;  // one per scenario board, placed by build_scene()
 };
 
 }  // namespace rapport::drivers::synthetic

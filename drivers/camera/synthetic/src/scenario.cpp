@@ -148,7 +148,11 @@ struct Parser {
       const std::string ki = key + "[" + std::to_string(i) + "]";
       const toml::array* e = (*a)[i].as_array();
       if (!e || e->size() != width)
-        return fail(ki, "expected [time, " + std::string(width == 3 ? "x, z" : "value") + "]");
+        return fail(ki, "expected [time, " +
+                            std::string(width == 3   ? "x, z"
+                                        : width == 7 ? "x, y, z, yaw, pitch, roll"
+                                                     : "value") +
+                            "]");
       Key<T> kv;
       if (!num((*e)[0], ki + "[0]", kv.t, 0, 1e9)) return false;
       if (!out.empty() && !(kv.t > out.back().t)) return fail(ki, "key times must increase");
@@ -322,7 +326,8 @@ Result<Scenario> parse_scenario(std::string_view text, const std::string& source
   Scenario sc;
   sc.source = source_name;
   bool ok = p.known(root, "",
-                    {"scenario", "camera", "room", "lighting", "faces", "furniture", "poster", "person", "activity"});
+                    {"scenario", "camera", "room", "lighting", "faces", "furniture", "poster", "board", "person",
+                     "activity"});
   if (const toml::table* t = subtable(p, root, "scenario", ok); ok && t) {
     double seed = static_cast<double>(sc.seed);
     ok = p.known(*t, "scenario", {"name", "fps", "duration_s", "frames", "loop", "seed"}) &&
@@ -419,7 +424,30 @@ Result<Scenario> parse_scenario(std::string_view text, const std::string& source
     sc.posters.push_back(po);
     return r;
   });
+  tables("board", [&](const toml::table& t, const std::string& w) {
+    BoardSpec bd;
+    double squares[2] = {static_cast<double>(bd.cols), static_cast<double>(bd.rows)};
+    auto pose = [&p](const toml::array& e, const std::string& k, BoardPose& v) {
+      double x[6] = {};
+      for (std::size_t i = 0; i < 6; ++i) {
+        const double lim = i < 3 ? 100 : 180;
+        if (!p.num(e[i + 1], k + "[" + std::to_string(i + 1) + "]", x[i], -lim, lim)) return false;
+      }
+      v = {{x[0], x[1], x[2]}, x[3], x[4], x[5]};
+      return true;
+    };
+    bool r = p.known(t, w, {"squares", "square_m", "pose"}) && p.numbers(t, w, "squares", squares, 2, 3, 40) &&
+             p.num(t, w, "square_m", bd.square_m, 0.005, 0.5) && p.keys(t, w, "pose", bd.pose, 7, pose);
+    if (r && (squares[0] != std::floor(squares[0]) || squares[1] != std::floor(squares[1])))
+      r = p.fail(w + ".squares", "expected whole numbers of squares");
+    if (r && bd.pose.empty()) r = p.fail(w + ".pose", "a board needs at least one [t, x, y, z, yaw, pitch, roll] key");
+    bd.cols = static_cast<int>(squares[0]);
+    bd.rows = static_cast<int>(squares[1]);
+    sc.boards.push_back(bd);
+    return r;
+  });
   if (ok && sc.furniture.size() > 64) ok = p.fail("furniture", "at most 64 boxes");
+  if (ok && sc.boards.size() > 4) ok = p.fail("board", "at most 4 boards");
   if (ok && sc.posters.size() > 32) ok = p.fail("poster", "at most 32 posters");
   std::set<int> ids;
   tables("person", [&](const toml::table& t, const std::string& w) {

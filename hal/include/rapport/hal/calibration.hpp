@@ -28,6 +28,12 @@ struct StereoCalibration {
 
   // An ideal, already-rectified pair (synthetic world).
   static StereoCalibration ideal(cv::Size size, double focal_px, double baseline_m);
+  // A pair that is not rectified yet, from its raw model (cv::stereoCalibrate's
+  // K, D, R, T; the left camera is the first): fx .. baseline_m are those of
+  // the rectified pair that rectification_maps() produces.
+  static Result<StereoCalibration> from_raw_model(cv::Size size, const cv::Mat& K_left, const cv::Mat& D_left,
+                                                  const cv::Mat& K_right, const cv::Mat& D_right, const cv::Mat& R,
+                                                  const cv::Mat& T);
 
   bool has_raw_model() const noexcept { return !K_left.empty() && !K_right.empty(); }
   Status validate() const;
@@ -37,6 +43,9 @@ struct StereoCalibration {
   double disparity_from_depth(double depth_m) const noexcept { return fx * baseline_m / depth_m; }
 
   Result<RectificationMaps> rectification_maps() const;
+  // cv::stereoRectify of the raw model as rectification_maps() uses it:
+  // rotations R1, R2 and projections P1, P2 of the left and right camera.
+  Status rectify(cv::Mat& R1, cv::Mat& R2, cv::Mat& P1, cv::Mat& P2) const;
 
   // OpenCV FileStorage YAML (keys: image_width, image_height, fx, fy, cx, cy,
   // baseline_m, and optionally K_left, D_left, K_right, D_right, R, T).

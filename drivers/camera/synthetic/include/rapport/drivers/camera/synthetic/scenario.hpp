@@ -66,6 +66,22 @@ struct PosterSpec {  // flat, zero-thickness rectangle on a wall
   cv::Vec3f bgr{40, 160, 220};
 };
 
+// A chessboard held up in the room (camera calibration): `cols` x `rows`
+// squares of `square_m`, the top-left one black, in a white margin of one
+// square. Its pose holds from key to key (a board held still at each).
+struct BoardPose {
+  cv::Vec3d centre{0, 1.2, 1.5};  // world frame: x right, y up, z forward
+  // Degrees: yaw about the vertical (+ turns its face to the camera's
+  // right), pitch about its horizontal axis (+ tilts its top away), roll
+  // about its normal.
+  double yaw = 0, pitch = 0, roll = 0;
+};
+struct BoardSpec {
+  int cols = 10, rows = 7;
+  double square_m = 0.05;
+  std::vector<Key<BoardPose>> pose;  // at least one key
+};
+
 struct LightingSpec {
   double ambient = 0.6, diffuse = 0.5;
   std::vector<Key<double>> gain;  // global image gain over time; empty: 1
@@ -118,6 +134,7 @@ struct Scenario {
   FacesSpec faces;
   std::vector<BoxSpec> furniture;
   std::vector<PosterSpec> posters;
+  std::vector<BoardSpec> boards;
   std::vector<PersonSpec> people;
   std::vector<ActivitySpec> activities;
 
