@@ -107,8 +107,8 @@ TEST(Calibrate, RenderedCornersAreWhereTheBoardProjects) {
     for (int c = 0; c < 9; ++c) {
       const double x = 0.03 + (c - 4.0) * sq, y = 1.21 + (2.5 - r) * sq;
       const cv::Point2d want(159.5 + fpx * x / z, 119.5 - fpx * (y - 1.2) / z);
-      const cv::Point2f p = got[static_cast<std::size_t>(r * 9 + c)];
-      const double e = cv::norm(cv::Point2d(p.x, p.y) - want);
+      const cv::Point2f p = got[static_cast<std::size_t>(r) * 9 + static_cast<std::size_t>(c)];
+      const double e = cv::norm(cv::Point2d(static_cast<double>(p.x), static_cast<double>(p.y)) - want);
       worst = std::max(worst, e);
       sum += e;
     }
@@ -133,7 +133,7 @@ TEST(Calibrate, RefusesBoardsThatAreNeverTilted) {
     // Four distances, five places across and three up and down at each,
     // as far out as the board stays in view.
     // (The left camera sees the board fx b / z pixels further right.)
-    const double z = 1.1 + 0.35 * (i / 5), across = -1 + 0.5 * (i % 5), down = (i % 3) - 1.0;
+    const double z = 1.1 + 0.35 * static_cast<double>(i / 5), across = -1 + 0.5 * (i % 5), down = (i % 3) - 1.0;
     const double x = -0.06 + across * (0.4 * z - 0.29), y = 1.2 + down * (0.3 * z - 0.19);
     char key[96];
     std::snprintf(key, sizeof key, "[%.1f, %.3f, %.3f, %.3f, 0, 0, 0],", 0.5 * i, x, y, z);

@@ -20,7 +20,9 @@ std::vector<cv::Point3f> Board::object_points() const {
 }
 
 ViewShape shape_of(const std::vector<cv::Point2f>& corners, cv::Size inner, cv::Size image) {
-  const auto at = [&](int r, int c) { return corners[static_cast<std::size_t>(r * inner.width + c)]; };
+  const auto at = [&](int r, int c) {
+    return corners[static_cast<std::size_t>(r) * static_cast<std::size_t>(inner.width) + static_cast<std::size_t>(c)];
+  };
   const cv::Point2f tl = at(0, 0), tr = at(0, inner.width - 1), br = at(inner.height - 1, inner.width - 1),
                     bl = at(inner.height - 1, 0);
   ViewShape s;
@@ -52,7 +54,8 @@ bool ViewCollector::find(const cv::Mat& image, std::vector<cv::Point2f>& corners
   double spacing = 1e9;
   for (int r = 0; r < board_.inner.height; ++r) {
     for (int c = 0; c + 1 < board_.inner.width; ++c) {
-      const auto i = static_cast<std::size_t>(r * board_.inner.width + c);
+      const auto i = static_cast<std::size_t>(r) * static_cast<std::size_t>(board_.inner.width) +
+                     static_cast<std::size_t>(c);
       spacing = std::min(spacing, cv::norm(corners[i + 1] - corners[i]));
     }
   }
