@@ -133,7 +133,8 @@ TEST(Calibrate, RefusesBoardsThatAreNeverTilted) {
     // Four distances, five places across and three up and down at each,
     // as far out as the board stays in view.
     // (The left camera sees the board fx b / z pixels further right.)
-    const double z = 1.1 + 0.35 * static_cast<double>(i / 5), across = -1 + 0.5 * (i % 5), down = (i % 3) - 1.0;
+    const int ring = i / 5;
+    const double z = 1.1 + 0.35 * ring, across = -1 + 0.5 * (i % 5), down = (i % 3) - 1.0;
     const double x = -0.06 + across * (0.4 * z - 0.29), y = 1.2 + down * (0.3 * z - 0.19);
     char key[96];
     std::snprintf(key, sizeof key, "[%.1f, %.3f, %.3f, %.3f, 0, 0, 0],", 0.5 * i, x, y, z);
