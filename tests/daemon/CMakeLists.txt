@@ -20,7 +20,7 @@ rapport_target_warnings(test_rapportd)
 # Multi-threaded daemon under real signals and sockets: part of the TSan run.
 # RUN_SERIAL: they check real-time behaviour (frame rate, watchdog timing), which
 # other tests loading both cores would disturb.
-gtest_discover_tests(test_rapportd PROPERTIES LABELS "concurrency;daemon" TIMEOUT 120 RUN_SERIAL TRUE)
+gtest_discover_tests(test_rapportd PROPERTIES LABELS concurrency TIMEOUT 120 RUN_SERIAL TRUE)
 
 # The Cues stage with test tables (in-process pipeline, real threads).
 add_executable(test_cues_stage test_cues_stage.cpp)

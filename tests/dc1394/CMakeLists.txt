@@ -3,6 +3,7 @@ if(NOT TARGET rapport_dc1394)
   return()
 endif()
 include(GoogleTest)
+set_property(DIRECTORY APPEND PROPERTY LABELS dc1394)
 add_library(rapport_dc1394_fake STATIC fake_bus.cpp)
 target_include_directories(rapport_dc1394_fake PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(rapport_dc1394_fake PUBLIC rapport_dc1394 opencv_core Threads::Threads)
@@ -14,7 +15,7 @@ target_link_libraries(test_dc1394 PRIVATE rapport_dc1394_fake rapport_synthetic 
   opencv_imgproc
   GTest::gtest_main)
 rapport_target_warnings(test_dc1394)
-gtest_discover_tests(test_dc1394 DISCOVERY_TIMEOUT 30 PROPERTIES LABELS "dc1394;concurrency" TIMEOUT 120)
+gtest_discover_tests(test_dc1394 DISCOVERY_TIMEOUT 30 PROPERTIES LABELS concurrency TIMEOUT 120)
 
 # The daemon's pipeline in-process on the fake Bumblebee2 (real threads,
 # real time: RUN_SERIAL, as the other pipeline tests).
@@ -23,4 +24,4 @@ target_link_libraries(test_dc1394_pipeline PRIVATE rapport_dc1394_fake rapport_d
   GTest::gtest_main)
 target_compile_definitions(test_dc1394_pipeline PRIVATE RAPPORT_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 rapport_target_warnings(test_dc1394_pipeline)
-gtest_discover_tests(test_dc1394_pipeline PROPERTIES LABELS "dc1394;daemon" TIMEOUT 300 RUN_SERIAL TRUE)
+gtest_discover_tests(test_dc1394_pipeline PROPERTIES LABELS daemon TIMEOUT 300 RUN_SERIAL TRUE)

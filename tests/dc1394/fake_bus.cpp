@@ -1,5 +1,6 @@
 #include "fake_bus.hpp"
 
+#include <fcntl.h>
 #include <sys/eventfd.h>
 #include <unistd.h>
 
@@ -378,9 +379,14 @@ void FakeBus::unplug(std::uint64_t guid) {
   std::unique_lock lock(c->m);
   c->plugged = false;
   c->stop_dma(lock);
-  // The driver's wait ends: its next capture call fails.
-  const std::uint64_t one = 1;
-  if (c->fd >= 0) (void)::write(c->fd, &one, sizeof one);
+  // The driver's wait ends as on a device that vanished: its fd hangs up
+  // (a pipe whose writer is gone, in the fd's place); capture calls fail.
+  int p[2];
+  if (c->fd >= 0 && ::pipe2(p, O_CLOEXEC) == 0) {
+    ::close(p[1]);
+    (void)::dup2(p[0], c->fd);
+    ::close(p[0]);
+  }
 }
 
 void FakeBus::replug(std::uint64_t guid) {

@@ -64,7 +64,7 @@ class FakeBus {
   void reset();  // no cameras, nothing recorded
   void add(FakeCameraSpec spec);
   // Gone from the bus: enumeration misses it, capture fails and its fd
-  // wakes the driver up. replug() brings it back (a new open() needed).
+  // hangs up. replug() brings it back (a new open() needed).
   void unplug(std::uint64_t guid);
   void replug(std::uint64_t guid);
   void fail_next_dequeue(std::uint64_t guid);  // one capture error

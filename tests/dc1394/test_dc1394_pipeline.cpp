@@ -110,7 +110,7 @@ TEST(Dc1394Pipeline, PeopleSeenThroughAFakeBumblebee2AndTheCameraReopensAfterUnp
       std::chrono::seconds(10)));
   const auto failed = source_status(snap);
   EXPECT_EQ(failed["state"], "failed");
-  EXPECT_NE(failed.value("error", std::string()).find("unplugged, or a bus reset?"), std::string::npos)
+  EXPECT_NE(failed.value("error", std::string()).find("is gone (unplugged, or a bus reset)"), std::string::npos)
       << failed.dump();
 
   // Back on the bus: reopened within a retry, frames flow again.

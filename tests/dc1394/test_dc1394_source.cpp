@@ -312,7 +312,7 @@ TEST_F(Dc1394Test, FaultsFailOrAreCountedAndTheCameraReopens) {
   // until it is back.
   bus.unplug(kGuid);
   EXPECT_EQ(grab_frame(src, f), hal::GrabStatus::Error);
-  EXPECT_NE(src.last_error().find("unplugged, or a bus reset?"), std::string::npos) << src.last_error();
+  EXPECT_NE(src.last_error().find("is gone (unplugged, or a bus reset)"), std::string::npos) << src.last_error();
   const Status again = src.open();
   ASSERT_FALSE(again);
   EXPECT_NE(again.message().find("no IIDC camera on the bus"), std::string::npos) << again.message();

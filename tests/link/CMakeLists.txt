@@ -12,7 +12,7 @@ target_include_directories(test_link_serial PRIVATE ${CMAKE_SOURCE_DIR}/daemon/s
 target_link_libraries(test_link_serial PRIVATE rapport_daemon_core rapport_link_serial rapport_alloc_hook
   GTest::gtest_main Threads::Threads)
 rapport_target_warnings(test_link_serial)
-gtest_discover_tests(test_link_serial PROPERTIES LABELS "concurrency;link" TIMEOUT 120 RUN_SERIAL TRUE)
+gtest_discover_tests(test_link_serial PROPERTIES LABELS concurrency TIMEOUT 120 RUN_SERIAL TRUE)
 
 # rapportd with the serial link on a pty: the real binary, the real line.
 add_executable(test_link_rapportd test_link_rapportd.cpp)
@@ -21,7 +21,7 @@ target_compile_definitions(test_link_rapportd PRIVATE RAPPORT_SOURCE_DIR="${CMAK
   RAPPORTD_BIN="$<TARGET_FILE:rapportd>")
 add_dependencies(test_link_rapportd rapportd)
 rapport_target_warnings(test_link_rapportd)
-gtest_discover_tests(test_link_rapportd PROPERTIES LABELS "daemon;link" TIMEOUT 120 RUN_SERIAL TRUE)
+gtest_discover_tests(test_link_rapportd PROPERTIES LABELS daemon TIMEOUT 120 RUN_SERIAL TRUE)
 
 # The SocketCAN link over a socket pair of can_frame records, through the
 # daemon's link table and LinkThread (two threads: part of the TSan run).
@@ -30,7 +30,7 @@ target_include_directories(test_link_can PRIVATE ${CMAKE_SOURCE_DIR}/daemon/src)
 target_link_libraries(test_link_can PRIVATE rapport_daemon_core rapport_link_can rapport_alloc_hook
   GTest::gtest_main Threads::Threads)
 rapport_target_warnings(test_link_can)
-gtest_discover_tests(test_link_can PROPERTIES LABELS "concurrency;link" TIMEOUT 120 RUN_SERIAL TRUE)
+gtest_discover_tests(test_link_can PROPERTIES LABELS concurrency TIMEOUT 120 RUN_SERIAL TRUE)
 
 # config/rapport.dbc against the C++ layout, and the frames the link writes
 # decoded by the npm package candied from the DBC alone. npm installs it

@@ -13,4 +13,4 @@ target_compile_definitions(test_robot_tool PRIVATE RAPPORT_SOURCE_DIR="${CMAKE_S
   RAPPORTD_BIN="$<TARGET_FILE:rapportd>" RAPPORT_ROBOT_BIN="$<TARGET_FILE:rapport-robot>")
 add_dependencies(test_robot_tool rapportd rapport-robot)
 rapport_target_warnings(test_robot_tool)
-gtest_discover_tests(test_robot_tool PROPERTIES LABELS "daemon;link" TIMEOUT 120 RUN_SERIAL TRUE)
+gtest_discover_tests(test_robot_tool PROPERTIES LABELS daemon TIMEOUT 120 RUN_SERIAL TRUE)

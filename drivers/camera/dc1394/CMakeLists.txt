@@ -6,7 +6,7 @@ if(NOT RAPPORT_DC1394_FOUND)
   return()
 endif()
 
-add_library(rapport_dc1394 src/dc1394_source.cpp src/dc1394_calls.cpp src/raw_stereo.cpp src/driver.cpp)
+add_library(rapport_dc1394 src/dc1394_source.cpp src/dc1394_options.cpp src/dc1394_calls.cpp src/raw_stereo.cpp src/driver.cpp)
 target_include_directories(rapport_dc1394 PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 # Public: the seam's table (dc1394_calls.hpp) is in libdc1394's types.
 target_link_libraries(rapport_dc1394 PUBLIC rapport_hal PkgConfig::RAPPORT_DC1394 PRIVATE opencv_imgproc rapport_realtime)

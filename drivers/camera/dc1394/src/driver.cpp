@@ -9,6 +9,7 @@ void Dc1394Driver::parse(hal::OptionReader& t, Options& o) {
   t.get("guid_left", o.guid_left);
   t.get("guid_right", o.guid_right);
   t.get("mode", o.mode);
+  t.get_in("fps", o.fps, 0.0, 240.0);
   t.get("iso_speed", o.iso_speed);
   t.get_in("left_byte", o.left_byte, 0, 1);
   t.get("bayer", o.bayer);
@@ -28,9 +29,9 @@ Status Dc1394Driver::apply_arg(Options& o, const std::string& arg) {
 }
 
 Status Dc1394Driver::check(const Options& o) {
-  // [pipeline] fps is applied at create(); any positive rate passes here.
+  // [pipeline] fps stands in for 0 at create(); any positive rate passes here.
   Options at_rate = o;
-  at_rate.fps = 15.0;
+  if (at_rate.fps <= 0) at_rate.fps = 15.0;
   return check_options(at_rate);
 }
 
@@ -47,7 +48,7 @@ Status Dc1394Driver::validate(const Options& o) {
 
 Result<std::unique_ptr<hal::FrameSource>> Dc1394Driver::create(const Options& o, const hal::DriverContext& context) {
   Options with_rate = o;
-  with_rate.fps = context.fps;
+  if (with_rate.fps <= 0) with_rate.fps = context.fps;
   return std::unique_ptr<hal::FrameSource>(std::make_unique<Dc1394Source>(std::move(with_rate)));
 }
 

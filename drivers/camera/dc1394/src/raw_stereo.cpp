@@ -66,15 +66,21 @@ bool parse_demosaic(std::string_view name, Demosaic& out) noexcept {
   return false;
 }
 
-Status RawStereo::init(cv::Size sensor, cv::Size out, BayerTile tile, Demosaic demosaic) {
+Status RawStereo::check_sizes(cv::Size sensor, cv::Size out, BayerTile tile) {
   if (sensor.width <= 0 || sensor.height <= 0) return Status::error("sensor size must be positive");
   if (out != sensor && out != cv::Size(sensor.width / 2, sensor.height / 2))
     return Status::error("frames of " + size_text(out) + " cannot be made from a " + size_text(sensor) +
                          " sensor (its size or half of it)");
-  // OpenCV's Bayer conversions need at least 3 rows and columns, and a tile
-  // only repeats on even sizes.
-  if (tile != BayerTile::Mono && (sensor.width % 2 != 0 || sensor.height % 2 != 0 || sensor.width < 4))
-    return Status::error("a Bayer sensor needs an even size of at least 4x4, not " + size_text(sensor));
+  // A tile only repeats on even sizes (and OpenCV's Bayer conversions need
+  // at least 3 rows and columns); halving takes 2x2 blocks.
+  if ((tile != BayerTile::Mono || out != sensor) &&
+      (sensor.width % 2 != 0 || sensor.height % 2 != 0 || sensor.width < 4 || sensor.height < 4))
+    return Status::error("a Bayer or halved sensor needs an even size of at least 4x4, not " + size_text(sensor));
+  return Status::ok();
+}
+
+Status RawStereo::init(cv::Size sensor, cv::Size out, BayerTile tile, Demosaic demosaic) {
+  if (Status s = check_sizes(sensor, out, tile); !s) return s;
   sensor_ = sensor;
   out_ = out;
   tile_ = tile;

@@ -41,7 +41,9 @@ struct Dc1394Options {
   // IIDC video mode: "format7_0".."format7_7" or a fixed mode
   // ("640x480_mono8", "320x240_yuv422" is not 8-bit and not supported).
   std::string mode = "format7_3";
-  double fps = 15.0;    // requested; Format7 through the FRAME_RATE feature
+  // Frames per second asked for (Format7 through the FRAME_RATE feature);
+  // the daemon's table line puts [pipeline] fps in place of 0.
+  double fps = 0;
   int iso_speed = 400;  // Mb/s: 100, 200, 400, 800 (1394b), 1600, 3200
   // Bumblebee2: 0 when the first byte of each 16-bit pixel is the left
   // image, 1 when it is the second. Point Grey's documents disagree; its

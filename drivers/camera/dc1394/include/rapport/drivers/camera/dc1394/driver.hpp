@@ -16,7 +16,7 @@ struct Dc1394Driver {
   using Options = Dc1394Options;
   static constexpr std::string_view kName = "dc1394";
 
-  // layout, guid, guid_left, guid_right, mode, iso_speed, left_byte, bayer,
+  // layout, guid, guid_left, guid_right, mode, fps, iso_speed, left_byte, bayer,
   // demosaic, sensor_width, sensor_height, width, height, calibration,
   // dma_buffers, capture_priority.
   static void parse(hal::OptionReader& table, Options& o);
@@ -27,7 +27,7 @@ struct Dc1394Driver {
     return o.calibration_path.empty() ? std::vector<std::string>{} : std::vector<std::string>{o.calibration_path};
   }
   static Status validate(const Options& o);  // the calibration read, for the frames' size
-  // The camera is asked for [pipeline] fps.
+  // The camera is asked for `fps`, or [pipeline] fps when it is 0.
   static Result<std::unique_ptr<hal::FrameSource>> create(const Options& o, const hal::DriverContext& context);
 };
 

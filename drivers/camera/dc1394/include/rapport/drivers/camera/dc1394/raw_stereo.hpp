@@ -42,6 +42,8 @@ class RawStereo {
   // `sensor`: each eye's raw size; `out`: the frames' size, the sensor's or
   // half of it (Bayer sensors need an even size).
   Status init(cv::Size sensor, cv::Size out, BayerTile tile, Demosaic demosaic);
+  // What init() refuses, for checking options before there is a camera.
+  static Status check_sizes(cv::Size sensor, cv::Size out, BayerTile tile);
 
   // A Bumblebee2 Format7 mode 3 image: 16 bits per pixel, one byte from each
   // sensor. `left_byte` (0 or 1) is the left sensor's byte in each pixel.
