@@ -19,6 +19,17 @@ StereoCalibration StereoCalibration::ideal(cv::Size size, double focal_px, doubl
   return c;
 }
 
+Result<StereoCalibration> StereoCalibration::for_camera(const std::string& path, cv::Size frames) {
+  if (path.empty()) return ideal(frames, 400.0 * frames.width / 320.0, 0.12);
+  auto c = read_yaml(path);
+  if (!c) return c;
+  const auto text = [](cv::Size s) { return std::to_string(s.width) + "x" + std::to_string(s.height); };
+  if (c->image_size != frames)
+    return Result<StereoCalibration>::error("calibration '" + path + "' is for " + text(c->image_size) +
+                                            ", frames are " + text(frames));
+  return c;
+}
+
 Status StereoCalibration::validate() const {
   if (image_size.width <= 0 || image_size.height <= 0) return Status::error("image size must be positive");
   if (!(fx > 0) || !(fy > 0)) return Status::error("focal lengths fx, fy must be positive");

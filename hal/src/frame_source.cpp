@@ -1,4 +1,5 @@
 #include "rapport/hal/frame_source.hpp"
+#include "rapport/hal/source_health.hpp"
 
 namespace rapport::hal {
 
@@ -12,6 +13,25 @@ const char* to_string(SourceState s) noexcept {
     case SourceState::Failed: return "failed";
   }
   return "?";
+}
+
+GrabStatus SourceHealth::fail(std::string message) noexcept {
+  {
+    std::lock_guard lock(mutex_);
+    error_ = std::move(message);
+  }
+  set(SourceState::Failed);
+  return GrabStatus::Error;
+}
+
+void SourceHealth::clear_error() {
+  std::lock_guard lock(mutex_);
+  error_.clear();
+}
+
+std::string SourceHealth::last_error() const {
+  std::lock_guard lock(mutex_);
+  return error_;
 }
 
 }  // namespace rapport::hal

@@ -153,25 +153,13 @@ void AravisSource::close_camera() noexcept {
   a.control_lost.store(false, std::memory_order_release);
 }
 
-hal::GrabStatus AravisSource::fail(std::string message) noexcept {
-  {
-    std::lock_guard lock(error_mutex_);
-    error_ = std::move(message);
-  }
-  state_.store(hal::SourceState::Failed, std::memory_order_release);
-  return hal::GrabStatus::Error;
-}
-
-std::string AravisSource::last_error() const {
-  std::lock_guard lock(error_mutex_);
-  return error_;
-}
+std::string AravisSource::last_error() const { return health_.last_error(); }
 
 Status AravisSource::open() {
   close_camera();
   auto failed = [this](std::string msg) {
     close_camera();
-    (void)fail(msg);
+    (void)health_.fail(msg);
     return Status::error(std::move(msg));
   };
   Impl& a = *impl_;
@@ -185,17 +173,9 @@ Status AravisSource::open() {
   if (opts_.buffer_count < 2) return failed("aravis: buffer_count must be at least 2");
 
   // Calibration first: no point in taking the camera without it.
-  if (opts_.calibration_path.empty()) {
-    calib_ = hal::StereoCalibration::ideal(eye, 400.0 * eye.width / 320.0, 0.12);
-  } else {
-    auto c = hal::StereoCalibration::read_yaml(opts_.calibration_path);
-    if (!c) return failed("aravis: " + c.message());
-    if (c->image_size != eye)
-      return failed("aravis: calibration '" + opts_.calibration_path + "' is for " +
-                    size_text(c->image_size.width, c->image_size.height) + ", frames are " +
-                    size_text(eye.width, eye.height));
-    calib_ = c.value();
-  }
+  auto calib = hal::StereoCalibration::for_camera(opts_.calibration_path, eye);
+  if (!calib) return failed("aravis: " + calib.message());
+  calib_ = calib.value();
 
   GError* err = nullptr;
   const std::string who = opts_.camera.empty() ? "the first camera found" : "'" + opts_.camera + "'";
@@ -263,11 +243,8 @@ Status AravisSource::open() {
   a.lost_handler = g_signal_connect_data(arv_camera_get_device(a.camera), "control-lost",
                                          reinterpret_cast<GCallback>(&Impl::on_control_lost), &a, nullptr,
                                          static_cast<GConnectFlags>(0));
-  {
-    std::lock_guard lock(error_mutex_);
-    error_.clear();
-  }
-  state_.store(hal::SourceState::Open, std::memory_order_release);
+  health_.clear_error();
+  health_.set(hal::SourceState::Open);
   return Status::ok();
 }
 
@@ -283,17 +260,16 @@ Status AravisSource::start() {
   arv_camera_start_acquisition(a.camera, &err);
   if (err != nullptr) {
     std::string msg = take_error(err, "aravis: cannot start acquisition");
-    (void)fail(msg);
+    (void)health_.fail(msg);
     return Status::error(std::move(msg));
   }
   a.acquiring = true;
-  state_.store(hal::SourceState::Running, std::memory_order_release);
+  health_.set(hal::SourceState::Running);
   return Status::ok();
 }
 
 void AravisSource::stop() noexcept {
-  hal::SourceState expected = hal::SourceState::Running;
-  if (!state_.compare_exchange_strong(expected, hal::SourceState::Stopped, std::memory_order_acq_rel)) return;
+  if (!health_.change(hal::SourceState::Running, hal::SourceState::Stopped)) return;
   Impl& a = *impl_;
   if (a.camera != nullptr && a.acquiring) arv_camera_stop_acquisition(a.camera, nullptr);
   a.acquiring = false;
@@ -306,17 +282,17 @@ hal::GrabStatus AravisSource::grab(hal::StereoFrame& out) noexcept {
     case hal::SourceState::Stopped: return hal::GrabStatus::Timeout;
     case hal::SourceState::EndOfStream: return hal::GrabStatus::EndOfStream;
     case hal::SourceState::Closed:
-    case hal::SourceState::Open: return fail("aravis: grab() before start()");
+    case hal::SourceState::Open: return health_.fail("aravis: grab() before start()");
   }
   Impl& a = *impl_;
   if (a.control_lost.load(std::memory_order_acquire))
-    return fail("aravis: lost control of camera '" + device_id_ + "' (no heartbeat reply)");
+    return health_.fail("aravis: lost control of camera '" + device_id_ + "' (no heartbeat reply)");
 
   const auto timeout_us = static_cast<guint64>(opts_.grab_timeout_ms) * 1000u;
   ArvBuffer* b = arv_stream_timeout_pop_buffer(a.stream, timeout_us);
   if (b == nullptr) {
     if (a.control_lost.load(std::memory_order_acquire))
-      return fail("aravis: lost control of camera '" + device_id_ + "' (no heartbeat reply)");
+      return health_.fail("aravis: lost control of camera '" + device_id_ + "' (no heartbeat reply)");
     return hal::GrabStatus::Timeout;
   }
   // From here on the buffer goes back to the stream on every path.
@@ -332,14 +308,15 @@ hal::GrabStatus AravisSource::grab(hal::StereoFrame& out) noexcept {
   if (arv_buffer_get_payload_type(b) != ARV_BUFFER_PAYLOAD_TYPE_IMAGE || w != region_.width || h != region_.height ||
       arv_buffer_get_image_pixel_format(b) != a.pixel_format || data == nullptr || size < a.image_bytes) {
     arv_stream_push_buffer(a.stream, b);
-    return fail("aravis: camera '" + device_id_ + "' sent a " + size_text(w, h) + " buffer of " + std::to_string(size) +
-                " bytes, configured for " + size_text(region_.width, region_.height) + " " + opts_.pixel_format);
+    return health_.fail("aravis: camera '" + device_id_ + "' sent a " + size_text(w, h) + " buffer of " +
+                        std::to_string(size) + " bytes, configured for " + size_text(region_.width, region_.height) +
+                        " " + opts_.pixel_format);
   }
   try {
     unpack_stereo(data, opts_.frame_size, opts_.layout, a.code, out.left, out.right);
   } catch (const cv::Exception& e) {
     arv_stream_push_buffer(a.stream, b);
-    return fail(std::string("aravis: conversion failed: ") + hal::opencv_error(e));
+    return health_.fail(std::string("aravis: conversion failed: ") + hal::opencv_error(e));
   }
   std::uint64_t missed = 0;
   out.sequence = a.ids.next(arv_buffer_get_frame_id(b), missed);

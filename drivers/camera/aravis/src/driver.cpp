@@ -14,8 +14,7 @@ Status AravisDriver::apply_arg(Options& o, const std::string& arg) {
 }
 
 Status AravisDriver::validate(const Options& o) {
-  if (o.calibration_path.empty()) return Status::ok();
-  auto c = hal::StereoCalibration::read_yaml(o.calibration_path);
+  auto c = hal::StereoCalibration::for_camera(o.calibration_path, o.frame_size);
   if (!c) return Status::error("calibration: " + c.message());
   return Status::ok();
 }

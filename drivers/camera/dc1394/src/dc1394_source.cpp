@@ -62,19 +62,7 @@ void Dc1394Source::close_cameras() noexcept {
   context_ = nullptr;
 }
 
-hal::GrabStatus Dc1394Source::fail(std::string message) noexcept {
-  {
-    std::lock_guard lock(error_mutex_);
-    error_ = std::move(message);
-  }
-  state_.store(hal::SourceState::Failed, std::memory_order_release);
-  return hal::GrabStatus::Error;
-}
-
-std::string Dc1394Source::last_error() const {
-  std::lock_guard lock(error_mutex_);
-  return error_;
-}
+std::string Dc1394Source::last_error() const { return health_.last_error(); }
 
 Status Dc1394Source::open_camera(Camera& c, std::uint64_t guid, bool bumblebee) {
   const std::string who = "camera " + guid_text(guid);
@@ -156,16 +144,9 @@ Status Dc1394Source::open() {
   }
 
   // Calibration first: no point in taking the camera without it.
-  if (opts_.calibration_path.empty()) {
-    calib_ = hal::StereoCalibration::ideal(opts_.frame_size, 400.0 * opts_.frame_size.width / 320.0, 0.12);
-  } else {
-    auto c = hal::StereoCalibration::read_yaml(opts_.calibration_path);
-    if (!c) return failed(c.message());
-    if (c->image_size != opts_.frame_size)
-      return failed("calibration '" + opts_.calibration_path + "' is for " + size_text(c->image_size) +
-                    ", frames are " + size_text(opts_.frame_size));
-    calib_ = c.value();
-  }
+  auto calib = hal::StereoCalibration::for_camera(opts_.calibration_path, opts_.frame_size);
+  if (!calib) return failed(calib.message());
+  calib_ = calib.value();
 
   context_ = dc_.new_context();
   if (context_ == nullptr) return failed("cannot initialise libdc1394 (no FireWire controller or /dev/fw* access?)");
@@ -197,11 +178,8 @@ Status Dc1394Source::open() {
   if (Status s = raw_.init(opts_.sensor_size, opts_.frame_size, cams_[0]->tile, opts_.demosaic); !s)
     return failed(s.message());
   if (opens_++ > 0) reopens_.fetch_add(1, std::memory_order_relaxed);
-  {
-    std::lock_guard lock(error_mutex_);
-    error_.clear();
-  }
-  state_.store(hal::SourceState::Open, std::memory_order_release);
+  health_.clear_error();
+  health_.set(hal::SourceState::Open);
   return Status::ok();
 }
 
@@ -232,13 +210,12 @@ Status Dc1394Source::start() {
     }
     c->transmitting = true;
   }
-  state_.store(hal::SourceState::Running, std::memory_order_release);
+  health_.set(hal::SourceState::Running);
   return Status::ok();
 }
 
 void Dc1394Source::stop() noexcept {
-  hal::SourceState expected = hal::SourceState::Running;
-  if (!state_.compare_exchange_strong(expected, hal::SourceState::Stopped, std::memory_order_acq_rel)) return;
+  if (!health_.change(hal::SourceState::Running, hal::SourceState::Stopped)) return;
   for (auto& c : cams_) {
     if (!c || !c->transmitting) continue;
     (void)dc_.video_set_transmission(c->cam, DC1394_OFF);

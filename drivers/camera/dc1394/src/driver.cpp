@@ -36,13 +36,8 @@ Status Dc1394Driver::check(const Options& o) {
 }
 
 Status Dc1394Driver::validate(const Options& o) {
-  if (o.calibration_path.empty()) return Status::ok();
-  auto c = hal::StereoCalibration::read_yaml(o.calibration_path);
+  auto c = hal::StereoCalibration::for_camera(o.calibration_path, o.frame_size);
   if (!c) return Status::error("calibration: " + c.message());
-  if (c->image_size != o.frame_size)
-    return Status::error("calibration: '" + o.calibration_path + "' is for " + std::to_string(c->image_size.width) +
-                         "x" + std::to_string(c->image_size.height) + ", [source.dc1394] width x height is " +
-                         std::to_string(o.frame_size.width) + "x" + std::to_string(o.frame_size.height));
   return Status::ok();
 }
 

@@ -31,11 +31,7 @@ Status ReplaySource::open() {
     return Status::error(last_error() + " (a recording's failure is final; it is not replayed again)");
   auto r = RecordingReader::open(opts_.dir);
   if (!r) {
-    {
-      std::lock_guard lock(error_mutex_);
-      error_ = r.message();
-    }
-    state_.store(hal::SourceState::Failed, std::memory_order_release);
+    (void)health_.fail(r.message());
     return r.status();
   }
   reader_.emplace(std::move(r.value()));
@@ -52,11 +48,8 @@ Status ReplaySource::open() {
   loops_ = 0;
   late_ = 0;
   schedule_valid_ = false;
-  {
-    std::lock_guard lock(error_mutex_);
-    error_.clear();
-  }
-  state_.store(hal::SourceState::Open, std::memory_order_release);
+  health_.clear_error();
+  health_.set(hal::SourceState::Open);
   return Status::ok();
 }
 
@@ -67,34 +60,26 @@ Status ReplaySource::start() {
     return Status::error(std::string("replay '") + opts_.dir + "' cannot start while " + hal::to_string(s) +
                          (s == hal::SourceState::Failed ? ": " + last_error() : ""));
   schedule_valid_ = false;  // resume with the next frame due immediately
-  state_.store(hal::SourceState::Running, std::memory_order_release);
+  health_.set(hal::SourceState::Running);
   return Status::ok();
 }
 
 void ReplaySource::stop() noexcept {
-  hal::SourceState expected = hal::SourceState::Running;
-  // Only a running source becomes Stopped; Failed and EndOfStream stay visible.
-  state_.compare_exchange_strong(expected, hal::SourceState::Stopped, std::memory_order_acq_rel);
-  if (expected == hal::SourceState::Open) state_.store(hal::SourceState::Stopped, std::memory_order_release);
+  // Only a running or open source becomes Stopped; Failed and EndOfStream
+  // stay visible.
+  if (!health_.change(hal::SourceState::Running, hal::SourceState::Stopped))
+    (void)health_.change(hal::SourceState::Open, hal::SourceState::Stopped);
 }
 
 double ReplaySource::nominal_fps() const noexcept { return reader_ ? reader_->recorded_fps() : 15.0; }
 
 bool ReplaySource::provides_truth() const noexcept { return reader_ && reader_->has_truth(); }
 
-std::string ReplaySource::last_error() const {
-  std::lock_guard lock(error_mutex_);
-  return error_;
-}
+std::string ReplaySource::last_error() const { return health_.last_error(); }
 
 hal::GrabStatus ReplaySource::fail(std::string message, bool final) noexcept {
-  {
-    std::lock_guard lock(error_mutex_);
-    error_ = std::move(message);
-  }
   if (final) grab_failed_.store(true, std::memory_order_release);
-  state_.store(hal::SourceState::Failed, std::memory_order_release);
-  return hal::GrabStatus::Error;
+  return health_.fail(std::move(message));
 }
 
 hal::GrabStatus ReplaySource::wait_until_due() noexcept {
@@ -134,7 +119,7 @@ hal::GrabStatus ReplaySource::grab(hal::StereoFrame& out) noexcept {
     const std::size_t n = reader_->frame_count();
     if (next_ >= n) {
       if (!opts_.loop || n == 0) {
-        state_.store(hal::SourceState::EndOfStream, std::memory_order_release);
+        health_.set(hal::SourceState::EndOfStream);
         return hal::GrabStatus::EndOfStream;
       }
       next_ = 0;

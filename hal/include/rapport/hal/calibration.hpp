@@ -35,6 +35,11 @@ struct StereoCalibration {
                                                   const cv::Mat& K_right, const cv::Mat& D_right, const cv::Mat& R,
                                                   const cv::Mat& T);
 
+  // What a camera source opens with: `path` read and checked to be for
+  // frames of `frames`, or for an empty path an ideal pair (bring-up only:
+  // 400 px of focal length per 320 px of width, a 120 mm baseline).
+  static Result<StereoCalibration> for_camera(const std::string& path, cv::Size frames);
+
   bool has_raw_model() const noexcept { return !K_left.empty() && !K_right.empty(); }
   Status validate() const;
 

@@ -18,10 +18,10 @@
 #include <atomic>
 #include <cstdint>
 #include <memory>
-#include <mutex>
 #include <string>
 
 #include "rapport/hal/frame_source.hpp"
+#include "rapport/hal/source_health.hpp"
 
 namespace rapport::drivers {
 
@@ -67,7 +67,7 @@ class AravisSource final : public hal::FrameSource {
   Status open() override;
   Status start() override;  // starts acquisition (stale frames are discarded)
   void stop() noexcept override;
-  hal::SourceState state() const noexcept override { return state_.load(std::memory_order_acquire); }
+  hal::SourceState state() const noexcept override { return health_.state(); }
 
   const hal::StereoCalibration& calibration() const noexcept override { return calib_; }
   double nominal_fps() const noexcept override { return fps_; }  // as the camera reports it
@@ -93,7 +93,6 @@ class AravisSource final : public hal::FrameSource {
 
  private:
   struct Impl;
-  hal::GrabStatus fail(std::string message) noexcept;
   void close_camera() noexcept;
 
   AravisOptions opts_;
@@ -102,10 +101,8 @@ class AravisSource final : public hal::FrameSource {
   cv::Size region_{};
   std::string device_id_;
   double fps_ = 15.0;
-  std::atomic<hal::SourceState> state_{hal::SourceState::Closed};
+  hal::SourceHealth health_;
   std::atomic<std::uint64_t> missed_{0}, incomplete_{0};
-  mutable std::mutex error_mutex_;  // failure path and last_error() only
-  std::string error_;
 };
 
 // Frame-id widening, exposed for tests: GVSP block ids are 16 bits, skip 0

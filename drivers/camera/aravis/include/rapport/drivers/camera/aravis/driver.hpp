@@ -25,7 +25,7 @@ struct AravisDriver {
   static std::vector<std::string> files(const Options& o) {
     return o.calibration_path.empty() ? std::vector<std::string>{} : std::vector<std::string>{o.calibration_path};
   }
-  static Status validate(const Options& o);  // the calibration read (its size is checked against the camera's at open)
+  static Status validate(const Options& o);  // the calibration read, for the frames' size
   static Result<std::unique_ptr<hal::FrameSource>> create(const Options& o, const hal::DriverContext& context);
 };
 

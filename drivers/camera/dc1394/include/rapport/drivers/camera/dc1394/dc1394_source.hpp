@@ -22,12 +22,12 @@
 #include <atomic>
 #include <cstdint>
 #include <memory>
-#include <mutex>
 #include <string>
 
 #include "rapport/drivers/camera/dc1394/dc1394_calls.hpp"
 #include "rapport/drivers/camera/dc1394/raw_stereo.hpp"
 #include "rapport/hal/frame_source.hpp"
+#include "rapport/hal/source_health.hpp"
 
 namespace rapport::drivers {
 
@@ -81,7 +81,7 @@ class Dc1394Source final : public hal::FrameSource {
   Status open() override;
   Status start() override;  // transmission on; frames queued before are stale and skipped
   void stop() noexcept override;
-  hal::SourceState state() const noexcept override { return state_.load(std::memory_order_acquire); }
+  hal::SourceState state() const noexcept override { return health_.state(); }
 
   const hal::StereoCalibration& calibration() const noexcept override { return calib_; }
   double nominal_fps() const noexcept override { return opts_.fps; }
@@ -108,7 +108,7 @@ class Dc1394Source final : public hal::FrameSource {
   hal::GrabStatus grab_pair(hal::StereoFrame& out) noexcept;
   void finish(hal::StereoFrame& out, std::uint64_t stamp_us) noexcept;
   void take_realtime() noexcept;
-  hal::GrabStatus fail(std::string message) noexcept;
+  hal::GrabStatus fail(std::string message) noexcept { return health_.fail(std::move(message)); }
   void close_cameras() noexcept;
 
   Dc1394Options opts_;
@@ -121,10 +121,8 @@ class Dc1394Source final : public hal::FrameSource {
   std::uint64_t opens_ = 0;
   bool rt_tried_ = false;
   std::atomic<int> capture_rt_{0};  // 1 real-time, -1 refused, 0 not asked
-  std::atomic<hal::SourceState> state_{hal::SourceState::Closed};
+  hal::SourceHealth health_;
   std::atomic<std::uint64_t> dropped_{0}, stale_{0}, corrupt_{0}, unpaired_{0}, reopens_{0};
-  mutable std::mutex error_mutex_;  // failure path and last_error() only
-  std::string error_;
 };
 
 // What can be said of the options without a bus: the mode, speed, tile and

@@ -17,12 +17,12 @@
 #include <atomic>
 #include <cstdint>
 #include <memory>
-#include <mutex>
 #include <optional>
 #include <string>
 
 #include "rapport/drivers/recording.hpp"
 #include "rapport/hal/frame_source.hpp"
+#include "rapport/hal/source_health.hpp"
 
 namespace rapport::drivers {
 
@@ -52,7 +52,7 @@ class ReplaySource final : public hal::FrameSource {
   Status open() override;
   Status start() override;
   void stop() noexcept override;
-  hal::SourceState state() const noexcept override { return state_.load(std::memory_order_acquire); }
+  hal::SourceState state() const noexcept override { return health_.state(); }
 
   const hal::StereoCalibration& calibration() const noexcept override { return calib_; }
   double nominal_fps() const noexcept override;  // of the recording
@@ -82,10 +82,7 @@ class ReplaySource final : public hal::FrameSource {
   ReplayOptions opts_;
   std::optional<RecordingReader> reader_;
   hal::StereoCalibration calib_{};
-  std::atomic<hal::SourceState> state_{hal::SourceState::Closed};
-
-  mutable std::mutex error_mutex_;  // taken only on failure and by last_error()
-  std::string error_;
+  hal::SourceHealth health_;
   // A grab() failed: final, open() refuses (written on the camera thread;
   // atomic because open() may be called from another thread).
   std::atomic<bool> grab_failed_{false};
