@@ -307,6 +307,13 @@ FakeBus& FakeBus::instance() {
 
 const Dc1394Calls& FakeBus::calls() const noexcept { return kFakeCalls; }
 
+FakeBus::Camera* FakeBus::find_handle(const dc1394camera_t* handle) const {
+  std::lock_guard lock(mutex_);
+  for (const auto& c : cameras_)
+    if (&c->handle == handle) return c.get();
+  return nullptr;
+}
+
 FakeBus::Camera* FakeBus::find(std::uint64_t guid) const {
   std::lock_guard lock(mutex_);
   for (const auto& c : cameras_)
@@ -338,8 +345,9 @@ namespace {
 
 FakeBus::Camera* camera_of(dc1394camera_t* handle) {
   if (handle == nullptr) return nullptr;
-  // The handle is a member of its camera: found by its GUID.
-  return FakeBus::instance().find(handle->guid);
+  // By address, never through the handle: a driver may still hold one of a
+  // camera the bus has dropped (reset()), and then gets "not initialised".
+  return FakeBus::instance().find_handle(handle);
 }
 
 dc1394error_t fake_enumerate(dc1394_t*, dc1394camera_list_t** list) {

@@ -76,9 +76,10 @@ class FakeBus {
   std::uint64_t frames_sent(std::uint64_t guid) const;
   std::uint64_t frames_dropped(std::uint64_t guid) const;  // by the fake's full ring or stall()
 
-  struct Camera;                               // the fake's state of one camera (fake_bus.cpp)
-  Camera* find(std::uint64_t guid) const;      // null: no such camera
-  std::vector<std::uint64_t> plugged() const;  // in the order added
+  struct Camera;                                            // the fake's state of one camera (fake_bus.cpp)
+  Camera* find(std::uint64_t guid) const;                   // null: no such camera
+  Camera* find_handle(const dc1394camera_t* handle) const;  // null: not one of the bus's cameras
+  std::vector<std::uint64_t> plugged() const;               // in the order added
 
  private:
   FakeBus() = default;

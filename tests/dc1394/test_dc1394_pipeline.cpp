@@ -133,7 +133,7 @@ TEST(Dc1394Pipeline, PeopleSeenThroughAFakeBumblebee2AndTheCameraReopensAfterUnp
       << back.dump();
   p.request_stop();
   p.join();
-  bus.reset();
+  // The bus outlives the pipeline, whose source still holds the camera.
 }
 
 }  // namespace
