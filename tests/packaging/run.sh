@@ -191,8 +191,8 @@ out=$(runuser -u rapportd -- /usr/sbin/rapportd --source dc1394 --check-config 2
   || fail "daemon: installed rapportd has the dc1394 (FireWire) source" "$out"
 # The installed calibration tool reads a source and refuses, saying why,
 # when the board was never seen (the synthetic world has no board).
-out=$(/usr/bin/rapport-calibrate --config /dev/null --fast --frames 10 --square 0.035 --out "$work/calib.yml" 2>&1)
-rc=$?
+rc=0
+out=$(/usr/bin/rapport-calibrate --config /dev/null --fast --frames 10 --square 0.035 --out "$work/calib.yml" 2>&1) || rc=$?
 [ "$rc" -eq 1 ] && printf '%s\n' "$out" | grep -q 'refused after 10 frames: the board was seen in 0 distinct views' \
   && pass "tools: installed rapport-calibrate refuses without a board (exit 1)" \
   || fail "tools: installed rapport-calibrate refuses without a board (exit 1, got $rc)" "$out"
