@@ -11,6 +11,7 @@ add_library(rapport_synthetic
   src/scenario.cpp
   src/renderer.cpp
   src/shading.cpp
+  src/boards.cpp
   src/mip.cpp
   src/textures.cpp
   src/faces.cpp

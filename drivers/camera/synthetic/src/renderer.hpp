@@ -67,6 +67,8 @@ class Renderer {
   Renderer() = default;
   void build_scene(double t) noexcept;
   void render_view(const cv::Vec3f& origin, cv::Mat& bgr, bool reference, float gain, std::uint64_t noise_key) noexcept;
+  // Boards nearer than what zbuf_ holds go into zbuf_ and idbuf_ (boards.cpp).
+  void trace_boards(const cv::Vec3f& origin) noexcept;
   cv::Rect project_bounds(const cv::Vec3f& lo, const cv::Vec3f& hi, const cv::Vec3f& o) const noexcept;
   // Albedo of a room point; px_m is the pixel's size at its depth (Z / fx)
   // and a the ray's x slope (side walls are seen obliquely).
