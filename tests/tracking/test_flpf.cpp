@@ -9,6 +9,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
+#include <limits>
 #include <memory>
 #include <string>
 #include <vector>
@@ -131,7 +132,8 @@ TEST(Flpf, FollowsOnePersonWalking) {
     EXPECT_EQ(ra.evaluated, 50);
     lost += ra.lost;
     shortcuts += rb.shortcut;
-    const double ea = dist(a.head_px, p->head_px), eb = dist(b.head_px, p->head_px);
+    const double ea = static_cast<double>(dist(a.head_px, p->head_px)),
+                 eb = static_cast<double>(dist(b.head_px, p->head_px));
     se_a += ea * ea;
     se_b += eb * eb;
     max_a = std::max(max_a, ea);
@@ -191,7 +193,7 @@ TEST(Flpf, TwoPeoplePassingKeepTheirTracks) {
       const hal::PersonTruth* p = s.person(k + 1);
       ASSERT_TRUE(p);
       if (k == 1) min_visible = std::min(min_visible, p->visible_fraction);
-      const double e = dist(tracks[k].head_px, p->head_px);
+      const double e = static_cast<double>(dist(tracks[k].head_px, p->head_px));
       worst[k] = std::max(worst[k], e);
       se[k] += e * e;
       // 20 px while at least half the person shows; while mostly hidden the
@@ -206,6 +208,71 @@ TEST(Flpf, TwoPeoplePassingKeepTheirTracks) {
   std::printf("passing: near RMSE %.2f px (max %.1f), far RMSE %.2f px (max %.1f); far visible down to %.2f\n",
               std::sqrt(se[0] / 100), worst[0], std::sqrt(se[1] / 100), worst[1], static_cast<double>(min_visible));
   EXPECT_LT(min_visible, 0.8f);  // the scenario does occlude
+}
+
+// A face detected beside the track but on the wall behind it (someone
+// else's, farther away) changes nothing: it is neither the short-cut nor the
+// face FSFI measures a particle's distance to. Two trackers with one seed,
+// one shown that face and one shown none, make the same steps to the bit.
+TEST(Flpf, AFaceAtAnotherDepthChangesNothing) {
+  Sequence s(kWalk);
+  ASSERT_TRUE(s.error.empty()) << s.error;
+  FlpfTracker shown, unshown;
+  ASSERT_TRUE(init_tracker(shown, s.calib));
+  ASSERT_TRUE(init_tracker(unshown, s.calib));
+  constexpr int kStart = 60;  // ~3.5 m, walking towards the camera
+  ASSERT_TRUE(s.render(kStart));
+  Track a, b;
+  ASSERT_TRUE(start_on(shown, a, s, 1, 1));
+  ASSERT_TRUE(start_on(unshown, b, s, 1, 1));
+  for (int i = 1; i <= 20; ++i) {
+    ASSERT_TRUE(s.render(kStart + i));
+    const hal::PersonTruth* p = s.person(1);
+    ASSERT_TRUE(p && p->in_view);
+    // A face width aside: within the cloud's spread and FSFI's reach, but on
+    // the wall.
+    cv::Rect other = test::detector_box(*p, s.calib);
+    other.x += other.width;
+    ASSERT_GT(face_depth(other, s.frame.truth.depth_m), p->distance_m + 1.f) << "the face must be on the wall";
+    const cv::Rect faces[] = {other};
+    const StepResult ra = shown.step(a, s.inputs(), faces);
+    const StepResult rb = unshown.step(b, s.inputs(), {});
+    ASSERT_TRUE(ra.valid && rb.valid);
+    EXPECT_FALSE(ra.shortcut) << "frame " << i;
+    EXPECT_EQ(a.head_px, b.head_px) << "frame " << i;
+    EXPECT_EQ(ra.best_weight, rb.best_weight) << "frame " << i;
+  }
+  EXPECT_LT(dist(a.head_px, s.person(1)->head_px), 10.f);
+}
+
+// A new person is drawn into the occlusion map by the detector, under its
+// own label, before their track starts: those pixels are the track's, so its
+// colour models are the same as on a map nobody drew in, not learnt from the
+// few pixels around the silhouette.
+TEST(Flpf, ATrackStartsWithTheModelsOfThePixelsTheDetectorDrew) {
+  Sequence s(kWalk);
+  ASSERT_TRUE(s.error.empty()) << s.error;
+  FlpfTracker t;
+  ASSERT_TRUE(init_tracker(t, s.calib));
+  ASSERT_TRUE(s.render(90));
+  const hal::PersonTruth* p = s.person(1);
+  ASSERT_TRUE(p);
+  const cv::Rect box = test::detector_box(*p, s.calib);
+  const float z = face_depth(box, s.frame.truth.depth_m);
+  OcclusionMap occ;
+  ASSERT_TRUE(occ.init(s.calib.image_size, SilhouetteConfig{}, s.calib));
+  Track clear, drawn;
+  clear.label = drawn.label = 1;
+  t.start(clear, box, z, s.inputs(&occ));
+  ASSERT_TRUE(clear.active);
+  constexpr std::uint8_t kDetectorsLabel = 9;
+  const auto silhouette = occ.draw(kDetectorsLabel, project_person(clear.head_px, z, t.config().body, s.calib),
+                                   s.foreground, s.frame.truth.depth_m);
+  ASSERT_GT(silhouette.pixels, 100);
+  t.start(drawn, box, z, s.inputs(&occ), kDetectorsLabel);
+  ASSERT_TRUE(drawn.active);
+  EXPECT_GT(drawn.torso_model.bhattacharyya(clear.torso_model), 0.999f);
+  EXPECT_GT(drawn.head_model.bhattacharyya(clear.head_model), 0.999f);
 }
 
 TEST(Flpf, BudgetLimitsTheParticles) {
@@ -272,7 +339,7 @@ TEST(Flpf, BadInputsGiveADefinedResult) {
   ASSERT_TRUE(start_on(t, track, s, 1, 1));
   const Track before = track;
   const cv::Mat empty, small(120, 160, CV_8UC1, cv::Scalar(0)), wrong_type(240, 320, CV_16UC1, cv::Scalar(0));
-  const cv::Mat depth_small(120, 160, CV_32FC1, cv::Scalar(2.f));
+  const cv::Mat depth_small(120, 160, CV_32FC1, cv::Scalar(2.0));
   OcclusionMap small_map;
   ASSERT_TRUE(small_map.init({160, 120}, SilhouetteConfig{}, hal::StereoCalibration::ideal({160, 120}, 200.0, 0.12)));
   FrameInputs cases[] = {
@@ -294,7 +361,7 @@ TEST(Flpf, BadInputsGiveADefinedResult) {
   }
   // A frame with nothing in it: every weight 0, position kept, a lost frame.
   const cv::Mat no_fg(240, 320, CV_8UC1, cv::Scalar(0));
-  const cv::Mat no_depth(240, 320, CV_32FC1, cv::Scalar(NAN));
+  const cv::Mat no_depth(240, 320, CV_32FC1, cv::Scalar(std::numeric_limits<double>::quiet_NaN()));
   const FrameInputs blank{s.inputs().bins, &no_depth, &no_fg, nullptr};
   const StepResult r = t.step(track, blank, {});
   EXPECT_TRUE(r.valid);

@@ -1,7 +1,8 @@
 // The head from the depth silhouette (perception/tracking internal): a
 // drawn person at a known depth, found from a guess off by up to half a head;
 // refused where a head cannot be told (shoulders under a hidden head, two
-// people merged, nobody there); unmatched columns at the image's side.
+// people merged, nobody there); unmatched columns at the image's side;
+// hair without depth; a head cut by the image's top.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -19,14 +20,14 @@ using rapport::perception::FrameInputs;
 using rapport::perception::head_centre_depth;
 using rapport::perception::detail::silhouette_head;
 
-constexpr float kNaN = std::numeric_limits<float>::quiet_NaN();
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();  // cv::Scalar's type
 
 // A person whose face is at `face_z`: head and torso ellipses as the body
 // model projects them, drawn into the foreground and the depth image.
 struct Scene {
   rapport::hal::StereoCalibration calib;
   BodyModel body;
-  cv::Mat depth{240, 320, CV_32FC1, cv::Scalar(6.f)};  // the room's back wall
+  cv::Mat depth{240, 320, CV_32FC1, cv::Scalar(6.0)};  // the room's back wall
   cv::Mat fg{240, 320, CV_8UC1, cv::Scalar(0)};
   cv::Mat bins{240, 320, CV_8UC1, cv::Scalar(0)};
 
@@ -42,8 +43,8 @@ struct Scene {
       cv::ellipse(*m, torso, torso_axes, 0, 0, 360, 255, -1);
     }
     cv::ellipse(depth, cv::Point(static_cast<int>(head.x), static_cast<int>(head.y)), head_axes, 0, 0, 360,
-                face_z + 0.05f, -1);
-    cv::ellipse(depth, torso, torso_axes, 0, 0, 360, face_z + 0.1f, -1);
+                static_cast<double>(face_z + 0.05f), -1);
+    cv::ellipse(depth, torso, torso_axes, 0, 0, 360, static_cast<double>(face_z + 0.1f), -1);
     return head;
   }
   FrameInputs inputs(const rapport::perception::OcclusionMap* occ = nullptr) const { return {&bins, &depth, &fg, occ}; }
@@ -111,6 +112,47 @@ TEST(SilhouetteHead, ColumnsWithoutAnyDepthUseTheForeground) {
   u.person({160.f, 90.f}, 1.5f);
   u.depth.setTo(kNaN, u.fg);  // the wall behind still has depth in every column
   EXPECT_FALSE(silhouette_head({160.f, 90.f}, 1.5f, u.inputs(), 1, u.body, u.calib).has_value());
+}
+
+// Plain hair matches nothing in stereo: foreground without depth straight
+// above the person is still the person, so the crown is the hair's top.
+TEST(SilhouetteHead, HairWithoutDepthIsStillTheHead) {
+  Scene s;
+  const cv::Point2f truth = s.person({160.f, 90.f}, 1.5f);
+  const auto b = static_cast<int>(static_cast<float>(s.calib.fy) * s.body.head_height_m /
+                                  head_centre_depth(1.5f, s.body) / 2);
+  const int crown = static_cast<int>(truth.y) - b;
+  s.depth.rowRange(crown, crown + b / 2).setTo(kNaN, s.fg.rowRange(crown, crown + b / 2));
+  const auto h = silhouette_head(truth + cv::Point2f(0.f, 10.f), 1.5f, s.inputs(), 1, s.body, s.calib);
+  ASSERT_TRUE(h.has_value());
+  EXPECT_NEAR(h->x, truth.x, 2.f);
+  EXPECT_NEAR(h->y, truth.y, 2.f);
+}
+
+// Someone close whose head the image's top cuts, with the rows the stereo
+// window cannot reach there without depth: the centre comes from the
+// outline where it re-enters the image, not from the first rows with depth.
+TEST(SilhouetteHead, AHeadCutByTheImagesTopIsPlacedFromItsOutline) {
+  Scene s;
+  const cv::Point2f truth = s.person({160.f, 22.f}, 1.4f);
+  s.depth.rowRange(0, 6).setTo(kNaN);
+  for (const cv::Point2f off : {cv::Point2f(0.f, 0.f), cv::Point2f(12.f, 15.f), cv::Point2f(-12.f, -10.f)}) {
+    const auto h = silhouette_head(truth + off, 1.4f, s.inputs(), 1, s.body, s.calib);
+    ASSERT_TRUE(h.has_value()) << off;
+    EXPECT_NEAR(h->x, truth.x, 2.f) << off;
+    EXPECT_NEAR(h->y, truth.y, 3.f) << off;
+  }
+  // Cut at its widest, with holes in the face's depth: the outline never
+  // re-enters the image beside the cut, so only the column is found and the
+  // row stays the guess's.
+  Scene w;
+  const cv::Point2f top = w.person({160.f, 2.f}, 1.4f);
+  w.depth(cv::Rect(150, 10, 8, 20)).setTo(kNaN);
+  const cv::Point2f guess = top + cv::Point2f(12.f, 20.f);
+  const auto h = silhouette_head(guess, 1.4f, w.inputs(), 1, w.body, w.calib);
+  ASSERT_TRUE(h.has_value());
+  EXPECT_NEAR(h->x, top.x, 2.f);
+  EXPECT_EQ(h->y, guess.y);
 }
 
 }  // namespace

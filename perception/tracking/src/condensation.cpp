@@ -149,8 +149,8 @@ std::span<const cv::Point3f> CondensationTracker::particles(std::uint8_t label) 
 }
 
 // Eq. 3.1 with the calibration's principal point; y is down in rapport's camera frame.
-void CondensationTracker::start(Track& track, const cv::Rect& face, float face_depth_m,
-                                const FrameInputs& in) noexcept {
+void CondensationTracker::start(Track& track, const cv::Rect& face, float face_depth_m, const FrameInputs& in,
+                                std::uint8_t drawn_as) noexcept {
   track.active = false;
   Slot* slot = slot_for(track);
   if (!ready_ || !slot || !inputs_ok(in) || !finite_positive(face_depth_m) || face.area() <= 0) return;
@@ -166,9 +166,10 @@ void CondensationTracker::start(Track& track, const cv::Rect& face, float face_d
   const cv::Mat* fg = config_.use_foreground ? in.foreground : nullptr;
   AccumulateOptions opt;
   opt.stride = stride_for(p.head);
-  accumulate(track.head_model, *in.bins, p.head, labels, track.label, fg, opt);
+  const std::uint8_t own = drawn_as != 0 ? drawn_as : track.label;
+  accumulate(track.head_model, *in.bins, p.head, labels, own, fg, opt);
   opt.stride = stride_for(p.torso);
-  accumulate(track.torso_model, *in.bins, p.torso, labels, track.label, fg, opt);
+  accumulate(track.torso_model, *in.bins, p.torso, labels, own, fg, opt);
   track.head_model.normalise();
   track.torso_model.normalise();
   track.confidence = 1.f;

@@ -271,7 +271,8 @@ ParticleObservation FlpfTracker::observe(const Track& track, const FrameInputs& 
   return o;
 }
 
-void FlpfTracker::start(Track& track, const cv::Rect& face, float face_depth_m, const FrameInputs& in) noexcept {
+void FlpfTracker::start(Track& track, const cv::Rect& face, float face_depth_m, const FrameInputs& in,
+                        std::uint8_t drawn_as) noexcept {
   track.active = false;
   if (!ready_ || !inputs_ok(in) || !std::isfinite(face_depth_m) || !(face_depth_m > 0.f) || face.area() <= 0) return;
   track.head_px = head_from_face(face, face_depth_m, config_.body, calib_);
@@ -286,9 +287,10 @@ void FlpfTracker::start(Track& track, const cv::Rect& face, float face_depth_m, 
   AccumulateOptions opt;
   opt.kernel = config_.kernel;
   opt.stride = stride_for(p.head);
-  accumulate(track.head_model, *in.bins, p.head, labels, track.label, in.foreground, opt);
+  const std::uint8_t own = drawn_as != 0 ? drawn_as : track.label;
+  accumulate(track.head_model, *in.bins, p.head, labels, own, in.foreground, opt);
   opt.stride = stride_for(p.torso);
-  accumulate(track.torso_model, *in.bins, p.torso, labels, track.label, in.foreground, opt);
+  accumulate(track.torso_model, *in.bins, p.torso, labels, own, in.foreground, opt);
   track.head_model.normalise();
   track.torso_model.normalise();
   track.confidence = 1.f;
@@ -326,6 +328,9 @@ StepResult FlpfTracker::step(Track& track, const FrameInputs& in, std::span<cons
   const int budget = std::clamp(max_particles, 1, config_.particles);
 
   // Head centres of the detections, each at its own depth when it has one.
+  // A face at another depth is someone else's: it is neither the short-cut
+  // nor the face FSFI measures a particle's distance to, or a person passing
+  // near the track draws its particles onto themselves.
   std::size_t nf = 0;
   int cdf = -1;
   float cdf_dist = 0.f;
@@ -337,7 +342,8 @@ StepResult FlpfTracker::step(Track& track, const FrameInputs& in, std::span<cons
     const auto dist = static_cast<float>(cv::norm(h - (track.head_px + track.velocity_px)));
     const bool same_depth = config_.shortcut_max_dz_m <= 0.f || !has_z ||
                             std::fabs(z - track.depth_m) <= config_.shortcut_max_dz_m;
-    if (same_depth && (cdf < 0 || dist < cdf_dist)) {
+    if (!same_depth) continue;
+    if (cdf < 0 || dist < cdf_dist) {
       cdf = static_cast<int>(nf);
       cdf_dist = dist;
     }

@@ -227,8 +227,10 @@ void PeopleTracker::end_frame(const DetectionFrame& detection) noexcept {
     }
     if (slot < 0) continue;
     Track& t = tracks_[static_cast<std::size_t>(slot)];
-    if (config_.method == TrackingConfig::Method::Flpf) flpf_.start(t, f.rect, f.depth_m, in);
-    else probabilistic_.start(t, f.rect, f.depth_m, in);
+    // The detector drew the new person into the map under its own label:
+    // those pixels are the new track's, and its models are learnt from them.
+    if (config_.method == TrackingConfig::Method::Flpf) flpf_.start(t, f.rect, f.depth_m, in, f.label);
+    else probabilistic_.start(t, f.rect, f.depth_m, in, f.label);
     if (!t.active) continue;
     t.id = next_id_++;
     unsupported_[static_cast<std::size_t>(slot)] = 0;

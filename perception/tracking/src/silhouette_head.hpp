@@ -21,14 +21,18 @@ struct SilhouetteHeadConfig {
   float min_columns = 0.4f;         // of a head width, with the person in them
   float max_width_heads = 1.5f;     // the head's band of columns at most this wide
   float max_shift_heads = 0.75f;    // the head found at most this far from the guess (per axis)
+  float max_blind_heads = 0.5f;     // foreground without depth taken above a column's top, at most
 };
 
 // Scans the columns around `guess` (a head centre) from above the head down
 // for the first foreground pixel at the person's depth that no nearer person
-// claimed; the highest of those tops is the crown, the columns whose top lies
-// within a third of a head height of it are the head. Returns the head centre
-// (the crown plus half a head height, at the head centre's depth; x the mean
-// of the head's columns), or nothing when too few columns hold the person.
+// claimed, and takes the foreground without depth straight above it too
+// (plain hair, the image's top rows); the highest of those tops is the crown,
+// the columns whose top lies within a third of a head height of it are the
+// head. Returns the head centre (the crown plus half a head height, at the
+// head centre's depth; x the mean of the head's columns), or nothing when too
+// few columns hold the person. A head the image's top cuts is placed from its
+// outline beside the cut; when none shows, only x is found (y = guess.y).
 // Bounded: at most 3 head widths x 2.5 head heights of pixels.
 std::optional<cv::Point2f> silhouette_head(cv::Point2f guess, float face_depth_m, const FrameInputs& in,
                                            std::uint8_t self, const BodyModel& body,

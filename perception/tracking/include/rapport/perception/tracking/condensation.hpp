@@ -130,8 +130,9 @@ class CondensationTracker {
   // Starts (or restarts) `track` on a detected face at face_depth_m: the
   // head, both colour models and a new particle set in the track's label's
   // slot. Keeps id and label. A label outside 1..kMaxTracks, an unusable depth
-  // or frame leaves the track inactive.
-  void start(Track& track, const cv::Rect& face, float face_depth_m, const FrameInputs& in) noexcept;
+  // or frame leaves the track inactive. drawn_as: as FlpfTracker::start.
+  void start(Track& track, const cv::Rect& face, float face_depth_m, const FrameInputs& in,
+             std::uint8_t drawn_as = 0) noexcept;
 
   // One Condensation step for `track`: predict, re-seed from a near
   // detection, weigh at most max_particles particles (clamped to [1,

@@ -138,8 +138,12 @@ class FlpfTracker {
 
   // Starts (or restarts) `track` on a detected face at face_depth_m: position,
   // face rectangle and both colour models from the frame. Keeps id and label.
+  // drawn_as: the occlusion-map label the detector drew this person with
+  // this frame (FaceReport::label; 0 = none), whose pixels are the track's
+  // own: the models are learnt from them, not from what lies around them.
   // Allocates nothing; an unusable depth or frame leaves the track inactive.
-  void start(Track& track, const cv::Rect& face, float face_depth_m, const FrameInputs& in) noexcept;
+  void start(Track& track, const cv::Rect& face, float face_depth_m, const FrameInputs& in,
+             std::uint8_t drawn_as = 0) noexcept;
 
   // One frame of Fig. 3.8 for `track`. detected_faces: this frame's face
   // rectangles (any person's). At most max_particles evaluations (the budget;
