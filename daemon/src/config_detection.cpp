@@ -59,6 +59,8 @@ std::string read_detection(const toml::table& root, const std::string& origin, C
     s.get_in("alpha2", p.alpha2, 0.0, 1.0);
     s.get_in("dist_new_face_m", p.dist_new_face_m, 0.0, 5.0);
     s.get_in("silhouette_depth_tolerance_m", p.silhouette.depth_tolerance_m, 0.0, 3.0);
+    s.get_in("moving_near_m", p.moving_near_m, 0.5, 20.0);
+    s.get_in("moving_floor_m", p.moving_floor_m, 0.0, 1.0);
     err = s.finish();
   }
   if (err.empty()) {

@@ -166,6 +166,8 @@ int run(const Cli& cli) {
   so.log_warning = [](const std::string& line) { LOG_WARN("%s", line.c_str()); };
   so.fuzzy_dir = config.detection.fuzzy_dir;
   so.activity_port = link_thread ? &*link_thread : nullptr;
+  so.set_moving = [&pipeline](bool m) { pipeline.set_moving(m); };
+  so.moving = [&pipeline] { return pipeline.moving(); };
   StatusServer server(
       so,
       [&pipeline, &client_asked](StatusSnapshot& s) {

@@ -53,6 +53,7 @@ void report_detection(const perception::FrameResult& r, const perception::People
                       DetectionReport& out) noexcept {
   const perception::DetectionFrame& d = r.detection;
   out.background_ready = d.background_ready;
+  out.foreground = d.foreground;
   out.accepted = d.accepted;
   out.background_faces = d.background_faces;
   out.unlearnt = d.unlearnt;
@@ -105,6 +106,7 @@ struct Pipeline::Impl {
   std::atomic<bool> source_ended{false};  // a finite source delivered its last frame
   std::atomic<bool> source_lost{false};   // it failed for good (not retryable)
   std::atomic<bool> ended_by_failure{false};
+  std::atomic<bool> moving{false};  // a flag only: no data is published with it, relaxed
 
   // Written by the pipeline thread, read anywhere. Relaxed: they are counters
   // for supervision, never used to publish other data.
@@ -235,6 +237,7 @@ void Pipeline::Impl::camera_loop() {
 // of perception in the thesis' order, the results out.
 void Pipeline::Impl::process(hal::StereoFrame& frame, FrameReport& report) {
   rectify(frame);
+  if (people.enabled()) people.detector().set_moving(moving.load(std::memory_order_relaxed));
   const perception::FrameResult& r = people.run(frame, budget);
   budget.finish_frame(people.enabled());
   publish(r, frame, report);
@@ -302,6 +305,7 @@ void Pipeline::Impl::write_snapshot(std::int64_t now) {
   s.record_dropped = record_drops.load(std::memory_order_relaxed);
   s.record_errors = record_errors.load(std::memory_order_relaxed);
   s.detection_enabled = people.enabled();
+  s.moving = moving.load(std::memory_order_relaxed);
   s.tracking_enabled = people.tracker() != nullptr;
   s.cues = static_cast<std::uint32_t>(people.cue_instances().size());
   s.totals = people.totals();
@@ -462,6 +466,8 @@ Status Pipeline::start() {
 void Pipeline::set_link(LinkThread* link) noexcept { impl_->link = link; }
 
 void Pipeline::request_stop() noexcept { impl_->stop.store(true, std::memory_order_relaxed); }
+void Pipeline::set_moving(bool moving) noexcept { impl_->moving.store(moving, std::memory_order_relaxed); }
+bool Pipeline::moving() const noexcept { return impl_->moving.load(std::memory_order_relaxed); }
 
 void Pipeline::join() {
   Impl& m = *impl_;

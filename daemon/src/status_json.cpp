@@ -348,11 +348,21 @@ ojson totals_json(const perception::FrameTotals& t) {
 
 }  // namespace
 
+ojson motion_json(bool moving, perception::ForegroundKind last_frame) {
+  ojson j = ojson::object();
+  j[key::kClass] = cls::kMotion;
+  j["moving"] = moving;
+  j["foreground"] = perception::to_string(last_frame);
+  return j;
+}
+
 ojson detection_summary_json(const StatusSnapshot& s) {
   const DetectionReport& d = s.detection;
   ojson j = ojson::object();
   j["enabled"] = s.detection_enabled;
   j["background_ready"] = d.background_ready;
+  j["foreground"] = perception::to_string(d.foreground);
+  j["moving"] = s.moving;
   j["faces"] = face_count(d);
   j["accepted"] = d.accepted;
   j["totals"] = totals_json(s.totals);
@@ -366,6 +376,8 @@ ojson detections_json(const StatusSnapshot& s) {
   j[key::kSequence] = s.sequence;
   j["enabled"] = s.detection_enabled;
   j["background_ready"] = d.background_ready;
+  j["foreground"] = perception::to_string(d.foreground);
+  j["moving"] = s.moving;
   const perception::DetectionTimings& t = d.timings;
   j["timings_ms"] = {{"convert", ms(t.convert_ms)},       {"stereo", ms(t.stereo_ms)},
                      {"background", ms(t.background_ms)}, {"background_faces", ms(t.background_faces_ms)},

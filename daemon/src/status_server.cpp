@@ -151,6 +151,22 @@ struct StatusServer::Impl {
     queue_reply(c, watch_json(c.watch, c.max_hz));
   }
 
+  // ?MOTION (daemon/PROTOCOL.md); a change is logged.
+  nlohmann::ordered_json serve_motion(std::string_view args) {
+    if (!opts.set_moving || !opts.moving) return error_json("?MOTION: no pipeline to tell");
+    if (!args.empty()) {
+      const auto j = nlohmann::json::parse(args, nullptr, false);
+      if (!j.is_object() || j.size() != 1 || !j.contains("moving") || !j["moving"].is_boolean())
+        return error_json(R"(?MOTION expects {"moving":true} or {"moving":false})");
+      const bool m = j["moving"].get<bool>();
+      if (m != opts.moving() && opts.log_notice)
+        opts.log_notice(m ? "motion: the robot moves (status socket): detection on the near field"
+                          : "motion: the robot stopped (status socket): relearning the background");
+      opts.set_moving(m);
+    }
+    return motion_json(opts.moving(), latest().detection.foreground);
+  }
+
   void handle_request(Client& c, std::string_view req) {
     Request parsed;
     std::string error;
@@ -163,6 +179,10 @@ struct StatusServer::Impl {
     if (name == cls::kWatch) return handle_watch(c, args);
     if (name == cls::kExplain) {
       queue_reply(c, explainer.serve(args, latest()));
+      return;
+    }
+    if (name == cls::kMotion) {
+      queue_reply(c, serve_motion(args));
       return;
     }
     if (name == cls::kActivity) {

@@ -50,6 +50,8 @@ void StereoFrame::copy_from(const StereoFrame& other) {
   truth.valid = other.truth.valid;
   truth.count = other.truth.count;
   truth.people = other.truth.people;
+  truth.camera_pan_deg = other.truth.camera_pan_deg;
+  truth.camera_pan_rate_dps = other.truth.camera_pan_rate_dps;
   if (!other.truth.depth_m.empty()) other.truth.depth_m.copyTo(truth.depth_m);
 }
 

@@ -444,3 +444,54 @@ TEST(Rapportd, WaitForClientHoldsTheFirstFrameAndServesAfterTheLast) {
   EXPECT_EQ(waiting.log().find("first frame processed"), std::string::npos) << waiting.log();
   fs::remove_all(dir);
 }
+
+// ?MOTION through the daemon: the pipeline takes it at the next frame
+// (DETECTIONS.foreground becomes near_field), and after the stop the
+// background is relearnt and takes over again; each change is logged.
+TEST(Rapportd, MotionFromTheStatusSocketSwitchesTheForegroundAndRelearns) {
+  const std::string dir = temp_dir("motion");
+  const std::string sock = dir + "/status.sock";
+  // NOLINTNEXTLINE(bugprone-suspicious-missing-comma): the path is one literal, joined
+  Daemon d(rapportd({"--scenario", RAPPORT_SOURCE_DIR "/tests/scenarios/daemon_people.toml", "--frames", "400",
+                     "--status-socket", sock}));
+  StatusClient c;
+  ASSERT_TRUE(c.connect(sock, 10s)) << d.log();
+  // Waits until DETECTIONS shows `foreground`; returns the last reply.
+  const auto wait_for = [&](const std::string& foreground, std::chrono::seconds within) {
+    nlohmann::json det;
+    const auto end = std::chrono::steady_clock::now() + within;
+    while (std::chrono::steady_clock::now() < end) {
+      auto j = c.query("?DETECTIONS;", "DETECTIONS");
+      if (!j) break;
+      det = *j;
+      if (det["foreground"] == foreground) break;
+      std::this_thread::sleep_for(20ms);
+    }
+    return det;
+  };
+  EXPECT_EQ(wait_for("background", 60s)["foreground"], "background") << d.log();
+  auto m = c.query(R"(?MOTION={"moving":true};)", "MOTION");
+  ASSERT_TRUE(m) << d.log();
+  EXPECT_EQ((*m)["moving"], true);
+  auto det = wait_for("near_field", 20s);
+  EXPECT_EQ(det["foreground"], "near_field") << det.dump();
+  EXPECT_EQ(det["moving"], true) << det.dump();
+  EXPECT_EQ(det["background_ready"], false) << det.dump();
+  m = c.query(R"(?MOTION={"moving":false};)", "MOTION");
+  ASSERT_TRUE(m) << d.log();
+  EXPECT_EQ((*m)["moving"], false);
+  // learn_frames (2 s of frames) later, the relearnt model.
+  det = wait_for("background", 60s);
+  EXPECT_EQ(det["foreground"], "background") << det.dump();
+  EXPECT_EQ(det["moving"], false) << det.dump();
+  auto st = c.query("?STATUS;", "STATUS");
+  ASSERT_TRUE(st);
+  EXPECT_EQ((*st)["detection"]["foreground"], "background") << st->dump();
+  d.signal(SIGTERM);
+  auto rc = d.wait(60s);
+  ASSERT_TRUE(rc) << d.log();
+  EXPECT_EQ(*rc, 0) << d.log();
+  EXPECT_NE(d.log().find("motion: the robot moves (status socket)"), std::string::npos) << d.log();
+  EXPECT_NE(d.log().find("motion: the robot stopped (status socket)"), std::string::npos) << d.log();
+  fs::remove_all(dir);
+}

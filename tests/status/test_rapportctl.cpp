@@ -218,7 +218,7 @@ TEST_F(RapportctlTest, DetectionsHumanAndJson) {
 TEST_F(RapportctlTest, Version) {
   CtlRun r = rapportctl({"--socket", path, "version"});
   ASSERT_EQ(r.exit_code, 0) << r.err;
-  EXPECT_NE(r.out.find("rapportd 9.9.9-test (protocol 1.9)"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("rapportd 9.9.9-test (protocol 1.10)"), std::string::npos) << r.out;
   EXPECT_EQ(r.out.rfind("rapportctl ", 0), 0u) << r.out;
 }
 
@@ -320,4 +320,33 @@ TEST_F(RapportctlTest, ExplainShowsEachSystemsRules) {
   r = rapportctl({"--socket", path, "explain", "99"});
   EXPECT_EQ(r.exit_code, 1);
   EXPECT_NE(r.err.find("no person 99"), std::string::npos) << r.err;
+}
+
+// rapportctl motion: shows, starts and stops what the pipeline is told.
+class RapportctlMotionTest : public StatusServerTest {
+ protected:
+  std::atomic<bool> moving{false};
+  void SetUp() override {
+    StatusSnapshot s;
+    s.detection.foreground = rapport::perception::ForegroundKind::Background;
+    pipe.set(s);
+    StatusServerOptions o = options(path);
+    o.set_moving = [this](bool m) { moving.store(m); };
+    o.moving = [this] { return moving.load(); };
+    start(std::move(o));
+  }
+};
+
+TEST_F(RapportctlMotionTest, ShowsStartsAndStops) {
+  CtlRun r = rapportctl({"--socket", path, "motion"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(r.out, "robot still; last frame's foreground: background\n");
+  r = rapportctl({"--socket", path, "motion", "start"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(r.out, "robot moving; last frame's foreground: background\n");
+  EXPECT_TRUE(moving.load());
+  r = rapportctl({"--socket", path, "motion", "stop", "--json"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(ojson::parse(r.out)["moving"], false) << r.out;
+  EXPECT_FALSE(moving.load());
 }

@@ -63,7 +63,7 @@ TEST(StatusJson, VersionShape) {
   EXPECT_EQ(v["release"], "1.2.3");
   EXPECT_EQ(v["proto_major"], 1);
   EXPECT_EQ(v["proto_minor"], rapport::protocol::kProtoMinor);
-  EXPECT_EQ(v["proto_minor"], 9);
+  EXPECT_EQ(v["proto_minor"], 10);
 }
 
 TEST(StatusJson, StatusHasEveryKeyInOrder) {
@@ -240,7 +240,9 @@ StatusSnapshot detection_snapshot() {
   s.totals.faces = 150;
   s.totals.outcomes = {90, 10, 5, 40, 5};
   DetectionReport& d = s.detection;
-  d.background_ready = true;
+  d.background_ready = false;
+  d.foreground = rapport::perception::ForegroundKind::NearField;  // the robot turns
+  s.moving = true;
   d.faces_count = 3;
   d.accepted = 1;
   d.background_faces = 2;
@@ -270,9 +272,11 @@ StatusSnapshot detection_snapshot() {
 TEST(StatusJson, DetectionsShape) {
   const StatusSnapshot s = detection_snapshot();
   const ojson j = detections_json(s);
-  EXPECT_EQ(keys(j), (std::vector<std::string>{"class", "sequence", "enabled", "background_ready", "timings_ms",
-                                               "stereo_density", "foreground_fraction", "accepted", "background_faces",
-                                               "unlearnt", "faces", "totals"}));
+  EXPECT_EQ(keys(j), (std::vector<std::string>{"class", "sequence", "enabled", "background_ready", "foreground",
+                                               "moving", "timings_ms", "stereo_density", "foreground_fraction",
+                                               "accepted", "background_faces", "unlearnt", "faces", "totals"}));
+  EXPECT_EQ(j["foreground"], "near_field");
+  EXPECT_EQ(j["moving"], true);
   EXPECT_EQ(j["background_faces"], 2);
   EXPECT_EQ(j["unlearnt"], 1);
   EXPECT_EQ(j["class"], "DETECTIONS");

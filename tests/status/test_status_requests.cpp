@@ -275,3 +275,64 @@ TEST(StatusExplain, EachSystemsInputsFiredRulesAndOutputsForOnePerson) {
   EXPECT_EQ(h["systems"][6]["name"], "HeadMotion");
   EXPECT_NEAR(h["systems"][6]["outputs"]["NoddingDegree"].get<double>(), 0.8, 1e-3);  // (0.9 - 0.5) / 0.5
 }
+
+// ?MOTION tells the pipeline that the robot moves and reads it back; the
+// reply names the foreground the last frame used; bad arguments change
+// nothing; each change is logged once.
+TEST(StatusMotion, TellsThePipelineAndReadsItBack) {
+  TempDir dir;
+  FakePipeline pipe;
+  const std::string path = dir.file("status.sock");
+  std::atomic<bool> moving{false};
+  std::atomic<int> sets{0};
+  std::mutex m;
+  std::vector<std::string> logged;
+  StatusServerOptions o = options(path);
+  o.set_moving = [&](bool v) {
+    moving.store(v);
+    ++sets;
+  };
+  o.moving = [&] { return moving.load(); };
+  o.log_notice = [&](const std::string& line) {
+    const std::lock_guard<std::mutex> lock(m);
+    logged.push_back(line);
+  };
+  StatusSnapshot s{};
+  s.detection.foreground = rapport::perception::ForegroundKind::Background;
+  pipe.set(s);
+  ServerThread srv(pipe, std::move(o));
+  const rapport::Status st = srv.start();
+  ASSERT_TRUE(st) << st.message();
+  RawClient c(path);
+  ASSERT_TRUE(c.connected());
+  ASSERT_TRUE(c.json());  // VERSION
+  EXPECT_EQ(c.ask("?MOTION;").dump(), R"({"class":"MOTION","moving":false,"foreground":"background"})");
+  EXPECT_EQ(c.ask(R"(?MOTION={"moving":true};)")["moving"], true);
+  EXPECT_TRUE(moving.load());
+  EXPECT_EQ(c.ask(R"(?MOTION={"moving":true};)")["moving"], true);  // again: no second log line
+  for (const char* bad : {R"(?MOTION={"moving":1};)", R"(?MOTION={"move":false};)",
+                          R"(?MOTION={"moving":false,"x":1};)", "?MOTION=[false];", "?MOTION={;"}) {
+    const auto r = c.ask(bad);
+    EXPECT_EQ(r["class"], "ERROR") << bad << " -> " << r.dump();
+  }
+  EXPECT_TRUE(moving.load());
+  EXPECT_EQ(c.ask(R"(?MOTION={"moving":false};)")["moving"], false);
+  EXPECT_FALSE(moving.load());
+  EXPECT_EQ(sets.load(), 3);
+  const std::lock_guard<std::mutex> lock(m);
+  ASSERT_EQ(logged.size(), 2u);
+  EXPECT_NE(logged[0].find("moves"), std::string::npos);
+  EXPECT_NE(logged[1].find("stopped"), std::string::npos);
+}
+
+TEST(StatusMotion, WithoutAPipelineItIsAnError) {
+  TempDir dir;
+  FakePipeline pipe;
+  const std::string path = dir.file("status.sock");
+  ServerThread srv(pipe, options(path));
+  ASSERT_TRUE(srv.start());
+  RawClient c(path);
+  ASSERT_TRUE(c.connected());
+  ASSERT_TRUE(c.json());
+  EXPECT_EQ(c.ask("?MOTION;")["class"], "ERROR");
+}

@@ -17,7 +17,7 @@ TEST_F(StatusServerTest, VersionOnConnectAndOnRequest) {
   ASSERT_TRUE(c.connected());
   auto v = c.json();
   ASSERT_TRUE(v);
-  EXPECT_EQ(v->dump(), R"({"class":"VERSION","release":"9.9.9-test","proto_major":1,"proto_minor":9})");
+  EXPECT_EQ(v->dump(), R"({"class":"VERSION","release":"9.9.9-test","proto_major":1,"proto_minor":10})");
   c.send("?VERSION;");
   auto v2 = c.json();
   ASSERT_TRUE(v2);

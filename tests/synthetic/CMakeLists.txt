@@ -10,7 +10,8 @@ add_executable(test_synthetic
   test_faces.cpp
   test_determinism.cpp
   test_scenario.cpp
-  test_source.cpp)
+  test_source.cpp
+  test_pan.cpp)
 target_link_libraries(test_synthetic PRIVATE rapport_synthetic GTest::gtest_main GTest::gmock GTest::gmock
   opencv_calib3d opencv_objdetect opencv_imgproc)
 target_compile_definitions(test_synthetic PRIVATE

@@ -14,6 +14,8 @@ TEST(SyntheticAlloc, NoHeapAllocationPerFrameAfterTheFirst) {
     Scenario s = sc.value();
     s.camera.width = width;
     s.camera.height = width * 3 / 4;
+    // A turning rig at 640 (the rotated rays are per-frame state too).
+    if (width == 640) s.camera.pan_deg = {{0.0, -30.0}, {20.0, 30.0}, {40.0, -30.0}};
     SyntheticSource src(s, {Pacing::AsFastAsPossible, {}, 0});
     ASSERT_TRUE(src.open().is_ok());
     ASSERT_TRUE(src.start().is_ok());

@@ -202,6 +202,7 @@ Result<CuesCounts> evaluate_cues(const std::string& path, const CuesOptions& opt
   for (int i = 0; i < n; ++i) {
     if (src.render(static_cast<std::uint64_t>(i), frame) != hal::GrabStatus::Ok)
       return R::error(path + ": rendering failed at frame " + std::to_string(i));
+    play_controller(frame.truth, people.detector());
     const perc::FrameResult& r = people.run(frame, budget);
     if (!r.detected) return R::error(path + ": detection failed at frame " + std::to_string(i));
     score(r.people, frame.truth, calib, c);

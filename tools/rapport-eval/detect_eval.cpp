@@ -42,6 +42,15 @@ float percentile(std::vector<float> v, double q) {
   return v[k];
 }
 
+void PhaseCounts::add(const PhaseCounts& o) {
+  frames += o.frames;
+  expected += o.expected;
+  found += o.found;
+  raw_found += o.raw_found;
+  accepted += o.accepted;
+  accepted_true += o.accepted_true;
+}
+
 void DetectCounts::add(const DetectCounts& o) {
   frames += o.frames;
   learning_frames += o.learning_frames;
@@ -59,6 +68,8 @@ void DetectCounts::add(const DetectCounts& o) {
   raw_found_07_3 += o.raw_found_07_3;
   poster_raw += o.poster_raw;
   poster_accepted += o.poster_accepted;
+  near_field.add(o.near_field);
+  after_motion.add(o.after_motion);
   stage_ms.insert(stage_ms.end(), o.stage_ms.begin(), o.stage_ms.end());
   stereo_ms.insert(stereo_ms.end(), o.stereo_ms.begin(), o.stereo_ms.end());
   background_ms.insert(background_ms.end(), o.background_ms.begin(), o.background_ms.end());
@@ -108,6 +119,8 @@ struct StagedFrame {
   std::array<bool, hal::kMaxTruthPeople> candidate{};  // the stage's detector found a face there
   int frame = 0;
   std::array<std::array<float, 4>, hal::kMaxTruthPeople> learnt{};  // depth now, learnt z, sigma, validity
+  PhaseCounts* phase = nullptr;                                     // the motion phase it counts in, if any
+  std::vector<cv::Rect> posters;  // the face posters' image rectangles (the camera may pan)
 };
 
 void explain_rejections(int frame, const perc::DetectionFrame& d, const hal::FrameTruth& truth) {
@@ -131,8 +144,10 @@ void explain_rejections(int frame, const perc::DetectionFrame& d, const hal::Fra
 // acceptance of the same person is a false positive. No depth: counted in the
 // nearest band.
 StagedFrame stage_frame(const perc::DetectionFrame& d, const hal::FrameTruth& truth,
-                        const hal::StereoCalibration& calib, const perc::PeopleDetector& det, DetectCounts& c) {
+                        const hal::StereoCalibration& calib, const perc::PeopleDetector& det, PhaseCounts* phase,
+                        DetectCounts& c) {
   StagedFrame f;
+  f.phase = phase;
   f.truth = truth;
   f.truth.depth_m = cv::Mat();
   f.faces = faces_in(truth, calib);
@@ -142,9 +157,11 @@ StagedFrame stage_frame(const perc::DetectionFrame& d, const hal::FrameTruth& tr
     const int who = match_person(r.rect, truth);
     const auto band = static_cast<std::size_t>(std::max(0, band_of(r.depth_m)));
     ++c.accepted[band];
+    if (f.phase) ++f.phase->accepted;
     if (who >= 0 && !f.accepted_person[static_cast<std::size_t>(who)]) {
       f.accepted_person[static_cast<std::size_t>(who)] = true;
       ++c.accepted_true[band];
+      if (f.phase) ++f.phase->accepted_true;
     }
   }
   for (const perc::FaceReport& r : d.faces)
@@ -165,8 +182,7 @@ StagedFrame stage_frame(const perc::DetectionFrame& d, const hal::FrameTruth& tr
 }
 
 // The raw detector on one staged frame, the face posters, and recall.
-void score_raw(const StagedFrame& f, perc::FaceDetector& raw_detector, const std::vector<cv::Rect>& posters,
-               bool explain, DetectCounts& c) {
+void score_raw(const StagedFrame& f, perc::FaceDetector& raw_detector, bool explain, DetectCounts& c) {
   std::array<bool, hal::kMaxTruthPeople> raw_person{};
   for (const perc::FaceCandidate& r : raw_detector.detect(f.gray, f.depth, cv::Mat())) {
     const int who = match_person(r.rect, f.truth);
@@ -179,7 +195,7 @@ void score_raw(const StagedFrame& f, perc::FaceDetector& raw_detector, const std
     if (who >= 0) continue;
     // A face on a poster: rejected unless the stage accepted a face there.
     const cv::Point centre(r.rect.x + r.rect.width / 2, r.rect.y + r.rect.height / 2);
-    for (const cv::Rect& p : posters) {
+    for (const cv::Rect& p : f.posters) {
       if (!p.contains(centre)) continue;
       ++c.poster_raw;
       for (const cv::Rect& a : f.accepted)
@@ -210,6 +226,11 @@ void score_raw(const StagedFrame& f, perc::FaceDetector& raw_detector, const std
                    f.frame, f.truth.people[static_cast<std::size_t>(ft.person)].id, static_cast<double>(ft.distance_m),
                    fg, static_cast<double>(l[0]), static_cast<double>(l[1]), static_cast<double>(l[2]),
                    static_cast<double>(l[3]), f.budget_exhausted ? ", window budget exhausted" : "");
+    }
+    if (f.phase) {
+      ++f.phase->expected;
+      f.phase->found += found;
+      f.phase->raw_found += raw_found;
     }
     if (in_07_3(ft.distance_m)) {
       ++c.expected_07_3;
@@ -249,20 +270,29 @@ Result<DetectCounts> evaluate_detect(const std::string& path, const DetectOption
   perc::FaceDetector raw_detector;
   if (Status s = raw_detector.init(raw_cfg, calib.image_size, calib.fx, calib.cy); !s)
     return Result<DetectCounts>::error(path + ": " + s.message());
-  const std::vector<cv::Rect> posters = face_poster_rects(sc.value(), calib);
   hal::StereoFrame frame;
   frame.allocate(calib.image_size, true);
   DetectCounts c;
   const int n = opt.max_frames > 0 ? std::min(opt.max_frames, sc.value().frame_count()) : sc.value().frame_count();
   std::vector<StagedFrame> block;
   block.reserve(static_cast<std::size_t>(std::min(n, kBlock)));
+  bool moved = false;
   for (int i = 0; i < n; ++i) {
     if (src.render(static_cast<std::uint64_t>(i), frame) != hal::GrabStatus::Ok)
       return Result<DetectCounts>::error(path + ": rendering failed at frame " + std::to_string(i));
+    play_controller(frame.truth, people.detector());
     const perc::FrameResult& r = people.run(frame, budget);
     if (!r.detected) return Result<DetectCounts>::error(path + ": detection failed at frame " + std::to_string(i));
     const perc::DetectionFrame& d = r.detection;
-    if (d.background_ready) {
+    PhaseCounts* phase = nullptr;
+    if (d.foreground == perc::ForegroundKind::NearField) {
+      moved = true;
+      phase = &c.near_field;
+    } else if (moved) {
+      phase = &c.after_motion;
+    }
+    if (phase && d.foreground != perc::ForegroundKind::Learning) ++phase->frames;
+    if (d.foreground != perc::ForegroundKind::Learning) {
       ++c.frames;
       const perc::DetectionTimings& t = d.timings;
       c.stage_ms.push_back(t.convert_ms + t.stereo_ms + t.background_ms + t.background_faces_ms + t.faces_ms +
@@ -276,13 +306,14 @@ Result<DetectCounts> evaluate_detect(const std::string& path, const DetectOption
       if (opt.explain && d.background_faces > 0)
         std::fprintf(stderr, "frame %d: %d of %d faces in the background unlearnt\n", i, d.unlearnt,
                      d.background_faces);
-      block.push_back(stage_frame(d, frame.truth, calib, det, c));
+      block.push_back(stage_frame(d, frame.truth, calib, det, phase, c));
+      block.back().posters = face_poster_rects(sc.value(), calib, frame.truth.camera_pan_deg);
       block.back().frame = i;
     } else {
       ++c.learning_frames;
     }
     if (static_cast<int>(block.size()) == kBlock || (i + 1 == n && !block.empty())) {
-      for (const StagedFrame& f : block) score_raw(f, raw_detector, posters, opt.explain, c);
+      for (const StagedFrame& f : block) score_raw(f, raw_detector, opt.explain, c);
       block.clear();
     }
   }
@@ -312,6 +343,14 @@ ojson to_json(const DetectCounts& c) {
     bands.push_back(std::move(b));
   }
   j["bands"] = std::move(bands);
+  auto phase = [](const PhaseCounts& p) {
+    return ojson{{"frames", p.frames},
+                 {"faces", p.expected},
+                 {"precision", num(ratio(p.accepted_true, p.accepted))},
+                 {"recall", num(ratio(p.found, p.expected))},
+                 {"raw_recall", num(ratio(p.raw_found, p.expected))}};
+  };
+  j["motion"] = {{"near_field", phase(c.near_field)}, {"after", phase(c.after_motion)}};
   j["poster_detections"] = c.poster_raw;
   j["poster_rejection"] = num(ratio(c.poster_raw - c.poster_accepted, c.poster_raw));
   j["accepted"] = sum(c.accepted);

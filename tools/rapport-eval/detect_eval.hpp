@@ -25,16 +25,25 @@ struct DetectOptions {
   bool explain = false;               // print every true face the stage rejected, with the tests' inputs
 };
 
+// A phase of a robot that turns (the scenario's camera pan): frames on the
+// near field (moving, or relearning after it), and frames on the relearnt
+// background after a motion.
+struct PhaseCounts {
+  std::int64_t frames = 0, expected = 0, found = 0, raw_found = 0, accepted = 0, accepted_true = 0;
+  void add(const PhaseCounts& o);
+};
+
 // Counts over frames; merging two is adding them (overall = sum).
 struct DetectCounts {
   using Bands = std::array<std::int64_t, kBands.size()>;
-  std::int64_t frames = 0;                                             // scored (the background is learnt)
-  std::int64_t learning_frames = 0;                                    // skipped while the background was learnt
-  Bands expected{}, found{}, raw_found{};                              // visible frontal faces, by truth distance
-  Bands accepted{}, accepted_true{};                                   // accepted people, by measured depth
-  Bands raw{}, raw_true{};                                             // raw detector faces, by measured depth
+  std::int64_t frames = 0;                 // scored (a background learnt, or the near field)
+  std::int64_t learning_frames = 0;        // skipped while the background was learnt at start
+  Bands expected{}, found{}, raw_found{};  // visible frontal faces, by truth distance
+  Bands accepted{}, accepted_true{};       // accepted people, by measured depth
+  Bands raw{}, raw_true{};                 // raw detector faces, by measured depth
   std::int64_t expected_07_3 = 0, found_07_3 = 0, raw_found_07_3 = 0;  // 0.7-3 m
   std::int64_t poster_raw = 0, poster_accepted = 0;                    // raw faces on face posters
+  PhaseCounts near_field, after_motion;
   std::vector<float> stage_ms, stereo_ms, background_ms, background_faces_ms, faces_ms, tests_ms;  // per frame
 
   void add(const DetectCounts& o);

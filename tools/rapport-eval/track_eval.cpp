@@ -1,4 +1,5 @@
 #include "track_eval.hpp"
+#include "truth.hpp"
 
 #include <algorithm>
 #include <chrono>
@@ -143,8 +144,8 @@ class BaselineInstance final : public Instance {
       const float z = perc::face_depth(s.estimate.face_rect, det.depth());
       if (std::isfinite(z)) positions_.push_back(perc::back_project(h, perc::head_centre_depth(z, body_), calib_));
     }
-    const perc::DetectionFrame& d = det.verify(f.faces, det.depth(), det.foreground(), det.background().ready(),
-                                               occlusion, positions_);
+    const perc::DetectionFrame& d = det.verify(f.faces, det.depth(), det.foreground(), det.foreground_kind(), occlusion,
+                                               positions_);
     for (const perc::FaceReport& r : d.faces) {
       if (r.outcome != perc::FaceOutcome::Accepted) continue;
       const auto live = std::count_if(slots_.begin(), slots_.end(), [](const Slot& s) { return s.tracker != nullptr; });
@@ -240,6 +241,7 @@ Result<TrackRun> evaluate_track(const std::string& path, const TrackOptions& opt
   for (int i = 0; i < n; ++i) {
     if (src.render(static_cast<std::uint64_t>(i), frame) != hal::GrabStatus::Ok)
       return R::error(path + ": rendering failed at frame " + std::to_string(i));
+    play_controller(frame.truth, det);
     if (Status s = det.prepare(frame.left, frame.right); !s) return R::error(s.message());
     const std::span<const cv::Rect> found = det.find_faces();
     faces.assign(found.begin(), found.end());  // verify() below reuses the detector's own arrays
@@ -289,9 +291,9 @@ ojson to_json(const TrackRun& run) {
   j["size_rmse_px"] = num(mean("size_rmse_px"));
   j["id_switches"] = num(mean("id_switches"));
   j["lost_frames"] = num(mean("lost_frames"));
-  j["ms_per_tracker_p50"] = num(percentile(run.step_ms, 0.5));
-  j["ms_per_tracker_p99"] = num(percentile(run.step_ms, 0.99));
-  j["ms_all_trackers_p99"] = num(percentile(run.frame_ms, 0.99));
+  j["ms_per_tracker_p50"] = num(static_cast<double>(percentile(run.step_ms, 0.5)));
+  j["ms_per_tracker_p99"] = num(static_cast<double>(percentile(run.step_ms, 0.99)));
+  j["ms_all_trackers_p99"] = num(static_cast<double>(percentile(run.frame_ms, 0.99)));
   j["frames"] = run.frames;
   j["seeds"] = to_json(s);
   return j;

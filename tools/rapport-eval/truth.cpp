@@ -81,7 +81,12 @@ std::vector<FaceTruth> faces_in(const hal::FrameTruth& truth, const hal::StereoC
   return out;
 }
 
-std::vector<cv::Rect> face_poster_rects(const drivers::synthetic::Scenario& sc, const hal::StereoCalibration& calib) {
+void play_controller(const hal::FrameTruth& truth, perception::PeopleDetector& det) noexcept {
+  det.set_moving(truth.camera_pan_rate_dps != 0.f);
+}
+
+std::vector<cv::Rect> face_poster_rects(const drivers::synthetic::Scenario& sc, const hal::StereoCalibration& calib,
+                                        float pan_deg) {
   using drivers::synthetic::PosterKind;
   using drivers::synthetic::Wall;
   std::vector<cv::Rect> out;
@@ -111,6 +116,11 @@ std::vector<cv::Rect> face_poster_rects(const drivers::synthetic::Scenario& sc, 
             Z = u;
             break;
         }
+        // Into the panned camera's frame: its forward axis is (sin, 0, cos).
+        const double pan = static_cast<double>(pan_deg) * M_PI / 180.0;
+        const double Xw = X, Zw = Z;
+        X = Xw * std::cos(pan) - Zw * std::sin(pan);
+        Z = Xw * std::sin(pan) + Zw * std::cos(pan);
         if (Z <= 0.05) visible = false;
         const double Y = cam_y - y;
         const double px = calib.cx + calib.fx * X / Z, py = calib.cy + calib.fy * Y / Z;

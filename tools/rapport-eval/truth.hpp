@@ -11,6 +11,7 @@
 
 #include "rapport/drivers/camera/synthetic/scenario.hpp"
 #include "rapport/hal/stereo_frame.hpp"
+#include "rapport/perception/detection/people_detector.hpp"
 
 namespace rapport::eval {
 
@@ -28,8 +29,15 @@ struct FaceTruth {
 
 std::vector<FaceTruth> faces_in(const hal::FrameTruth& truth, const hal::StereoCalibration& calib);
 
-// Image rectangles of the scenario's face posters (empty if off-screen).
-std::vector<cv::Rect> face_poster_rects(const drivers::synthetic::Scenario& sc, const hal::StereoCalibration& calib);
+// Image rectangles of the scenario's face posters (empty if off-screen),
+// for the camera panned by pan_deg (+ to its right).
+std::vector<cv::Rect> face_poster_rects(const drivers::synthetic::Scenario& sc, const hal::StereoCalibration& calib,
+                                        float pan_deg = 0.f);
+
+// rapport-eval plays the robot controller: it tells the detector that the
+// robot moves while the scenario's camera pans, as a controller that
+// commands the turn would (MOTION, daemon/PROTOCOL.md).
+void play_controller(const hal::FrameTruth& truth, perception::PeopleDetector& det) noexcept;
 
 // The truth person a detected rectangle belongs to: the in-view person whose
 // face rectangle it overlaps most (IoU >= 0.25, or its centre lies inside the

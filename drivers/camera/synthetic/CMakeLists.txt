@@ -12,6 +12,7 @@ add_library(rapport_synthetic
   src/renderer.cpp
   src/shading.cpp
   src/boards.cpp
+  src/rig.cpp
   src/mip.cpp
   src/textures.cpp
   src/faces.cpp

@@ -16,10 +16,6 @@ namespace rapport::perception {
 
 namespace {
 
-// Depth margin by which the surface behind must be farther than the face:
-// 0.3 m, or two stereo errors at Z (0.01 m per m^2, the background's model).
-float behind_margin(float z) noexcept { return std::max(0.3f, 0.02f * z * z); }
-
 // A person whose projection is less foreground than this is one the model
 // learnt (FST1 alone would need more than it).
 constexpr float kLearntBelow = 0.5f;
@@ -33,7 +29,7 @@ constexpr float kLearntBelow = 0.5f;
 // median depth of the farther samples, NaN when the person does not stand
 // out.
 float PeopleDetector::surface_behind(const PersonProjection& p, float face_z, const cv::Mat& depth) noexcept {
-  const float margin = behind_margin(face_z);
+  const float margin = PeopleDetector::behind_margin(face_z);
   const cv::Size size = depth.size();
   struct Strip {
     float x0, x1, y0, y1;
@@ -84,7 +80,7 @@ float PeopleDetector::surface_behind(const PersonProjection& p, float face_z, co
 void PeopleDetector::unlearn_background_people() noexcept {
   frame_.background_faces = 0;
   frame_.unlearnt = 0;
-  if (config_.background_face_windows <= 0 || !background_.ready()) return;
+  if (config_.background_face_windows <= 0 || foreground_kind() != ForegroundKind::Background) return;
   const cv::Mat& depth = stereo_.depth();
   // Its own budget, or what the main search left of max_windows if that is
   // more: in the first seconds, when the mask is nearly empty, the main
@@ -109,7 +105,7 @@ void PeopleDetector::unlearn_background_people() noexcept {
     // plain shirt) says nothing against it, and the colour model, which
     // learnt the person, cannot speak for it.
     const cv::Rect box = cv::Rect(p.bounds()) & image;
-    const float near_limit = far_z - behind_margin(far_z);
+    const float near_limit = far_z - PeopleDetector::behind_margin(far_z);
     const float tol = config_.silhouette.depth_tolerance_m;
     for (int y = box.y; y < box.y + box.height; ++y)
       std::fill_n(depth_foreground_.ptr<std::uint8_t>(y) + box.x, box.width, std::uint8_t{0});

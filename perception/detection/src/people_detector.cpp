@@ -36,6 +36,8 @@ Status DetectionConfig::validate() const {
     return Status::error("alpha1 and alpha2 must lie in (0, 1)");
   if (!(dist_new_face_m > 0.f && dist_new_face_m < 5.f)) return Status::error("dist_new_face_m must lie in (0, 5)");
   if (background_face_windows < 0) return Status::error("background_face_windows must be >= 0");
+  if (!(moving_near_m > 0.f && moving_near_m <= 20.f)) return Status::error("moving_near_m must lie in (0, 20]");
+  if (!(moving_floor_m >= 0.f && moving_floor_m < 2.f)) return Status::error("moving_floor_m must lie in [0, 2)");
   return Status::ok();
 }
 
@@ -58,6 +60,13 @@ Status PeopleDetector::init(const DetectionConfig& config, const hal::StereoCali
   }
   not_foreground_.create(size, CV_8UC1);
   depth_foreground_.create(size, CV_8UC1);
+  near_field_.create(size, CV_8UC1);
+  near_field_.setTo(0);
+  blocks_x_ = (size.width + kNearBlock - 1) / kNearBlock;
+  blocks_y_ = (size.height + kNearBlock - 1) / kNearBlock;
+  block_far_.assign(static_cast<std::size_t>(blocks_x_ * blocks_y_), 0.f);
+  envelope_.assign(block_far_.size(), 0.f);
+  moving_ = relearning_ = false;
   if (Status s = occlusion_.init(size, config.silhouette, calib); !s) return s;
   if (Status s = tests_.init(std::move(fst1), std::move(fst2), config.alpha1, config.alpha2); !s) return s;
   gray_left_.create(size, CV_8UC1);
@@ -78,7 +87,13 @@ Status PeopleDetector::prepare(const cv::Mat& left, const cv::Mat& right) {
   frame_.timings.convert_ms = ms_since(t);
   if (Status s = stereo_.compute(gray_left_, gray_right_); !s) return s;
   frame_.timings.stereo_ms = ms_since(t);
-  if (Status s = background_.apply(right, stereo_.depth()); !s) return s;
+  // While the robot moves the model is left as it is (it no longer lines
+  // up, and adapting would learn the sweep); relearn_ starts it afresh.
+  if (!moving_) {
+    if (Status s = background_.apply(right, stereo_.depth()); !s) return s;
+    if (background_.ready()) relearning_ = false;
+  }
+  if (foreground_kind() == ForegroundKind::NearField) compute_near_field();
   frame_.timings.background_ms = ms_since(t);
   occlusion_.clear();
   prepared_ = true;
@@ -96,8 +111,8 @@ std::span<const cv::Rect> PeopleDetector::find_faces() {
     // While the background is being learnt the foreground is empty: search
     // everywhere rather than nowhere, so candidates still show.
     const cv::Mat none;
-    const std::span<const FaceCandidate> found = faces_.detect(gray_right_, stereo_.depth(),
-                                                               background_.ready() ? foreground() : none);
+    const std::span<const FaceCandidate> found = faces_.detect(
+        gray_right_, stereo_.depth(), foreground_kind() == ForegroundKind::Learning ? none : foreground());
     found_ = std::min(found.size(), rects_.size());
     for (std::size_t i = 0; i < found_; ++i) {
       rects_[i] = found[i].rect;
@@ -114,21 +129,23 @@ const DetectionFrame& PeopleDetector::detect(std::span<const cv::Point3f> tracke
   frame_.faces = {};
   frame_.accepted = 0;
   frame_.background_ready = background_.ready();
+  frame_.foreground = foreground_kind();
   if (!prepared_) {
     frame_.timings.faces_ms = frame_.timings.tests_ms = 0.f;
     return frame_;
   }
   const std::span<const cv::Rect> faces = find_faces();
   prepared_ = false;
-  return verify(faces, stereo_.depth(), foreground(), background_.ready(), occlusion_, tracked);
+  return verify(faces, stereo_.depth(), foreground(), foreground_kind(), occlusion_, tracked);
 }
 
 const DetectionFrame& PeopleDetector::verify(std::span<const cv::Rect> faces, const cv::Mat& depth, const cv::Mat& fg,
-                                             bool background_ready, OcclusionMap& occlusion,
+                                             ForegroundKind kind, OcclusionMap& occlusion,
                                              std::span<const cv::Point3f> tracked) {
   frame_.faces = {};
   frame_.accepted = 0;
-  frame_.background_ready = background_ready;
+  frame_.background_ready = kind == ForegroundKind::Background;
+  frame_.foreground = kind;
   Clock::time_point t = Clock::now();
   const std::size_t n = std::min(faces.size(), reports_.size());
   // Candidates found by find_faces() keep their neighbour counts.
@@ -168,9 +185,14 @@ const DetectionFrame& PeopleDetector::verify(std::span<const cv::Rect> faces, co
     }
     r.measures = measure_projection(r.projection, r.depth_m, fg, depth, occlusion, kFirstNewLabel);
     r.verdict = tests_.evaluate(r.measures);
-    if (r.verdict.passed_fst1 && !r.verdict.passed_fst2) {
+    // The near field holds whatever is near, a wall with a poster too: the
+    // person must stand out in depth from what is beside them, a depth
+    // shape test, so a failure counts with FST2's.
+    const bool flat = kind == ForegroundKind::NearField && r.verdict.passed() &&
+                      !std::isfinite(surface_behind(r.projection, r.depth_m, depth));
+    if ((r.verdict.passed_fst1 && !r.verdict.passed_fst2) || flat) {
       r.outcome = FaceOutcome::FailedFst2;
-    } else if (r.verdict.passed() && background_ready && next_label <= OcclusionMap::kMaxLabels) {
+    } else if (r.verdict.passed() && kind != ForegroundKind::Learning && next_label <= OcclusionMap::kMaxLabels) {
       r.outcome = FaceOutcome::Accepted;
       hold_forgotten(r.projection);
       r.label = next_label++;

@@ -108,7 +108,7 @@ const FrameResult& PeopleFrame::run_after_detection(const hal::StereoFrame& fram
   if (stepping) step_tracks(budget);
   budget.begin(Part::Detect, 1);
   const std::span<const cv::Point3f> tracked = tracking_ ? tracker_.positions() : std::span<const cv::Point3f>();
-  const DetectionFrame& d = det.verify(faces, det.depth(), det.foreground(), det.background().ready(), *occlusion_,
+  const DetectionFrame& d = det.verify(faces, det.depth(), det.foreground(), det.foreground_kind(), *occlusion_,
                                        tracked);
   if (stepping) tracker_.end_frame(d);
   count(d);

@@ -1,4 +1,5 @@
-// What the probabilistic tracker's two source files share (not public).
+// What the trackers' source files share (not public): the probabilistic
+// tracker's two, and the FLPF's for the occlusion-map test.
 #pragma once
 
 #include <algorithm>

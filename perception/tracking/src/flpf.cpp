@@ -7,6 +7,7 @@
 #include <limits>
 #include <string>
 
+#include "condensation_internal.hpp"
 #include "rapport/perception/people/person_tests.hpp"
 #include "silhouette_head.hpp"
 
@@ -47,7 +48,7 @@ float run(const fuzzy::Engine& e, fuzzy::Workspace& ws, const std::array<int, 4>
   return r > 1e-4f ? std::min(r, 1.f) : 0.f;
 }
 
-bool is_free(std::uint8_t label, std::uint8_t self) noexcept { return label == 0 || label == self; }
+using condensation_detail::is_free;
 
 }  // namespace
 

@@ -5,6 +5,8 @@
 #include <cmath>
 #include <span>
 
+#include "condensation_internal.hpp"
+
 namespace rapport::perception::detail {
 
 namespace {
@@ -81,9 +83,7 @@ std::optional<cv::Point2f> silhouette_head(cv::Point2f guess, float face_depth_m
   const float z_ref = face_depth_m + 0.05f;
   bool blind = false;
   const auto unclaimed = [&](int x, int y) {
-    if (!labels) return true;
-    const std::uint8_t l = labels->ptr<std::uint8_t>(y)[x];
-    return l == 0 || l == self;
+    return !labels || condensation_detail::is_free(labels->ptr<std::uint8_t>(y)[x], self);
   };
   const auto person = [&](int x, int y) {
     const float d = in.depth->ptr<float>(y)[x];

@@ -181,6 +181,13 @@ int main(int argc, char** argv) {
   auto* activity_stop = activity->add_subcommand("stop", "Stop it: its summary is printed and logged");
   activity_start->fallthrough();  // --json after start or stop is activity's
   activity_stop->fallthrough();
+  bool motion_json = false;
+  auto* motion = app.add_subcommand("motion", "Whether the robot moves, as the detector is told (?MOTION)");
+  motion->add_flag("--json", motion_json, "Print the raw MOTION object");
+  auto* motion_start = motion->add_subcommand("start", "The robot turns or drives: detect on the near field");
+  auto* motion_stop = motion->add_subcommand("stop", "It stopped: relearn the background");
+  motion_start->fallthrough();
+  motion_stop->fallthrough();
   bool explain_json = false;
   long long explain_id = 0;
   auto* explain = app.add_subcommand("explain", "Why a person's scores are what they are: each fuzzy system's rules");
@@ -219,6 +226,13 @@ int main(int argc, char** argv) {
     if (*activity_stop) args = R"({"stop":true})";
     return request(socket, proto::make_request(proto::cls::kActivity, args), proto::cls::kActivity, activity_json,
                    rapportctl::render_activity);
+  }
+  if (*motion) {
+    std::string args;
+    if (*motion_start) args = R"({"moving":true})";
+    if (*motion_stop) args = R"({"moving":false})";
+    return request(socket, proto::make_request(proto::cls::kMotion, args), proto::cls::kMotion, motion_json,
+                   rapportctl::render_motion);
   }
   if (*watch_cmd) return watch(socket, wo);
   // version

@@ -199,6 +199,13 @@ std::string render_explain(const ojson& e) {
   return o;
 }
 
+std::string render_motion(const ojson& m) {
+  const bool moving = field(m, "moving") == ojson(true);
+  const ojson& fg = field(m, "foreground");
+  return fmt("robot %s; last frame's foreground: %s\n", moving ? "moving" : "still",
+             fg.is_string() ? fg.get<std::string>().c_str() : "?");
+}
+
 std::string render_activity(const ojson& a) {
   const ojson& name = field(a, "name");
   if (!name.is_string()) return "no activity yet\n";

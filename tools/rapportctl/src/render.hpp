@@ -17,6 +17,7 @@ std::string render_detections(const nlohmann::ordered_json& detections);
 std::string render_explain(const nlohmann::ordered_json& explain);
 // ACTIVITY: the running or last activity and each person's GHR.
 std::string render_activity(const nlohmann::ordered_json& activity);
+std::string render_motion(const nlohmann::ordered_json& motion);
 // One line per object, for `watch` when stdout is not a terminal.
 std::string frame_line(const nlohmann::ordered_json& frame);
 std::string status_line(const nlohmann::ordered_json& status);

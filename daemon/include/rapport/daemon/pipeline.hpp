@@ -37,6 +37,12 @@ class Pipeline {
   void request_stop() noexcept;
   void join();
 
+  // The robot turns or drives (?MOTION, the controller's MOTION): the
+  // detector's degraded mode while true, relearning after (PeopleDetector::
+  // set_moving). Any thread; the next frame takes it.
+  void set_moving(bool moving) noexcept;
+  bool moving() const noexcept;
+
   // Readable from any thread.
   std::uint64_t heartbeat() const noexcept;  // advances while the pipeline loop runs
   std::uint64_t processed() const noexcept;

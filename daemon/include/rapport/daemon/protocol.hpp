@@ -31,8 +31,10 @@ namespace rapport::protocol {
 //        no_descriptor)
 //   1.9  DETECTIONS: timings_ms.background_faces, background_faces and
 //        unlearnt (people the background had learnt), totals.unlearnt
+//   1.10 ?MOTION (the robot turns or drives); DETECTIONS and
+//        STATUS.detection: foreground and moving
 inline constexpr int kProtoMajor = 1;
-inline constexpr int kProtoMinor = 9;
+inline constexpr int kProtoMinor = 10;
 
 // The "class" of every object the daemon sends. A request "?NAME;" (or
 // "?NAME=JSON;") is answered by the object of class NAME; FRAME and ERROR
@@ -44,6 +46,7 @@ inline constexpr std::string_view kPeople = "PEOPLE";
 inline constexpr std::string_view kDetections = "DETECTIONS";
 inline constexpr std::string_view kActivity = "ACTIVITY";
 inline constexpr std::string_view kExplain = "EXPLAIN";
+inline constexpr std::string_view kMotion = "MOTION";
 inline constexpr std::string_view kWatch = "WATCH";
 inline constexpr std::string_view kFrame = "FRAME";
 inline constexpr std::string_view kError = "ERROR";

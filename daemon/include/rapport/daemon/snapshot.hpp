@@ -33,6 +33,7 @@ inline constexpr int kMaxFaces = perception::kMaxFaces;
 
 struct DetectionReport {
   bool background_ready = false;
+  perception::ForegroundKind foreground = perception::ForegroundKind::Learning;
   std::int32_t faces_count = 0;
   std::int32_t accepted = 0;
   std::int32_t background_faces = 0, unlearnt = 0;  // DetectionFrame's
@@ -110,6 +111,7 @@ struct StatusSnapshot {
   std::uint64_t record_errors = 0;    // frames the recorder failed to write
   hal::People people;
   bool detection_enabled = false;
+  bool moving = false;  // the robot moves, as ?MOTION or the controller last said
   bool tracking_enabled = false;
   std::uint32_t cues = 0;            // cues in the table that runs
   perception::FrameTotals totals{};  // detection, tracking and cues since start

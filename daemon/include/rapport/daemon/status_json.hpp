@@ -48,6 +48,9 @@ nlohmann::ordered_json frame_json(const FrameReport& r);
 nlohmann::ordered_json watch_json(bool enable, double max_hz);
 // The running or last activity and every person's GHR (Eq. 5.8-5.9).
 nlohmann::ordered_json activity_json(const perception::scores::Activity& a);
+// MOTION: what the detector is told of the robot's motion, and the
+// foreground the last frame used.
+nlohmann::ordered_json motion_json(bool moving, perception::ForegroundKind last_frame);
 nlohmann::ordered_json error_json(std::string_view message);
 
 // One wire line: compact JSON + "\r\n". Invalid UTF-8 (e.g. a driver's

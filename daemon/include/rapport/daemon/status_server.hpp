@@ -58,6 +58,10 @@ struct StatusServerOptions {
   // The robot link's activity requests and summaries; null without a link.
   // Must outlive run().
   ActivityPort* activity_port = nullptr;
+  // ?MOTION: tells the pipeline that the robot moves, and reads it back
+  // (Pipeline::set_moving, moving). Unset: ?MOTION is an ERROR.
+  std::function<void(bool)> set_moving;
+  std::function<bool()> moving;
 };
 
 // What open() would find wrong with binding `path`, short of binding it (for

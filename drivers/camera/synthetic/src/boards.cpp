@@ -27,7 +27,7 @@ void Renderer::trace_boards(const cv::Vec3f& o) noexcept {
       float* z = zbuf_.ptr<float>(v);
       auto* id = idbuf_.ptr<std::uint16_t>(v);
       for (int u = r.x; u < r.x + r.width; ++u) {
-        const cv::Vec3f d(ray_a_[static_cast<std::size_t>(u)], b, 1);
+        const cv::Vec3f d(ray_x_[static_cast<std::size_t>(u)], b, ray_z_[static_cast<std::size_t>(u)]);
         const float den = bd.n.dot(d);
         if (std::abs(den) < 1e-6f) continue;
         const float t = num / den;

@@ -88,6 +88,8 @@ Result<std::unique_ptr<Renderer>> Renderer::create(const Scenario& sc, std::uint
   r->cam_h_ = static_cast<float>(sc.camera.height_m);
   r->ray_a_.resize(static_cast<std::size_t>(r->w_));
   r->ray_b_.resize(static_cast<std::size_t>(r->h_));
+  r->ray_x_.resize(static_cast<std::size_t>(r->w_));
+  r->ray_z_.resize(static_cast<std::size_t>(r->w_));
   for (int u = 0; u < r->w_; ++u) r->ray_a_[static_cast<std::size_t>(u)] = (static_cast<float>(u) - r->cx_) / r->fx_;
   for (int v = 0; v < r->h_; ++v) r->ray_b_[static_cast<std::size_t>(v)] = -(static_cast<float>(v) - r->cy_) / r->fy_;
   r->zbuf_.create(r->h_, r->w_, CV_32F);
@@ -208,33 +210,14 @@ void Renderer::build_scene(double t) noexcept {
   }
 }
 
-cv::Rect Renderer::project_bounds(const cv::Vec3f& lo, const cv::Vec3f& hi, const cv::Vec3f& o) const noexcept {
-  if (hi[2] - o[2] < 0.02f) return {};              // wholly behind the camera
-  if (lo[2] - o[2] < 0.02f) return {0, 0, w_, h_};  // straddles it: test every pixel
-  float umin = kInf, umax = -kInf, vmin = kInf, vmax = -kInf;
-  for (int k = 0; k < 8; ++k) {
-    const float x = (k & 1) ? hi[0] : lo[0], y = (k & 2) ? hi[1] : lo[1], z = (k & 4) ? hi[2] : lo[2];
-    const float dz = z - o[2];
-    const float u = cx_ + fx_ * (x - o[0]) / dz, v = cy_ - fy_ * (y - o[1]) / dz;
-    umin = std::min(umin, u);
-    umax = std::max(umax, u);
-    vmin = std::min(vmin, v);
-    vmax = std::max(vmax, v);
-  }
-  const int x0 = std::max(0, static_cast<int>(std::floor(umin)) - 1);
-  const int y0 = std::max(0, static_cast<int>(std::floor(vmin)) - 1);
-  const int x1 = std::min(w_, static_cast<int>(std::ceil(umax)) + 2);
-  const int y1 = std::min(h_, static_cast<int>(std::ceil(vmax)) + 2);
-  if (x1 <= x0 || y1 <= y0) return {};
-  return {x0, y0, x1 - x0, y1 - y0};
-}
-
 void Renderer::render_view(const cv::Vec3f& o, cv::Mat& bgr, bool reference, float gain,
                            std::uint64_t noise_key) noexcept {
   const RoomSpec& room = sc_->room;
   const auto hw = static_cast<float>(room.width_m / 2), rh = static_cast<float>(room.height_m),
              rd = static_cast<float>(room.depth_m);
-  // 1. The room (always hit from inside): nearest exit through a face.
+  // 1. The room (always hit from inside): nearest exit through a face. A ray
+  // turned away from the back wall (dz <= 0) leaves through a side wall.
+  const float t_back = rd - o[2];
   for (int v = 0; v < h_; ++v) {
     const float b = ray_b_[static_cast<std::size_t>(v)];
     float* z = zbuf_.ptr<float>(v);
@@ -242,13 +225,13 @@ void Renderer::render_view(const cv::Vec3f& o, cv::Mat& bgr, bool reference, flo
     const float ty = b > 0 ? (rh - o[1]) / b : b < 0 ? -o[1] / b : kInf;
     const std::uint16_t fy = b > 0 ? kCeiling : kFloor;
     for (int u = 0; u < w_; ++u) {
-      const float a = ray_a_[static_cast<std::size_t>(u)];
-      float t = rd - o[2];
+      const float dx = ray_x_[static_cast<std::size_t>(u)], dz = ray_z_[static_cast<std::size_t>(u)];
+      float t = dz > 0 ? t_back / dz : kInf;
       std::uint16_t f = kBack;
-      const float tx = a > 0 ? (hw - o[0]) / a : a < 0 ? (-hw - o[0]) / a : kInf;
+      const float tx = dx > 0 ? (hw - o[0]) / dx : dx < 0 ? (-hw - o[0]) / dx : kInf;
       if (tx < t) {
         t = tx;
-        f = a > 0 ? kRightWall : kLeftWall;
+        f = dx > 0 ? kRightWall : kLeftWall;
       }
       if (ty < t) {
         t = ty;
@@ -269,12 +252,15 @@ void Renderer::render_view(const cv::Vec3f& o, cv::Mat& bgr, bool reference, flo
       const float bb = std::abs(b) < 1e-9f ? 1e-9f : b;
       float tyn = (bx.lo[1] - o[1]) / bb, tyf = (bx.hi[1] - o[1]) / bb;
       if (tyn > tyf) std::swap(tyn, tyf);
-      const float tzn = bx.lo[2] - o[2], tzf = bx.hi[2] - o[2];
+      const float zn = bx.lo[2] - o[2], zf = bx.hi[2] - o[2];
       for (int u = r.x; u < r.x + r.width; ++u) {
-        float a = ray_a_[static_cast<std::size_t>(u)];
+        float a = ray_x_[static_cast<std::size_t>(u)], c = ray_z_[static_cast<std::size_t>(u)];
         if (std::abs(a) < 1e-9f) a = 1e-9f;
+        if (std::abs(c) < 1e-9f) c = 1e-9f;
         float txn = (bx.lo[0] - o[0]) / a, txf = (bx.hi[0] - o[0]) / a;
         if (txn > txf) std::swap(txn, txf);
+        float tzn = zn / c, tzf = zf / c;  // c == 1 unpanned: exactly zn, zf
+        if (tzn > tzf) std::swap(tzn, tzf);
         const float tn = std::max({txn, tyn, tzn}), tf = std::min({txf, tyf, tzf});
         if (tn <= tf && tn > 1e-3f && tn < z[u]) {
           z[u] = tn;
@@ -298,8 +284,10 @@ void Renderer::render_view(const cv::Vec3f& o, cv::Mat& bgr, bool reference, flo
     const cv::Vec3f op = el.M * (o - el.c);
     op_[static_cast<std::size_t>(e)] = op;
     const float C = op.dot(op) - 1;
-    const cv::Vec3f m0(el.M(0, 0), el.M(1, 0), el.M(2, 0)), m1(el.M(0, 1), el.M(1, 1), el.M(2, 1)),
-        m2(el.M(0, 2), el.M(1, 2), el.M(2, 2));
+    // dp = M R (a, b, 1): the camera-frame ray's coefficients, by column.
+    const cv::Matx33f MR = panned_ ? el.M * pan_R_ : el.M;
+    const cv::Vec3f m0(MR(0, 0), MR(1, 0), MR(2, 0)), m1(MR(0, 1), MR(1, 1), MR(2, 1)),
+        m2(MR(0, 2), MR(1, 2), MR(2, 2));
     const bool body = reference && (el.part == Part::Head || el.part == Part::Torso);
     const auto bit = static_cast<std::uint8_t>(1u << el.person);
     if (body) body_rect_[static_cast<std::size_t>(el.person)] |= r;
@@ -335,13 +323,12 @@ void Renderer::render_view(const cv::Vec3f& o, cv::Mat& bgr, bool reference, flo
     const auto* id = idbuf_.ptr<std::uint16_t>(v);
     std::uint8_t* px = bgr.ptr<std::uint8_t>(v);
     for (int u = 0; u < w_; ++u, px += 3) {
-      const float a = ray_a_[static_cast<std::size_t>(u)];
-      const cv::Vec3f d(a, b, 1);
+      const cv::Vec3f d(ray_x_[static_cast<std::size_t>(u)], b, ray_z_[static_cast<std::size_t>(u)]);
       const cv::Vec3f p = o + d * z[u];
       cv::Vec3f albedo, n;
       const std::uint16_t k = id[u];
       if (k < kBoxBase) {
-        albedo = shade_room(k, p, z[u] * inv_fx, a);
+        albedo = shade_room(k, p, z[u] * inv_fx, k == kBack ? d[2] : d[0]);
         static const cv::Vec3f normals[5] = {{0, 1, 0}, {0, -1, 0}, {0, 0, -1}, {1, 0, 0}, {-1, 0, 0}};
         n = normals[k];
       } else if (k >= kBoardBase && k < kEllBase) {
@@ -395,22 +382,29 @@ void Renderer::render_view(const cv::Vec3f& o, cv::Mat& bgr, bool reference, flo
 void Renderer::render(double t, std::uint64_t index, hal::StereoFrame& out) noexcept {
   build_scene(t);
   const float gain = static_cast<float>(sample(sc_->lighting.gain, t, 1.0));
-  // Reference (right) camera at x = 0; the left one at x = -baseline.
-  const cv::Vec3f right_o(0, cam_h_, 0), left_o(-baseline_, cam_h_, 0);
+  const double pan = sample(sc_->camera.pan_deg, t, 0.0);
+  set_pan(pan);
+  // Reference (right) camera at x = 0; the left one at x = -baseline along
+  // the rig, which turns about the reference camera.
+  const cv::Vec3f right_o(0, cam_h_, 0);
+  const cv::Vec3f left_o = panned_ ? right_o + pan_R_ * cv::Vec3f(-baseline_, 0, 0) : cv::Vec3f(-baseline_, cam_h_, 0);
   render_view(left_o, out.left, false, gain, noise_seed_ ^ (index * 2 + 1));
   for (auto& r : body_rect_) r = {};
   render_view(right_o, out.right, true, gain, noise_seed_ ^ (index * 2));
-  // Depth truth is the reference z-buffer (rays have unit z, so t == Z).
+  // Depth truth is the reference z-buffer (rays have unit camera z, so t == Z).
   zbuf_.copyTo(out.truth.depth_m);
   hal::FrameTruth& tr = out.truth;
   tr.valid = true;
+  tr.camera_pan_deg = static_cast<float>(pan);
+  tr.camera_pan_rate_dps = static_cast<float>(sample_rate(sc_->camera.pan_deg, t));
   tr.count = std::min<int>(static_cast<int>(sc_->people.size()), hal::kMaxTruthPeople);
   for (int i = 0; i < tr.count; ++i) {
     const auto si = static_cast<std::size_t>(i);
     const PersonPose& q = poses_[si];
     hal::PersonTruth& pt = tr.people[si];
     pt.id = sc_->people[si].id;
-    const cv::Vec3f hc(q.head[0] - right_o[0], right_o[1] - q.head[1], q.head[2] - right_o[2]);
+    const cv::Vec3f w = to_camera(q.head - right_o);
+    const cv::Vec3f hc(w[0], right_o[1] - q.head[1], w[2]);  // y down: not -w[1], which turns 0 into -0
     pt.head_m = hc;
     pt.distance_m = static_cast<float>(cv::norm(hc));
     pt.head_px = {cx_ + fx_ * hc[0] / hc[2], cy_ + fy_ * hc[1] / hc[2]};
@@ -424,7 +418,7 @@ void Renderer::render(double t, std::uint64_t index, hal::StereoFrame& out) noex
     const cv::Rect face(static_cast<int>(std::lround(fcx - fw / 2)), static_cast<int>(std::lround(fcy - fh / 2)),
                         static_cast<int>(std::lround(fw)), static_cast<int>(std::lround(fh)));
     pt.face_rect = face & cv::Rect(0, 0, w_, h_);
-    pt.yaw_deg = q.yaw_deg;
+    pt.yaw_deg = q.yaw_deg + tr.camera_pan_deg;  // in the camera's axes, as the rest of the truth
     pt.pitch_deg = q.pitch_deg;
     pt.smile = q.smile;
     pt.left_arm = q.left;

@@ -66,15 +66,27 @@ class Renderer {
  private:
   Renderer() = default;
   void build_scene(double t) noexcept;
+  // The rig's heading for this frame: R and the rays' world x and z per
+  // column (rig.cpp). At 0 the rays stay exactly (a, b, 1), so a level
+  // camera renders bit for bit as before pan existed.
+  void set_pan(double deg) noexcept;
+  // World offset -> the camera's axes (x right, y up, z forward): R^T w.
+  cv::Vec3f to_camera(const cv::Vec3f& w) const noexcept {
+    if (!panned_) return w;
+    return {pan_c_ * w[0] - pan_s_ * w[2], w[1], pan_s_ * w[0] + pan_c_ * w[2]};
+  }
   void render_view(const cv::Vec3f& origin, cv::Mat& bgr, bool reference, float gain, std::uint64_t noise_key) noexcept;
   // Boards nearer than what zbuf_ holds go into zbuf_ and idbuf_ (boards.cpp).
   void trace_boards(const cv::Vec3f& origin) noexcept;
+  // The pixels a world box can cover seen from `o` (rig.cpp).
   cv::Rect project_bounds(const cv::Vec3f& lo, const cv::Vec3f& hi, const cv::Vec3f& o) const noexcept;
   // Albedo of a room point; px_m is the pixel's size at its depth (Z / fx)
-  // and a the ray's x slope (side walls are seen obliquely).
+  // and a the ray's component along the wall's normal (world x for a side
+  // wall, z for the back wall; the ray has unit camera z): a wall seen
+  // obliquely stretches the footprint by 1 / |a|.
   cv::Vec3f shade_room(int face, const cv::Vec3f& p, float px_m, float a) const noexcept;
   // Albedo at unit-sphere point `local` hit along dp = M * ray (unnormalised,
-  // unit z in the world); px_m as above. May bend `n` (the face's shading).
+  // unit z in the camera frame); px_m as above. May bend `n` (the face's shading).
   cv::Vec3f shade_ellipsoid(const Ellipsoid& e, const cv::Vec3f& local, const cv::Vec3f& dp, float px_m,
                             cv::Vec3f& n) const noexcept;
   float detail(float x_m, float y_m, float texel_m, int salt) const noexcept;
@@ -86,13 +98,17 @@ class Renderer {
   const Scenario* sc_ = nullptr;
   int w_ = 0, h_ = 0;
   float fx_ = 0, fy_ = 0, cx_ = 0, cy_ = 0, cam_h_ = 0, baseline_ = 0;
-  std::vector<float> ray_a_, ray_b_;      // ray direction (a[u], b[v], 1), world frame
-  cv::Mat zbuf_, idbuf_, maskbuf_;        // CV_32F, CV_16U, CV_8U scratch (one view at a time)
-  std::array<cv::Vec3f, 64> op_{};        // per ellipsoid: view origin in unit-sphere coords
-  cv::Mat tile_;                          // CV_8U detail tile
-  std::vector<float> noise_;              // Gaussian sensor noise table, power-of-two size
-  std::vector<MipTexture> faces_;         // per person: [2i] neutral, [2i+1] smiling
-  std::vector<MipTexture> poster_faces_;  // per poster (empty unless a face poster)
+  std::vector<float> ray_a_, ray_b_;        // ray direction (a[u], b[v], 1), camera frame (y up)
+  std::vector<float> ray_x_, ray_z_;        // this frame's world ray R (a, b, 1) is (x[u], b[v], z[u])
+  bool panned_ = false;                     // R is not the identity
+  float pan_c_ = 1, pan_s_ = 0;             // cos, sin of the heading
+  cv::Matx33f pan_R_ = cv::Matx33f::eye();  // camera -> world, about the vertical
+  cv::Mat zbuf_, idbuf_, maskbuf_;          // CV_32F, CV_16U, CV_8U scratch (one view at a time)
+  std::array<cv::Vec3f, 64> op_{};          // per ellipsoid: view origin in unit-sphere coords
+  cv::Mat tile_;                            // CV_8U detail tile
+  std::vector<float> noise_;                // Gaussian sensor noise table, power-of-two size
+  std::vector<MipTexture> faces_;           // per person: [2i] neutral, [2i+1] smiling
+  std::vector<MipTexture> poster_faces_;    // per poster (empty unless a face poster)
   cv::Vec3f light_{};
   std::uint64_t noise_seed_ = 0;
 

@@ -39,6 +39,14 @@ double sample(const std::vector<Key<double>>& keys, double t, double fallback) n
   return a.v + (b.v - a.v) * w;
 }
 
+double sample_rate(const std::vector<Key<double>>& keys, double t) noexcept {
+  if (keys.size() < 2 || t < keys.front().t || t >= keys.back().t) return 0.0;
+  const auto it = std::upper_bound(keys.begin(), keys.end(), t, [](double x, const Key<double>& k) { return x < k.t; });
+  const Key<double>& b = *it;
+  const Key<double>& a = *(it - 1);
+  return (b.v - a.v) / (b.t - a.t);  // key times strictly increase: b.t > a.t
+}
+
 cv::Point2d sample(const std::vector<Key<cv::Point2d>>& keys, double t, cv::Point2d fallback) noexcept {
   if (keys.empty()) return fallback;
   if (t <= keys.front().t) return keys.front().v;
@@ -342,12 +350,17 @@ Result<Scenario> parse_scenario(std::string_view text, const std::string& source
   }
   if (const toml::table* t = subtable(p, root, "camera", ok); ok && t) {
     CameraSpec& c = sc.camera;
-    ok = p.known(*t, "camera", {"width", "height", "focal_px", "baseline_m", "height_m", "noise_sigma"}) &&
+    // Within +-90 degrees every ray still meets a wall, the floor or the
+    // ceiling: the room has no wall behind the camera.
+    auto pan = [&p](const toml::array& e, const std::string& k, double& v) {
+      return p.num(e[1], k + "[1]", v, -90, 90);
+    };
+    ok = p.known(*t, "camera", {"width", "height", "focal_px", "baseline_m", "height_m", "noise_sigma", "pan"}) &&
          p.integer(*t, "camera", "width", c.width, 16, 4096) && p.integer(*t, "camera", "height", c.height, 16, 4096) &&
          p.num(*t, "camera", "focal_px", c.focal_px, 1, 1e5) &&
          p.num(*t, "camera", "baseline_m", c.baseline_m, 0.001, 10) &&
          p.num(*t, "camera", "height_m", c.height_m, 0.05, 10) &&
-         p.num(*t, "camera", "noise_sigma", c.noise_sigma, 0, 50);
+         p.num(*t, "camera", "noise_sigma", c.noise_sigma, 0, 50) && p.keys(*t, "camera", "pan", c.pan_deg, 2, pan);
   }
   if (const toml::table* t = subtable(p, root, "room", ok); ok && t) {
     RoomSpec& r = sc.room;

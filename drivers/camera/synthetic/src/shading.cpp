@@ -63,8 +63,9 @@ cv::Vec3f Renderer::shade_room(int face, const cv::Vec3f& p, float px_m, float a
         const float es = 2 * s - 1, et = 2 * pv - 1;
         if (es * es + et * et > 1) return po.bgr * (1 + 0.3f * detail(u, y, 0.006f, 9));
         const MipTexture& tex = poster_faces_[i];
-        // On a side wall a pixel spans px_m / |a| along the wall (z = x / a).
-        const float along = face == kBack ? px_m : px_m / std::max(std::abs(a), 0.05f);
+        // A pixel spans px_m / |a| along a wall the ray meets obliquely (on a
+        // side wall z = x / a). The back wall of a level camera has a == 1.
+        const float along = px_m / std::max(std::abs(a), 0.05f);
         const float fp = std::max(along * static_cast<float>(tex.cols() - 1) / static_cast<float>(po.width),
                                   px_m * static_cast<float>(tex.rows() - 1) / static_cast<float>(po.height));
         return tex.sample(s * static_cast<float>(tex.cols() - 1), pv * static_cast<float>(tex.rows() - 1), fp);

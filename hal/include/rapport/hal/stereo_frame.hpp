@@ -53,7 +53,9 @@ struct FrameTruth {
   bool valid = false;
   int count = 0;
   std::array<PersonTruth, kMaxTruthPeople> people{};
-  cv::Mat depth_m;  // CV_32FC1 in the reference image; NaN where nothing was hit
+  cv::Mat depth_m;                  // CV_32FC1 in the reference image; NaN where nothing was hit
+  float camera_pan_deg = 0.f;       // rig heading at the frame's time, + = turned right (towards world +x)
+  float camera_pan_rate_dps = 0.f;  // heading's rate of change then, degrees/s (0 when not turning)
 };
 
 // One stereo pair. The buffers are allocated once (allocate()) and then only

@@ -40,6 +40,20 @@ inline const char* to_string(FaceOutcome o) noexcept {
   return i < kFaceOutcomeCount ? kFaceOutcomeNames[i] : "?";
 }
 
+// Where a frame's foreground mask comes from (PeopleDetector::foreground()).
+enum class ForegroundKind : std::uint8_t {
+  Learning,    // the background is being learnt at start: no foreground, nobody is accepted
+  Background,  // the background model's
+  // The robot moves (PeopleDetector::set_moving), or the model relearns after
+  // it moved: the near field, and a new person must stand out in depth.
+  NearField,
+};
+inline constexpr std::array<const char*, 3> kForegroundKindNames = {"learning", "background", "near_field"};
+inline const char* to_string(ForegroundKind k) noexcept {
+  const auto i = static_cast<std::size_t>(k);
+  return i < kForegroundKindNames.size() ? kForegroundKindNames[i] : "?";
+}
+
 struct FaceReport {
   cv::Rect rect{};
   int neighbours = 0;
@@ -62,6 +76,7 @@ struct DetectionFrame {
   std::span<const FaceReport> faces;  // every candidate, nearest first
   int accepted = 0;
   bool background_ready = false;
+  ForegroundKind foreground = ForegroundKind::Learning;
   int background_faces = 0;  // faces found where the mask says background
   int unlearnt = 0;          // ... of them people the background had learnt, now unlearnt
   DetectionTimings timings{};

@@ -56,7 +56,8 @@ struct FlpfConfig {
   // track's depth (a walker near the camera moves a face width in 4 frames).
   float beta_face_widths = 0.6f;
   // A face whose depth differs from the track's by more than this is someone
-  // else (6 m/s in depth at 15 fps): no short-cut to it. 0 = off.
+  // else (6 m/s in depth at 15 fps): no short-cut to it, and FSFI does not
+  // measure the particles against it. 0 = off.
   float shortcut_max_dz_m = 0.3f;
   // Not in the thesis: after the weighted mean (no face short-cut), the head
   // is pulled this far (0 = off, 1 = all the way) to where the top of the

@@ -31,8 +31,12 @@ struct CameraSpec {
   int width = 320, height = 240;
   double focal_px = 0.0;  // 0: 400 * width / 320
   double baseline_m = 0.12;
-  double height_m = 1.2;     // above the floor, looking level along +z
+  double height_m = 1.2;     // above the floor, looking level along +z at heading 0
   double noise_sigma = 2.0;  // grey levels, per channel
+  // Heading over time, degrees in [-90, 90]: + turns the rig to its right
+  // (towards world +x) about the vertical through the reference camera.
+  // Empty: 0 (looking along +z).
+  std::vector<Key<double>> pan_deg;
   double focal() const noexcept { return focal_px > 0 ? focal_px : 400.0 * width / 320.0; }
   hal::StereoCalibration calibration() const;
 };
@@ -157,6 +161,9 @@ Result<std::vector<Key<cv::Point2d>>> load_trajectory(const TrajectorySpec& spec
 
 // Schedule evaluation (binary search; no allocation).
 double sample(const std::vector<Key<double>>& keys, double t, double fallback) noexcept;
+// The slope of sample(keys, t) per second: that of the segment holding t
+// (a key time starts its segment), 0 before the first key and from the last on.
+double sample_rate(const std::vector<Key<double>>& keys, double t) noexcept;
 cv::Point2d sample(const std::vector<Key<cv::Point2d>>& keys, double t, cv::Point2d fallback) noexcept;
 template <typename T>
 T sample_step(const std::vector<Key<T>>& keys, double t, T fallback) noexcept {
