@@ -11,6 +11,9 @@
 #
 # One PASS/FAIL line per check; the last line is "N passed, M failed".
 set -euo pipefail
+# Under pipefail, `producer | grep -q` fails when grep exits at its first match
+# before the producer has written everything (SIGPIPE): checks grep a
+# captured string (<<<) instead.
 
 here=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
 repo=$(cd "$here/../.." && pwd)
@@ -178,22 +181,22 @@ check "daemon: rapportd --version is $v1" sh -c "/usr/sbin/rapportd --version | 
 # It reads the packaged (editable) rule bases, not the compiled-in copies.
 out=$(runuser -u rapportd -- /usr/sbin/rapportd --check-config 2>&1) \
   && [ "$(printf '%s\n' "$out" | head -n 1)" = "/etc/rapportd/rapportd.toml: configuration OK (source synthetic, link none)" ] \
-  && printf '%s\n' "$out" | grep -qx '  reads /etc/rapportd/fuzzy/FST1.fcl' \
-  && ! printf '%s\n' "$out" | grep -q 'reads <built-in>/FST1.fcl' \
+  && grep -qx '  reads /etc/rapportd/fuzzy/FST1.fcl' <<<"$out" \
+  && ! grep -q 'reads <built-in>/FST1.fcl' <<<"$out" \
   && pass "daemon: installed rapportd --check-config on /etc/rapportd/rapportd.toml (as rapportd), reading /etc/rapportd/fuzzy" \
   || fail "daemon: installed rapportd --check-config on /etc/rapportd/rapportd.toml" "$out"
 # The FireWire driver is in the packaged daemon (libdc1394 linked, its table
 # line compiled in): a Bumblebee2 configuration checks.
 out=$(runuser -u rapportd -- /usr/sbin/rapportd --source dc1394 --check-config 2>&1) \
   && [ "$(printf '%s\n' "$out" | head -n 1)" = "/etc/rapportd/rapportd.toml: configuration OK (source dc1394, link none)" ] \
-  && ldd /usr/sbin/rapportd | grep -q 'libdc1394\.so' \
+  && grep -q 'libdc1394\.so' <<<"$(ldd /usr/sbin/rapportd)" \
   && pass "daemon: installed rapportd has the dc1394 (FireWire) source" \
   || fail "daemon: installed rapportd has the dc1394 (FireWire) source" "$out"
 # The installed calibration tool reads a source and refuses, saying why,
 # when the board was never seen (the synthetic world has no board).
 rc=0
 out=$(/usr/bin/rapport-calibrate --config /dev/null --fast --frames 10 --square 0.035 --out "$work/calib.yml" 2>&1) || rc=$?
-[ "$rc" -eq 1 ] && printf '%s\n' "$out" | grep -q 'refused after 10 frames: the board was seen in 0 distinct views' \
+[ "$rc" -eq 1 ] && grep -q 'refused after 10 frames: the board was seen in 0 distinct views' <<<"$out" \
   && pass "tools: installed rapport-calibrate refuses without a board (exit 1)" \
   || fail "tools: installed rapport-calibrate refuses without a board (exit 1, got $rc)" "$out"
 # The shipped calibration through the daemon's own reader (hal/src/calibration.cpp).
