@@ -12,6 +12,7 @@ add_library(rapport_status
   ${CMAKE_CURRENT_LIST_DIR}/src/status_socket.cpp
   ${CMAKE_CURRENT_LIST_DIR}/src/status_json.cpp
   ${CMAKE_CURRENT_LIST_DIR}/src/activity_request.cpp
+  ${CMAKE_CURRENT_LIST_DIR}/src/motion_request.cpp
   ${CMAKE_CURRENT_LIST_DIR}/src/explain_request.cpp)
 target_include_directories(rapport_status PUBLIC ${CMAKE_CURRENT_LIST_DIR}/include)
 target_link_libraries(rapport_status

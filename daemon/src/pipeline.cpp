@@ -52,7 +52,6 @@ StageStats to_stats(const rt::StageSummary& s) {
 void report_detection(const perception::FrameResult& r, const perception::PeopleDetector& det,
                       DetectionReport& out) noexcept {
   const perception::DetectionFrame& d = r.detection;
-  out.background_ready = d.background_ready;
   out.foreground = d.foreground;
   out.accepted = d.accepted;
   out.background_faces = d.background_faces;
@@ -62,7 +61,7 @@ void report_detection(const perception::FrameResult& r, const perception::People
   out.faces_count = static_cast<std::int32_t>(n);
   out.timings = d.timings;
   out.stereo_density = r.detected ? static_cast<float>(det.stereo().density()) : 0.f;
-  out.foreground_fraction = r.detected ? static_cast<float>(det.background().foreground_fraction()) : 0.f;
+  out.foreground_fraction = r.detected ? static_cast<float>(d.foreground_fraction) : 0.f;
 }
 
 void apply_rt(const char* name, const ThreadRt& cfg) {

@@ -360,7 +360,7 @@ ojson detection_summary_json(const StatusSnapshot& s) {
   const DetectionReport& d = s.detection;
   ojson j = ojson::object();
   j["enabled"] = s.detection_enabled;
-  j["background_ready"] = d.background_ready;
+  j["background_ready"] = d.foreground == perception::ForegroundKind::Background;
   j["foreground"] = perception::to_string(d.foreground);
   j["moving"] = s.moving;
   j["faces"] = face_count(d);
@@ -375,7 +375,7 @@ ojson detections_json(const StatusSnapshot& s) {
   j[key::kClass] = cls::kDetections;
   j[key::kSequence] = s.sequence;
   j["enabled"] = s.detection_enabled;
-  j["background_ready"] = d.background_ready;
+  j["background_ready"] = d.foreground == perception::ForegroundKind::Background;
   j["foreground"] = perception::to_string(d.foreground);
   j["moving"] = s.moving;
   const perception::DetectionTimings& t = d.timings;

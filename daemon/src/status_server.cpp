@@ -15,6 +15,7 @@
 
 #include "activity_request.hpp"
 #include "explain_request.hpp"
+#include "motion_request.hpp"
 #include "rapport/daemon/status_json.hpp"
 #include "rapport/hal/clock.hpp"
 #include "rapport/hal/stereo_frame.hpp"
@@ -151,22 +152,6 @@ struct StatusServer::Impl {
     queue_reply(c, watch_json(c.watch, c.max_hz));
   }
 
-  // ?MOTION (daemon/PROTOCOL.md); a change is logged.
-  nlohmann::ordered_json serve_motion(std::string_view args) {
-    if (!opts.set_moving || !opts.moving) return error_json("?MOTION: no pipeline to tell");
-    if (!args.empty()) {
-      const auto j = nlohmann::json::parse(args, nullptr, false);
-      if (!j.is_object() || j.size() != 1 || !j.contains("moving") || !j["moving"].is_boolean())
-        return error_json(R"(?MOTION expects {"moving":true} or {"moving":false})");
-      const bool m = j["moving"].get<bool>();
-      if (m != opts.moving() && opts.log_notice)
-        opts.log_notice(m ? "motion: the robot moves (status socket): detection on the near field"
-                          : "motion: the robot stopped (status socket): relearning the background");
-      opts.set_moving(m);
-    }
-    return motion_json(opts.moving(), latest().detection.foreground);
-  }
-
   void handle_request(Client& c, std::string_view req) {
     Request parsed;
     std::string error;
@@ -182,7 +167,7 @@ struct StatusServer::Impl {
       return;
     }
     if (name == cls::kMotion) {
-      queue_reply(c, serve_motion(args));
+      queue_reply(c, serve_motion(opts, args, latest().detection.foreground));
       return;
     }
     if (name == cls::kActivity) {
@@ -391,8 +376,10 @@ struct StatusServer::Impl {
     if (!port) return;
     hal::ActivityRequest r;
     while (port->take_request(r)) {
-      const hal::RequestResult result = serve_link_activity(activity, activity_number, r, last_sequence, last_wall_ns,
-                                                            opts.log_notice);
+      const hal::RequestResult result = r.kind == hal::ActivityRequest::Kind::Motion
+                                            ? serve_link_motion(opts, r)
+                                            : serve_link_activity(activity, activity_number, r, last_sequence,
+                                                                  last_wall_ns, opts.log_notice);
       port->answer(r, result);
       if (result == hal::RequestResult::Done && r.kind == hal::ActivityRequest::Kind::Stop) send_summary();
     }

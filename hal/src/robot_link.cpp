@@ -16,6 +16,7 @@ const char* to_string(LinkAck::Request r) noexcept {
     case LinkAck::Request::Ping: return "ping";
     case LinkAck::Request::ActivityStart: return "activity_start";
     case LinkAck::Request::ActivityStop: return "activity_stop";
+    case LinkAck::Request::Motion: return "motion";
   }
   return "?";
 }

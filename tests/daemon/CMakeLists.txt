@@ -37,6 +37,13 @@ target_link_libraries(test_link_thread PRIVATE rapport_daemon_core rapport_alloc
 rapport_target_warnings(test_link_thread)
 gtest_discover_tests(test_link_thread PROPERTIES LABELS concurrency TIMEOUT 120)
 
+# The robot's motion from ?MOTION and from the link's MOTION (pure functions).
+add_executable(test_motion_request test_motion_request.cpp)
+target_include_directories(test_motion_request PRIVATE ${CMAKE_SOURCE_DIR}/daemon/src)
+target_link_libraries(test_motion_request PRIVATE rapport_status GTest::gtest_main)
+rapport_target_warnings(test_motion_request)
+gtest_discover_tests(test_motion_request PROPERTIES LABELS daemon)
+
 # rapportd over damaged and short recordings: the run's end and exit code.
 add_executable(test_rapportd_replay test_rapportd_replay.cpp)
 target_link_libraries(test_rapportd_replay PRIVATE rapport_test_harness rapport_recording GTest::gtest_main

@@ -110,8 +110,9 @@ TEST(Dc1394Pipeline, PeopleSeenThroughAFakeBumblebee2AndTheCameraReopensAfterUnp
       std::chrono::seconds(10)));
   const auto failed = source_status(snap);
   EXPECT_EQ(failed["state"], "failed");
-  EXPECT_NE(failed.value("error", std::string()).find("is gone (unplugged, or a bus reset)"), std::string::npos)
-      << failed.dump();
+  // The driver sees the unplug as a hang-up of the capture fd ("is gone") or,
+  // when a frame was queued first, as a failed dequeue: both name the cause.
+  EXPECT_NE(failed.value("error", std::string()).find("unplugged, or a bus reset"), std::string::npos) << failed.dump();
 
   // Back on the bus: reopened within a retry, frames flow again.
   std::this_thread::sleep_for(std::chrono::milliseconds(1500));  // a reopen fails: no camera

@@ -14,8 +14,9 @@ target_link_libraries(test_link_serial PRIVATE rapport_daemon_core rapport_link_
 rapport_target_warnings(test_link_serial)
 gtest_discover_tests(test_link_serial PROPERTIES LABELS concurrency TIMEOUT 120 RUN_SERIAL TRUE)
 
-# rapportd with the serial link on a pty: the real binary, the real line.
-add_executable(test_link_rapportd test_link_rapportd.cpp)
+# rapportd with the serial link on a pty: the real binary, the real line
+# (the controller's MOTION in a file of its own).
+add_executable(test_link_rapportd test_link_rapportd.cpp test_link_rapportd_motion.cpp)
 target_link_libraries(test_link_rapportd PRIVATE rapport_test_harness GTest::gtest_main)
 target_compile_definitions(test_link_rapportd PRIVATE RAPPORT_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
   RAPPORTD_BIN="$<TARGET_FILE:rapportd>")

@@ -148,6 +148,6 @@ inline std::vector<Msg> only(const std::vector<Msg>& all, std::uint8_t id) {
 }
 
 constexpr std::uint8_t kHeartbeat = 0x20, kScores = 0x21, kSummary = 0x22, kAck = 0x23;
-constexpr std::uint8_t kPing = 0x30, kStart = 0x31, kStop = 0x32;
+constexpr std::uint8_t kPing = 0x30, kStart = 0x31, kStop = 0x32, kMotion = 0x33;
 
 }  // namespace rapport::test

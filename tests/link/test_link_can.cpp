@@ -190,7 +190,7 @@ TEST(CanLink, AcknowledgesRequestsAndCountsMalformedFramesByKind) {
   bus.write(frame_of(0x131, {1, 12, 7, 0, 0}));                       // ACTIVITY_START number 7
   bus.write(frame_of(0x131, {1, 13, 0xFF, 0xFF, 2, 'h', 'i'}));       // by name
   bus.write(frame_of(0x132, {1, 14}));                                // ACTIVITY_STOP
-  bus.write(frame_of(0x133, {1, 15}));                                // unknown id in the controller's range
+  bus.write(frame_of(0x134, {1, 15}));                                // unknown id in the controller's range
   bus.write(frame_of(0x13F, {}));                                     // unknown too
   bus.write(frame_of(0x130, {1, 16, 0}));                             // bad DLC
   bus.write(frame_of(0x131, {1, 17, 0xFF, 0xFF, 4, 'a', 'b', 'c'}));  // a name longer than the frame
@@ -241,6 +241,62 @@ TEST(CanLink, AcknowledgesRequestsAndCountsMalformedFramesByKind) {
   const auto beats = with_id(bus.read(50ms), 0x125);
   ASSERT_FALSE(beats.empty());
   EXPECT_EQ(beats.back().data[7], 2 + 3 + 1 + 1);
+}
+
+// MOTION at base + 0x13 (DLC 3: version, tag, moving) goes to the daemon as
+// the activities do; a moving byte other than 0 or 1 is a bad value, a
+// wrong DLC a bad length: neither is answered, both are counted.
+TEST(CanLink, HandsMotionToTheDaemonAndCountsABadMovingByte) {
+  CanBus bus;
+  CanLink link(options(0x120), bus.opener());
+  ASSERT_TRUE(link.open());
+  (void)bus.read(20ms);                           // the heartbeat at open
+  bus.write(frame_of(0x133, {1, 41, 1}));         // the robot moves
+  bus.write(frame_of(0x133, {1, 42, 2}));         // neither 0 nor 1
+  bus.write(frame_of(0x133, {1, 43, 0x80}));      // nor this
+  bus.write(frame_of(0x133, {1, 44}));            // no moving byte
+  bus.write(frame_of(0x133, {1, 45, 0, 0}));      // one byte too many
+  bus.write(frame_of(0x133, {2, 46, 1}));         // another version
+  bus.write(frame_of(0x133 | CAN_RTR_FLAG, {}));  // a remote frame is not a request
+  bus.write(frame_of(0x133, {1, 47, 0}));         // it stopped
+  ASSERT_TRUE(link.service());
+  hal::ActivityRequest r[2], none;
+  for (auto& q : r) ASSERT_TRUE(link.next_request(q));
+  EXPECT_FALSE(link.next_request(none));
+  EXPECT_EQ(r[0].kind, hal::ActivityRequest::Kind::Motion);
+  EXPECT_EQ(r[0].tag, 41);
+  EXPECT_TRUE(r[0].moving);
+  EXPECT_EQ(r[1].kind, hal::ActivityRequest::Kind::Motion);
+  EXPECT_EQ(r[1].tag, 47);
+  EXPECT_FALSE(r[1].moving);
+  EXPECT_TRUE(with_id(bus.read(20ms), 0x126).empty()) << "the daemon answers, not the link";
+  ASSERT_TRUE(link.answer(r[0], hal::RequestResult::Done));
+  ASSERT_TRUE(link.answer(r[1], hal::RequestResult::Refused));
+  const auto acks = with_id(bus.read(50ms), 0x126);
+  ASSERT_EQ(acks.size(), 2u);
+  const std::uint8_t want[2][4] = {{1, 0x33, 41, 0}, {1, 0x33, 47, 1}};
+  for (int i = 0; i < 2; ++i) {
+    ASSERT_EQ(acks[i].can_dlc, 4);
+    for (int b = 0; b < 4; ++b) EXPECT_EQ(acks[i].data[b], want[i][b]) << i << " " << b;
+  }
+  hal::LinkAck last;
+  ASSERT_TRUE(link.last_ack(last));
+  EXPECT_EQ(last.request, hal::LinkAck::Request::Motion);
+  EXPECT_EQ(last.tag, 47);
+  const auto c = link.counters();
+  EXPECT_EQ(c.motions, 2u);
+  EXPECT_EQ(c.bad_value, 2u);
+  EXPECT_EQ(c.bad_length, 2u);
+  EXPECT_EQ(c.bad_version, 1u);
+  EXPECT_EQ(c.foreign, 1u);
+  EXPECT_EQ(c.unknown_ids, 0u);
+  EXPECT_EQ(c.activity_starts + c.activity_stops + c.pings, 0u);
+  // The heartbeat's rejected byte counts the bad values too.
+  std::this_thread::sleep_for(510ms);
+  ASSERT_TRUE(link.service());
+  const auto beats = with_id(bus.read(50ms), 0x125);
+  ASSERT_FALSE(beats.empty());
+  EXPECT_EQ(beats.back().data[7], 2 + 2 + 1);
 }
 
 TEST(CanLink, SendsASummaryAsAHeaderAndOneFramePerPerson) {

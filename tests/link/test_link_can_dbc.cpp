@@ -170,7 +170,8 @@ TEST(CanDbc, CandiedDecodesWhatTheLinkSentFromTheDbcAlone) {
 
   // The link, driven through a short life: a heartbeat before any frame,
   // three frames (one with every kind of unknown and saturation, one empty),
-  // two requests and their answers, a summary, and the heartbeat at close.
+  // three requests and their answers, a summary, and the heartbeat at close.
+  // The controller's MOTION frames are decoded from the DBC too.
   CanBus bus;
   CanOptions o;
   o.interface = "test0";  // base_id: the default, the DBC's
@@ -219,6 +220,17 @@ TEST(CanDbc, CandiedDecodesWhatTheLinkSentFromTheDbcAlone) {
   ASSERT_TRUE(link.next_request(start));
   ASSERT_TRUE(link.answer(start, hal::RequestResult::Refused));
   want.push_back({"RAPPORT_ACK", {{"Version", raw(1)}, {"Request", raw(0x31)}, {"Tag", raw(43)}, {"Result", raw(1)}}});
+  const std::vector<can_frame> motion = {frame_of(0x313, {1, 45, 1}), frame_of(0x313, {1, 46, 0})};
+  for (const can_frame& f : motion) bus.write(f);
+  ASSERT_TRUE(link.service());
+  for (const int tag : {45, 46}) {
+    hal::ActivityRequest m;
+    ASSERT_TRUE(link.next_request(m));
+    ASSERT_EQ(m.kind, hal::ActivityRequest::Kind::Motion);
+    ASSERT_TRUE(link.answer(m, hal::RequestResult::Done));
+    want.push_back({"RAPPORT_ACK",
+                    {{"Version", raw(1)}, {"Request", raw(0x33)}, {"Tag", raw(tag)}, {"Result", raw(0)}}});
+  }
   // A summary: two people listed of three, and every kind of saturation.
   hal::ActivitySummary summary;
   summary.number = 9;
@@ -254,9 +266,12 @@ TEST(CanDbc, CandiedDecodesWhatTheLinkSentFromTheDbcAlone) {
                    {"Dropped", raw(0)},
                    {"RxErrors", raw(0)}}});
 
-  // What rapport wrote, as candump -L logs it.
-  const auto sent = bus.read(50ms);
+  // What rapport wrote, as candump -L logs it, then what the controller did.
+  auto sent = bus.read(50ms);
   ASSERT_EQ(sent.size(), want.size());
+  sent.insert(sent.end(), motion.begin(), motion.end());
+  want.push_back({"RAPPORT_MOTION", {{"Version", raw(1)}, {"Tag", raw(45)}, {"Moving", raw(1)}}});
+  want.push_back({"RAPPORT_MOTION", {{"Version", raw(1)}, {"Tag", raw(46)}, {"Moving", raw(0)}}});
   const fs::path dir = fs::path(::testing::TempDir()) / "rapport-candied";
   fs::create_directories(dir);
   {

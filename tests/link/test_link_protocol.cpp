@@ -245,6 +245,69 @@ TEST(Protocol, ControlMessagesRoundTrip) {
   EXPECT_FALSE(decode({buf, n}, g));
 }
 
+// MOTION (0x33): version, tag, moving, as drivers/link/PROTOCOL.md lays it
+// out; a moving byte other than 0 or 1 is malformed, so the framing
+// rescans it and the good MOTION behind it is still found.
+TEST(Protocol, MotionRoundTripsAndRefusesAnyOtherMovingByte) {
+  std::uint8_t buf[kMaxPayload];
+  Request m;
+  m.command = Command::Motion, m.tag = 21, m.moving = true;
+  std::size_t n = encode(m, buf);
+  ASSERT_EQ(n, kMotionBytes);
+  EXPECT_EQ(Bytes(buf, buf + n), (Bytes{1, 21, 1}));
+  Request q;
+  ASSERT_TRUE(decode(Command::Motion, {buf, n}, q));
+  EXPECT_EQ(q.command, Command::Motion);
+  EXPECT_EQ(q.tag, 21);
+  EXPECT_TRUE(q.moving);
+  m.moving = false, m.tag = 22;
+  n = encode(m, buf);
+  EXPECT_EQ(Bytes(buf, buf + n), (Bytes{1, 22, 0}));
+  q.moving = true;
+  ASSERT_TRUE(decode(Command::Motion, {buf, n}, q));
+  EXPECT_FALSE(q.moving);
+  EXPECT_TRUE(well_formed(0x33, Bytes{1, 22, 0}));
+
+  for (const int bad : {2, 3, 0x80, 0xFF})
+    EXPECT_FALSE(well_formed(0x33, Bytes{1, 23, static_cast<std::uint8_t>(bad)})) << bad;
+  EXPECT_FALSE(well_formed(0x33, Bytes{1, 23}));        // no moving byte
+  EXPECT_FALSE(well_formed(0x33, Bytes{1, 23, 1, 0}));  // one too many
+  EXPECT_FALSE(well_formed(0x33, Bytes{2, 23, 1}));     // another version
+  EXPECT_FALSE(decode(Command::Motion, Bytes{1, 23, 2}, q));
+
+  // The daemon's request, and the ACK of its answer.
+  m.moving = true, m.tag = 24;
+  hal::ActivityRequest r;
+  ASSERT_TRUE(to_activity_request(m, r));
+  EXPECT_EQ(r.kind, hal::ActivityRequest::Kind::Motion);
+  EXPECT_TRUE(r.moving);
+  EXPECT_EQ(r.tag, 24);
+  const Ack ack = to_ack(r, hal::RequestResult::Done);
+  EXPECT_EQ(ack.command, Command::Motion);
+  EXPECT_EQ(ack.tag, 24);
+  EXPECT_EQ(ack.result, AckResult::Ok);
+  n = encode(ack, buf);
+  EXPECT_EQ(Bytes(buf, buf + n), (Bytes{1, 0x33, 24, 0}));
+  EXPECT_EQ(to_request(Command::Motion), hal::LinkAck::Request::Motion);
+  EXPECT_STREQ(hal::to_string(hal::LinkAck::Request::Motion), "motion");
+  // An activity's stop is still a stop, not a motion.
+  hal::ActivityRequest stop;
+  stop.kind = hal::ActivityRequest::Kind::Stop;
+  EXPECT_EQ(to_ack(stop, hal::RequestResult::Done).command, Command::ActivityStop);
+
+  // On the line: a malformed MOTION is refused by the framing (counted as a
+  // bad message), the good one after it is taken.
+  const Bytes bad = frame_of(0x33, {1, 25, 2}), good = frame_of(0x33, {1, 26, 0});
+  Bytes line(bad);
+  line.insert(line.end(), good.begin(), good.end());
+  ArcosDecoder d;
+  const auto got = decode_all(d, line, 1, [](const ArcosFrame& f) { return well_formed(f.command, f.payload); });
+  ASSERT_EQ(got.size(), 1u);
+  EXPECT_EQ(got[0], (Decoded{0x33, {1, 26, 0}}));
+  EXPECT_EQ(d.counters().bad_message, 1u);
+  expect_bytes_accounted(d);
+}
+
 TEST(ArcosDecoder, ResynchronisesAfterGarbageAndCountsEveryError) {
   const Bytes good = frame_of(0x30, {1, 2, 3, 4, 5});
   Bytes bad_sum = good;

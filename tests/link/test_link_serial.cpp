@@ -8,11 +8,13 @@
 
 #include <gtest/gtest.h>
 
+#include <array>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <string>
+#include <string_view>
 #include <thread>
 #include <vector>
 
@@ -285,6 +287,64 @@ TEST(SerialLink, AcknowledgesRequestsAndCountsBadInputByKind) {
   const auto beats = only(pty.read(100ms), kHeartbeat);
   ASSERT_FALSE(beats.empty());
   EXPECT_EQ(le16(beats.back().payload, 8), 4u);
+}
+
+// MOTION is the daemon's, as the activities are: the link hands it over
+// with its `moving` and sends the daemon's answer. A moving byte other than
+// 0 or 1, or a MOTION of the wrong length, is malformed: no request, no ACK,
+// counted.
+TEST(SerialLink, HandsMotionToTheDaemonAndRejectsAnyOtherMovingByte) {
+  Pty pty;
+  drivers::link::SerialLink link(on(pty));
+  ASSERT_TRUE(link.open());
+  Bytes line;
+  for (const Bytes& payload :
+       {Bytes{1, 31, 1}, Bytes{1, 32, 2}, Bytes{1, 33, 0xFF}, Bytes{1, 34}, Bytes{1, 35, 1, 0}, Bytes{1, 36, 0}}) {
+    const Bytes f = spec_frame(kMotion, payload);
+    line.insert(line.end(), f.begin(), f.end());
+  }
+  pty.write(line);
+  hal::ActivityRequest moves, stops, none;
+  ASSERT_TRUE(eventually([&] {
+    EXPECT_TRUE(link.service());
+    return link.counters().rx.bytes == line.size();
+  }));
+  ASSERT_TRUE(link.next_request(moves));
+  ASSERT_TRUE(link.next_request(stops));
+  EXPECT_FALSE(link.next_request(none));
+  EXPECT_EQ(moves.kind, hal::ActivityRequest::Kind::Motion);
+  EXPECT_EQ(moves.tag, 31);
+  EXPECT_TRUE(moves.moving);
+  EXPECT_EQ(stops.kind, hal::ActivityRequest::Kind::Motion);
+  EXPECT_EQ(stops.tag, 36);
+  EXPECT_FALSE(stops.moving);
+  // Nothing is answered before the daemon answers.
+  EXPECT_TRUE(only(pty.read(50ms), kAck).empty());
+  ASSERT_TRUE(link.answer(moves, hal::RequestResult::Done));
+  ASSERT_TRUE(link.answer(stops, hal::RequestResult::Busy));
+  std::vector<Msg> acks;
+  ASSERT_TRUE(await_messages(pty, nullptr, kAck, acks, 2));
+  ASSERT_EQ(acks.size(), 2u);
+  EXPECT_EQ(acks[0].payload, (Bytes{1, kMotion, 31, 0}));
+  EXPECT_EQ(acks[1].payload, (Bytes{1, kMotion, 36, 2}));
+  hal::LinkAck last;
+  ASSERT_TRUE(link.last_ack(last));
+  EXPECT_EQ(last.request, hal::LinkAck::Request::Motion);
+  EXPECT_EQ(last.tag, 36);
+  EXPECT_EQ(last.result, hal::RequestResult::Busy);
+  const auto c = link.counters();
+  EXPECT_EQ(c.motions, 2u);
+  EXPECT_EQ(c.activity_starts + c.activity_stops + c.pings, 0u);
+  EXPECT_EQ(c.rx.bad_message, 4u);  // moving 2, moving 255, too short, too long
+  EXPECT_EQ(c.unknown_commands, 0u);
+  EXPECT_EQ(c.rx.frames, 2u);
+  EXPECT_EQ(c.rx.bytes, c.rx.frame_bytes + c.rx.garbage_bytes);
+  std::size_t k = 0;
+  std::array<hal::LinkCounter, hal::kMaxLinkCounters> reported{};
+  const std::size_t n = link.report_counters(reported);
+  for (std::size_t i = 0; i < n; ++i)
+    if (std::string_view(reported[i].name) == "motions") k = reported[i].value;
+  EXPECT_EQ(k, 2u);
 }
 
 TEST(SerialLink, DecimatesAndCountsWhereTheBaudIsTooSlowAndNeverAllocates) {

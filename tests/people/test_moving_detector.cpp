@@ -92,6 +92,10 @@ TEST(MovingDetector, FindsThePersonNotThePosterWhileTurningThenRelearns) {
     }
     last = d.foreground;
     if (d.foreground == ForegroundKind::Learning) continue;
+    // The status shows the fraction of the mask the frame used.
+    EXPECT_NEAR(d.foreground_fraction,
+                cv::countNonZero(det.foreground()) / static_cast<double>(det.foreground().total()), 1e-9)
+        << "frame " << i;
     Phase& r = !turned ? still : moving ? turning : d.foreground == ForegroundKind::NearField ? relearning : relearnt;
     ++r.frames;
     const cv::Rect truth_face = frame.truth.people[0].face_rect;

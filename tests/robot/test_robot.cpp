@@ -159,12 +159,42 @@ TEST(RobotRequests, ParsesCommandsAndEncodesThemForEitherLink) {
 
   ASSERT_TRUE(parse_request({"ping"}, 1));
   ASSERT_TRUE(parse_request({"activity", "stop"}, 1));
+
+  // MOTION: FA FB, count 6, id 0x33, version, tag, moving, checksum; on CAN
+  // base + 0x13, DLC 3.
+  r = parse_request({"motion", "start"}, 6);
+  ASSERT_TRUE(r) << r.message();
+  EXPECT_EQ(r.value().command, dl::Command::Motion);
+  EXPECT_TRUE(r.value().moving);
+  const auto motion = serial_frame(r.value());
+  ASSERT_EQ(motion.size(), 9u);
+  EXPECT_EQ(std::vector<std::uint8_t>(motion.begin(), motion.begin() + 7),
+            (std::vector<std::uint8_t>{0xFA, 0xFB, 6, 0x33, 1, 6, 1}));
+  r = parse_request({"motion", "stop"}, 7);
+  ASSERT_TRUE(r) << r.message();
+  EXPECT_FALSE(r.value().moving);
+  f = can_request_frame(r.value(), 0x300);
+  ASSERT_TRUE(f);
+  EXPECT_EQ(f.value().can_id, 0x313u);
+  ASSERT_EQ(f.value().can_dlc, 3);
+  EXPECT_EQ(f.value().data[0], 1);
+  EXPECT_EQ(f.value().data[1], 7);
+  EXPECT_EQ(f.value().data[2], 0);
+  Message ack;
+  ack.command = dl::Command::Ack;
+  ack.ack = {dl::Command::Motion, 7, dl::AckResult::Ok};
+  EXPECT_EQ(to_json(ack)["request"], "MOTION");
+  EXPECT_NE(to_text(ack).find("MOTION tag 7: ok"), std::string::npos) << to_text(ack);
+
   for (const std::vector<std::string>& bad :
        std::vector<std::vector<std::string>>{{},
                                              {"activity"},
                                              {"activity", "start"},
                                              {"activity", "start", "65535"},
                                              {"activity", "start", "a-name-far-too-long"},
+                                             {"motion"},
+                                             {"motion", "go"},
+                                             {"motion", "start", "now"},
                                              {"jump"}})
     EXPECT_FALSE(parse_request(bad, 1)) << (bad.empty() ? "" : bad[0]);
 }

@@ -132,3 +132,32 @@ TEST(RapportRobot, ACommandWaitsForItsAckAndAStopForItsSummary) {
   ASSERT_TRUE(rc2);
   EXPECT_EQ(*rc2, 64) << bad.log();
 }
+
+// One-shot `motion start` / `motion stop`: the MOTION frame on the line as
+// PROTOCOL.md lays it out, and the exit code from its ACK.
+TEST(RapportRobot, MotionStartAndStopSendMotionAndWaitForTheirAck) {
+  Pty robot;
+  for (const bool start : {true, false}) {
+    Daemon tool({RAPPORT_ROBOT_BIN, "--serial", robot.device(), "--json", "--timeout", "5", "motion",
+                 start ? "start" : "stop"});
+    std::vector<Msg> got;
+    const auto until = Clock::now() + 5s;
+    while (got.empty() && Clock::now() < until) got = robot.read(50ms, 1);
+    ASSERT_EQ(got.size(), 1u) << tool.log();
+    EXPECT_EQ(got[0].id, kMotion);
+    ASSERT_EQ(got[0].payload.size(), 3u);
+    EXPECT_EQ(got[0].payload[0], 1);
+    EXPECT_EQ(got[0].payload[2], start ? 1 : 0);
+    // An ACK of another request with the same tag is not its answer.
+    robot.write(spec_frame(kAck, {1, kStop, got[0].payload[1], 1}));
+    robot.write(spec_frame(kAck, {1, kMotion, got[0].payload[1], 0}));
+    const auto rc = tool.wait(10s);
+    ASSERT_TRUE(rc);
+    EXPECT_EQ(*rc, 0) << tool.log();
+    const auto all = json_lines(tool.log());
+    ASSERT_EQ(all.size(), 1u) << tool.log();
+    EXPECT_EQ(all[0]["class"], "ACK");
+    EXPECT_EQ(all[0]["request"], "MOTION");
+    EXPECT_EQ(all[0]["result"], "ok");
+  }
+}

@@ -116,7 +116,7 @@ class RapportctlTest : public StatusServerTest {
     s.people.person[1].interest = 0.875f;
     s.detection_enabled = true;
     s.totals.faces = 9;
-    s.detection.background_ready = true;
+    s.detection.foreground = rapport::perception::ForegroundKind::Background;
     s.detection.faces_count = 2;
     s.detection.accepted = 1;
     s.detection.faces[0].rect.width = 30;

@@ -240,7 +240,6 @@ StatusSnapshot detection_snapshot() {
   s.totals.faces = 150;
   s.totals.outcomes = {90, 10, 5, 40, 5};
   DetectionReport& d = s.detection;
-  d.background_ready = false;
   d.foreground = rapport::perception::ForegroundKind::NearField;  // the robot turns
   s.moving = true;
   d.faces_count = 3;
@@ -276,6 +275,7 @@ TEST(StatusJson, DetectionsShape) {
                                                "moving", "timings_ms", "stereo_density", "foreground_fraction",
                                                "accepted", "background_faces", "unlearnt", "faces", "totals"}));
   EXPECT_EQ(j["foreground"], "near_field");
+  EXPECT_EQ(j["background_ready"], false) << "the near field is not the learnt model";
   EXPECT_EQ(j["moving"], true);
   EXPECT_EQ(j["background_faces"], 2);
   EXPECT_EQ(j["unlearnt"], 1);

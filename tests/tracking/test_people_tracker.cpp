@@ -92,7 +92,7 @@ class World {
     DetectionFrame d;
     d.faces = std::span<const FaceReport>(reports_.data(), n_);
     d.accepted = static_cast<int>(n_);
-    d.background_ready = true;
+    d.foreground = ForegroundKind::Background;
     return d;
   }
   std::vector<cv::Rect> truth_faces() const {

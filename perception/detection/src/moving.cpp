@@ -63,6 +63,7 @@ void PeopleDetector::compute_near_field() noexcept {
   const float below = (cam_h - config_.moving_floor_m) * static_cast<float>(calib_.fy);
   const bool floor_test = cam_h > 0.f;
   const auto cy = static_cast<float>(calib_.cy);
+  std::size_t count = 0;
   for (int y = 0; y < depth.rows; ++y) {
     const float* d = depth.ptr<float>(y);
     std::uint8_t* m = near_field_.ptr<std::uint8_t>(y);
@@ -73,8 +74,10 @@ void PeopleDetector::compute_near_field() noexcept {
       const bool in = z > 0.f && z < near && (!floor_test || dv * z < below) &&  // NaN fails them all
                       (z < kClose || z < before[x / kNearBlock]);
       m[x] = in ? 255 : 0;
+      count += in ? 1 : 0;
     }
   }
+  near_fraction_ = static_cast<double>(count) / static_cast<double>(depth.total());
 }
 
 }  // namespace rapport::perception

@@ -88,12 +88,16 @@ Status PeopleDetector::prepare(const cv::Mat& left, const cv::Mat& right) {
   if (Status s = stereo_.compute(gray_left_, gray_right_); !s) return s;
   frame_.timings.stereo_ms = ms_since(t);
   // While the robot moves the model is left as it is (it no longer lines
-  // up, and adapting would learn the sweep); relearn_ starts it afresh.
+  // up, and adapting would learn the sweep); set_moving(false) starts it
+  // afresh.
   if (!moving_) {
     if (Status s = background_.apply(right, stereo_.depth()); !s) return s;
     if (background_.ready()) relearning_ = false;
   }
-  if (foreground_kind() == ForegroundKind::NearField) compute_near_field();
+  frame_.foreground = foreground_kind();
+  if (frame_.foreground == ForegroundKind::NearField) compute_near_field();
+  frame_.foreground_fraction = frame_.foreground == ForegroundKind::NearField ? near_fraction_
+                                                                              : background_.foreground_fraction();
   frame_.timings.background_ms = ms_since(t);
   occlusion_.clear();
   prepared_ = true;
@@ -128,9 +132,8 @@ std::span<const cv::Rect> PeopleDetector::find_faces() {
 const DetectionFrame& PeopleDetector::detect(std::span<const cv::Point3f> tracked) {
   frame_.faces = {};
   frame_.accepted = 0;
-  frame_.background_ready = background_.ready();
-  frame_.foreground = foreground_kind();
   if (!prepared_) {
+    frame_.foreground = foreground_kind();
     frame_.timings.faces_ms = frame_.timings.tests_ms = 0.f;
     return frame_;
   }
@@ -144,7 +147,6 @@ const DetectionFrame& PeopleDetector::verify(std::span<const cv::Rect> faces, co
                                              std::span<const cv::Point3f> tracked) {
   frame_.faces = {};
   frame_.accepted = 0;
-  frame_.background_ready = kind == ForegroundKind::Background;
   frame_.foreground = kind;
   Clock::time_point t = Clock::now();
   const std::size_t n = std::min(faces.size(), reports_.size());

@@ -45,7 +45,8 @@ void check_message(std::uint8_t id, std::span<const std::uint8_t> payload) {
     case Command::Ack: round_trip<Ack>(payload); break;
     case Command::Ping:
     case Command::ActivityStart:
-    case Command::ActivityStop: {
+    case Command::ActivityStop:
+    case Command::Motion: {
       Request q;
       require(decode(static_cast<Command>(id), payload, q));
       std::uint8_t again[kMaxPayload];

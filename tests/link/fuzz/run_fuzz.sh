@@ -18,8 +18,8 @@ clang++-14 -std=c++20 -O1 -g -fsanitize=fuzzer,address,undefined -fno-sanitize-r
   "$here/fuzz_link.cpp" "$root/drivers/link/protocol/src/arcos.cpp" -o "$work/fuzz_link"
 # Seeds, framed as drivers/link/PROTOCOL.md says (ARCOS' published SYNC0
 # and ENABLE 1 among them): PING, ACTIVITY_START by name and by number,
-# ACTIVITY_STOP, a SCORES with one person, an ACK, a summary, and frames back
-# to back behind garbage.
+# ACTIVITY_STOP, MOTION moving and stopped, a SCORES with one person, an ACK,
+# a summary, and frames back to back behind garbage.
 python3 - "$work/corpus" <<'PY'
 import sys
 def frame(cmd, payload):
@@ -35,11 +35,12 @@ seeds = {
     "sync0": frame(0x00, []), "enable": frame(0x04, [0x3B, 0x01, 0x00]),
     "ping": frame(0x30, [1, 42]), "start-name": frame(0x31, [1, 7, 0xFF, 0xFF, 2, ord("h"), ord("i")]),
     "start-number": frame(0x31, [1, 8, 21, 0, 0]), "stop": frame(0x32, [1, 9]),
+    "motion-start": frame(0x33, [1, 10, 1]), "motion-stop": frame(0x33, [1, 11, 0]),
     "scores": frame(0x21, [1, 7, 0, 0x40, 0xE2, 1, 0, 1, 9, 200, 100, 0, 0x32, 0xDC, 0x05, 0xEC]),
     "ack": frame(0x23, [1, 0x30, 42, 0]),
     "summary": frame(0x22, [1, 21, 0, 35, 0, 1, 1, 9, 50, 0, 0xFF, 0x7F, 25, 200, 50]),
 }
-seeds["mixed"] = b"\x00\xfa\x11" + seeds["ping"] + b"\xfa\xfb" + seeds["stop"]
+seeds["mixed"] = b"\x00\xfa\x11" + seeds["ping"] + b"\xfa\xfb" + seeds["stop"] + seeds["motion-start"]
 for name, data in seeds.items():
     open(f"{sys.argv[1]}/seed-{name}", "wb").write(data)
 PY

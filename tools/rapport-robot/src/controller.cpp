@@ -142,6 +142,11 @@ Result<link::Request> parse_request(const std::vector<std::string>& words, std::
     r.command = link::Command::ActivityStop;
     return r;
   }
+  if (words.size() == 2 && words[0] == "motion" && (words[1] == "start" || words[1] == "stop")) {
+    r.command = link::Command::Motion;
+    r.moving = words[1] == "start";
+    return r;
+  }
   if (words.size() == 3 && words[0] == "activity" && words[1] == "start") {
     r.command = link::Command::ActivityStart;
     const std::string& what = words[2];
@@ -165,7 +170,8 @@ Result<link::Request> parse_request(const std::vector<std::string>& words, std::
     std::memcpy(r.name, what.data(), what.size());
     return r;
   }
-  return Result<link::Request>::error("expected 'ping', 'activity start NAME|NUMBER' or 'activity stop'");
+  return Result<link::Request>::error(
+      "expected 'ping', 'activity start NAME|NUMBER', 'activity stop' or 'motion start|stop'");
 }
 
 std::vector<std::uint8_t> serial_frame(const link::Request& r) {
@@ -184,6 +190,7 @@ Result<can_frame> can_request_frame(const link::Request& r, std::uint32_t base_i
   const std::size_t n = link::encode(r, payload);
   const std::uint32_t off = r.command == link::Command::Ping            ? link::kCanPing
                             : r.command == link::Command::ActivityStart ? link::kCanActivityStart
+                            : r.command == link::Command::Motion        ? link::kCanMotion
                                                                         : link::kCanActivityStop;
   return link::can_make_frame(base_id + off, {payload, n});
 }

@@ -84,7 +84,8 @@ class CanReceiver {
 };
 
 // A request parsed from the command line or a typed line:
-//   "ping", "activity start NAME", "activity start NUMBER", "activity stop".
+//   "ping", "activity start NAME", "activity start NUMBER", "activity stop",
+//   "motion start" (the robot moves), "motion stop" (it stopped).
 // A start by number sends no name. Errors name what is wrong.
 Result<link::Request> parse_request(const std::vector<std::string>& words, std::uint8_t tag);
 

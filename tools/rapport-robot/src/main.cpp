@@ -1,11 +1,12 @@
 // rapport-robot: the robot controller's end of rapport's link, for an
 // integrator to see what reaches the controller (as gpsmon or candump do):
 // it prints the SCORES, HEARTBEAT, ACTIVITY_SUMMARY and ACK messages the
-// daemon sends, and sends PING, ACTIVITY_START and ACTIVITY_STOP.
+// daemon sends, and sends PING, ACTIVITY_START, ACTIVITY_STOP and MOTION.
 //
 //   rapport-robot --pty /tmp/robot-tty              # a pty pair; the daemon's [link.serial] device = /tmp/robot-tty
 //   rapport-robot --serial /dev/ttyUSB0 [--baud 9600] [--json]
 //   rapport-robot --can can0 [--base-id 0x300] activity start greeting
+//   rapport-robot --serial /dev/ttyUSB0 motion start  # the robot turns: rapportd detects on the near field
 //
 // Without a command it watches until Ctrl-C (or --frames / --duration), and
 // takes commands typed on stdin, one per line. With one it sends it, prints
@@ -170,7 +171,8 @@ int main(int argc, char** argv) {
   app.add_option("--frames", frames, "watch: stop after this many SCORES");
   app.add_option("--duration", duration_s, "watch: stop after this many seconds");
   app.add_option("--timeout", timeout_s, "a command: how long to wait for the answer, s")->capture_default_str();
-  app.add_option("command", command, "ping | activity start NAME|NUMBER | activity stop (none: watch)");
+  app.add_option("command", command,
+                 "ping | activity start NAME|NUMBER | activity stop | motion start|stop (none: watch)");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

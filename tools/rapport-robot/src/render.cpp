@@ -58,6 +58,7 @@ const char* request_name(link::Command c) noexcept {
     case link::Command::Ping: return "PING";
     case link::Command::ActivityStart: return "ACTIVITY_START";
     case link::Command::ActivityStop: return "ACTIVITY_STOP";
+    case link::Command::Motion: return "MOTION";
     default: return "?";
   }
 }

@@ -56,6 +56,14 @@ std::string source_text(const ojson& st) {
   return s;
 }
 
+// The detection's foreground in words (STATUS.detection, DETECTIONS).
+const char* foreground_text(const ojson& det) {
+  const std::string fg = str(det, "foreground");
+  if (fg == "background") return "ready";
+  if (fg == "near_field") return "near field (robot moving)";
+  return "learning background";
+}
+
 std::string stage_triple(const ojson& s) { return fmt("%.3f/%.3f/%.3f", num(s, "p50"), num(s, "p99"), num(s, "max")); }
 
 }  // namespace
@@ -95,8 +103,8 @@ std::string render_status(const ojson& st) {
     } else {
       o += fmt("detection  %s  last frame %llu faces, %llu accepted  totals: %llu faces, %llu accepted, "
                "%llu failed FST1, %llu failed FST2\n",
-               field(det, "background_ready") == ojson(true) ? "ready" : "learning background", count(det, "faces"),
-               count(det, "accepted"), count(t, "faces"), count(t, "accepted"), count(t, "fst1"), count(t, "fst2"));
+               foreground_text(det), count(det, "faces"), count(det, "accepted"), count(t, "faces"),
+               count(t, "accepted"), count(t, "fst1"), count(t, "fst2"));
     }
   }
   const ojson& link = field(st, "link");
@@ -114,8 +122,7 @@ std::string render_status(const ojson& st) {
 
 std::string render_detections(const ojson& d) {
   std::string o = fmt("sequence %llu  background %s  stereo density %.2f  foreground %.2f\n", count(d, "sequence"),
-                      field(d, "background_ready") == ojson(true) ? "ready" : "learning", num(d, "stereo_density"),
-                      num(d, "foreground_fraction"));
+                      foreground_text(d), num(d, "stereo_density"), num(d, "foreground_fraction"));
   const ojson& t = field(d, "timings_ms");
   o += fmt("ms: stereo %.2f  background %.2f  faces %.2f  tests %.2f\n", num(t, "stereo"), num(t, "background"),
            num(t, "faces"), num(t, "tests"));

@@ -32,15 +32,14 @@ struct StageStats {
 inline constexpr int kMaxFaces = perception::kMaxFaces;
 
 struct DetectionReport {
-  bool background_ready = false;
   perception::ForegroundKind foreground = perception::ForegroundKind::Learning;
   std::int32_t faces_count = 0;
   std::int32_t accepted = 0;
   std::int32_t background_faces = 0, unlearnt = 0;  // DetectionFrame's
   std::array<perception::FaceReport, kMaxFaces> faces{};
   perception::DetectionTimings timings{};
-  float stereo_density = 0.f;  // matched pixels / pixels
-  float foreground_fraction = 0.f;
+  float stereo_density = 0.f;       // matched pixels / pixels
+  float foreground_fraction = 0.f;  // of the mask `foreground` names
 };
 
 // The robot link ([link]): the link thread's counters and the driver's own.

@@ -20,9 +20,9 @@
 namespace rapport::daemon {
 
 // The robot link's side of the activity (the link thread implements it):
-// the controller's requests, served beside ?ACTIVITY on the same activity,
-// their answers, and the summary of every activity that stops, whoever
-// stopped it. Called on the status thread only.
+// the controller's requests, served beside ?ACTIVITY on the same activity
+// (and its MOTION, as ?MOTION is), their answers, and the summary of every
+// activity that stops, whoever stopped it. Called on the status thread only.
 class ActivityPort {
  public:
   virtual ~ActivityPort() = default;
@@ -48,8 +48,8 @@ struct StatusServerOptions {
   std::string release = "0.1.0";                 // VERSION.release
   bool socket_activation = true;                 // adopt a socket passed by systemd
   int poll_timeout_ms = 10;                      // run()'s wake-up period
-  // Where ?ACTIVITY's starts and summaries go (the daemon's log), one line
-  // per call; unset, nowhere.
+  // Where ?ACTIVITY's starts and summaries and motion changes go (the
+  // daemon's log), one line per call; unset, nowhere.
   std::function<void(const std::string&)> log_notice;
   std::function<void(const std::string&)> log_warning;  // max_clients lowered to fit RLIMIT_NOFILE
   // ?EXPLAIN's rule bases (the daemon's [detection] fuzzy_dir; "" built in),
@@ -58,8 +58,9 @@ struct StatusServerOptions {
   // The robot link's activity requests and summaries; null without a link.
   // Must outlive run().
   ActivityPort* activity_port = nullptr;
-  // ?MOTION: tells the pipeline that the robot moves, and reads it back
-  // (Pipeline::set_moving, moving). Unset: ?MOTION is an ERROR.
+  // ?MOTION and the controller's MOTION: tell the pipeline that the robot
+  // moves, and read it back (Pipeline::set_moving, moving). Unset: ?MOTION
+  // is an ERROR and MOTION is refused.
   std::function<void(bool)> set_moving;
   std::function<bool()> moving;
 };

@@ -130,7 +130,7 @@ Status CanLink::send_heartbeat(LinkDaemonState state) noexcept {
   h.last_sequence = last_sequence_;
   const auto k = counters();
   h.dropped = static_cast<std::uint16_t>(k.scores_dropped);
-  h.rx_errors = static_cast<std::uint16_t>(k.unknown_ids + k.bad_length + k.bad_version + k.bad_records);
+  h.rx_errors = static_cast<std::uint16_t>(k.unknown_ids + k.bad_length + k.bad_version + k.bad_value + k.bad_records);
   switch (send(can_encode(h, options_.base_id))) {
     case Sent::Ok: bump(c_.heartbeats_sent); return Status::ok();
     case Sent::Dropped: return Status::ok();
@@ -221,11 +221,15 @@ Status CanLink::on_frame(const can_frame& f) noexcept {
     case CanRx::Unknown: bump(c_.unknown_ids); return Status::ok();
     case CanRx::BadLength: bump(c_.bad_length); return Status::ok();
     case CanRx::BadVersion: bump(c_.bad_version); return Status::ok();
+    case CanRx::BadValue: bump(c_.bad_value); return Status::ok();
     case CanRx::Request: break;
   }
   const Command c = q.command;
-  bump(c == Command::Ping ? c_.pings : (c == Command::ActivityStart ? c_.activity_starts : c_.activity_stops));
-  // Activities are the daemon's to act on: it answers through answer().
+  bump(c == Command::Ping            ? c_.pings
+       : c == Command::ActivityStart ? c_.activity_starts
+       : c == Command::ActivityStop  ? c_.activity_stops
+                                     : c_.motions);
+  // Activities and motion are the daemon's to act on: it answers through answer().
   if (hal::ActivityRequest r; to_activity_request(q, r)) {
     if (inbox_.push(r)) return Status::ok();
     bump(c_.requests_busy);
@@ -289,11 +293,13 @@ CanCounters CanLink::counters() const noexcept {
   k.pings = c_.pings.load(r);
   k.activity_starts = c_.activity_starts.load(r);
   k.activity_stops = c_.activity_stops.load(r);
+  k.motions = c_.motions.load(r);
   k.frames_received = c_.frames_received.load(r);
   k.foreign = c_.foreign.load(r);
   k.unknown_ids = c_.unknown_ids.load(r);
   k.bad_length = c_.bad_length.load(r);
   k.bad_version = c_.bad_version.load(r);
+  k.bad_value = c_.bad_value.load(r);
   k.bad_records = c_.bad_records.load(r);
   k.error_frames = c_.error_frames.load(r);
   k.error_passive = c_.error_passive.load(r);
@@ -316,11 +322,13 @@ std::size_t CanLink::report_counters(std::span<hal::LinkCounter> out) const noex
                                  {"pings", k.pings},
                                  {"activity_starts", k.activity_starts},
                                  {"activity_stops", k.activity_stops},
+                                 {"motions", k.motions},
                                  {"frames_received", k.frames_received},
                                  {"foreign", k.foreign},
                                  {"unknown_ids", k.unknown_ids},
                                  {"bad_length", k.bad_length},
                                  {"bad_version", k.bad_version},
+                                 {"bad_value", k.bad_value},
                                  {"bad_records", k.bad_records},
                                  {"error_frames", k.error_frames},
                                  {"error_passive", k.error_passive},

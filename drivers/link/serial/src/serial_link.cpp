@@ -225,13 +225,16 @@ Status SerialLink::read_line() noexcept {
 void SerialLink::on_message(const ArcosFrame& f) noexcept {
   const auto c = static_cast<Command>(f.command);
   Request q;
-  if (c != Command::Ping && c != Command::ActivityStart && c != Command::ActivityStop) {
+  if (!is_request(c)) {
     bump(c_.unknown_commands);
     return;
   }
   if (!decode(c, f.payload, q)) return;  // well_formed() already refused it
-  bump(c == Command::Ping ? c_.pings : (c == Command::ActivityStart ? c_.activity_starts : c_.activity_stops));
-  // Activities are the daemon's to act on: it answers through answer().
+  bump(c == Command::Ping            ? c_.pings
+       : c == Command::ActivityStart ? c_.activity_starts
+       : c == Command::ActivityStop  ? c_.activity_stops
+                                     : c_.motions);
+  // Activities and motion are the daemon's to act on: it answers through answer().
   if (hal::ActivityRequest r; to_activity_request(q, r)) {
     if (inbox_.push(r)) return;
     bump(c_.requests_busy);
@@ -314,6 +317,7 @@ SerialCounters SerialLink::counters() const noexcept {
   k.pings = c_.pings.load(r);
   k.activity_starts = c_.activity_starts.load(r);
   k.activity_stops = c_.activity_stops.load(r);
+  k.motions = c_.motions.load(r);
   k.unknown_commands = c_.unknown_commands.load(r);
   k.bytes_written = c_.bytes_written.load(r);
   k.opens = c_.opens.load(r);
@@ -342,6 +346,7 @@ std::size_t SerialLink::report_counters(std::span<hal::LinkCounter> out) const n
                                  {"pings", k.pings},
                                  {"activity_starts", k.activity_starts},
                                  {"activity_stops", k.activity_stops},
+                                 {"motions", k.motions},
                                  {"unknown_commands", k.unknown_commands},
                                  {"bytes_written", k.bytes_written},
                                  {"rx_bytes", k.rx.bytes},

@@ -23,12 +23,13 @@ struct LinkFrame {
 };
 
 // A controller's request that the daemon acts on, not the driver: starting
-// or stopping an activity (the status socket's ?ACTIVITY does the same).
-// The driver answers everything else (a ping) itself.
+// or stopping an activity (the status socket's ?ACTIVITY does the same), or
+// telling it that the robot moves or stopped (as ?MOTION does). The driver
+// answers everything else (a ping) itself.
 inline constexpr std::size_t kMaxRequestName = 16;
 inline constexpr std::uint16_t kActivityByName = 0xFFFF;
 struct ActivityRequest {
-  enum class Kind : std::uint8_t { Start, Stop };
+  enum class Kind : std::uint8_t { Start, Stop, Motion };
   Kind kind = Kind::Start;
   std::uint8_t tag = 0;  // the controller's, echoed in the answer
   // Start only: the activity's number, or kActivityByName; the name may be
@@ -36,9 +37,10 @@ struct ActivityRequest {
   std::uint16_t number = kActivityByName;
   std::uint8_t name_len = 0;
   char name[kMaxRequestName] = {};
+  bool moving = false;  // Motion only: the robot moves (true) or stopped
 };
 enum class RequestResult : std::uint8_t {
-  Done,     // started, or stopped (its summary follows)
+  Done,     // started, stopped (its summary follows), or the motion taken
   Refused,  // understood, not possible now: already running, none running, a bad name
   Busy,     // not taken: the daemon's request queue was full; ask again
 };
@@ -61,7 +63,7 @@ struct ActivitySummary {
 
 // The last acknowledgement the link sent the controller, for STATUS.
 struct LinkAck {
-  enum class Request : std::uint8_t { Ping, ActivityStart, ActivityStop };
+  enum class Request : std::uint8_t { Ping, ActivityStart, ActivityStop, Motion };
   Request request = Request::Ping;
   std::uint8_t tag = 0;
   RequestResult result = RequestResult::Done;
@@ -69,7 +71,7 @@ struct LinkAck {
 };
 
 // The protocol's names: "ok", "refused", "busy"; "ping", "activity_start",
-// "activity_stop".
+// "activity_stop", "motion".
 const char* to_string(RequestResult r) noexcept;
 const char* to_string(LinkAck::Request r) noexcept;
 

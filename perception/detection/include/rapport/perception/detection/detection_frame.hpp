@@ -75,10 +75,10 @@ struct DetectionTimings {
 struct DetectionFrame {
   std::span<const FaceReport> faces;  // every candidate, nearest first
   int accepted = 0;
-  bool background_ready = false;
   ForegroundKind foreground = ForegroundKind::Learning;
-  int background_faces = 0;  // faces found where the mask says background
-  int unlearnt = 0;          // ... of them people the background had learnt, now unlearnt
+  double foreground_fraction = 0.0;  // of the image, in the mask `foreground` names
+  int background_faces = 0;          // faces found where the mask says background
+  int unlearnt = 0;                  // ... of them people the background had learnt, now unlearnt
   DetectionTimings timings{};
 };
 

@@ -135,6 +135,7 @@ class PeopleDetector {
   // each block's neighbourhood (moving.cpp).
   std::vector<float> block_far_, envelope_;
   int blocks_x_ = 0, blocks_y_ = 0;
+  double near_fraction_ = 0.0;        // of the image in near_field_
   std::array<float, 1024> behind_{};  // depths sampled beside a person
   OcclusionMap occlusion_;
   PersonTests tests_;

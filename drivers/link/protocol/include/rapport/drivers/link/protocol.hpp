@@ -32,6 +32,7 @@ enum class Command : std::uint8_t {
   Ping = 0x30,
   ActivityStart = 0x31,
   ActivityStop = 0x32,
+  Motion = 0x33,
 };
 
 // ---- Scales ---------------------------------------------------------------
@@ -144,10 +145,15 @@ struct Request {
   std::uint16_t activity = kActivityByName;
   std::uint8_t name_len = 0;
   char name[kMaxActivityName] = {};
+  // MOTION only: the robot moves (turns, drives), or it stopped.
+  bool moving = false;
 };
+// MOTION's `moving` byte; any other value is malformed.
+inline constexpr std::uint8_t kMotionStopped = 0, kMotionMoving = 1;
+inline constexpr std::size_t kMotionBytes = 3;  // version, tag, moving
 
 enum class AckResult : std::uint8_t {
-  Ok = 0,       // done (a ping, a start; a stop, whose ACTIVITY_SUMMARY follows)
+  Ok = 0,       // done (a ping, a start, a motion taken; a stop, whose ACTIVITY_SUMMARY follows)
   Refused = 1,  // understood, not possible now: already running, none running, a bad name
   Busy = 2,     // not taken, the daemon's request queue is full: ask again
 };
@@ -239,7 +245,8 @@ inline std::size_t encode(const Ack& a, std::span<std::uint8_t> out) noexcept {
 }
 
 // PING / ACTIVITY_STOP: version, tag. ACTIVITY_START: version, tag, number
-// (u16), name length (0..16), the name's bytes.
+// (u16), name length (0..16), the name's bytes. MOTION: version, tag,
+// moving (0 or 1).
 inline std::size_t encode(const Request& r, std::span<std::uint8_t> out) noexcept {
   Writer w(out);
   w.u8(kVersion), w.u8(r.tag);
@@ -248,6 +255,7 @@ inline std::size_t encode(const Request& r, std::span<std::uint8_t> out) noexcep
     w.u16(r.activity), w.u8(n);
     for (std::uint8_t i = 0; i < n; ++i) w.u8(static_cast<std::uint8_t>(r.name[i]));
   }
+  if (r.command == Command::Motion) w.u8(r.moving ? kMotionMoving : kMotionStopped);
   return w.size();
 }
 
@@ -297,9 +305,14 @@ inline bool decode(std::span<const std::uint8_t> in, Ack& a) noexcept {
   return r.exact();
 }
 
+// Whether `c` is a controller's request (the robot takes it).
+constexpr bool is_request(Command c) noexcept {
+  return c == Command::Ping || c == Command::ActivityStart || c == Command::ActivityStop || c == Command::Motion;
+}
+
 // A controller request of command `c`; false for any other command.
 inline bool decode(Command c, std::span<const std::uint8_t> in, Request& q) noexcept {
-  if (c != Command::Ping && c != Command::ActivityStart && c != Command::ActivityStop) return false;
+  if (!is_request(c)) return false;
   Reader r(in);
   if (r.u8() != kVersion) return false;
   q = Request{};
@@ -308,6 +321,12 @@ inline bool decode(Command c, std::span<const std::uint8_t> in, Request& q) noex
     q.activity = r.u16(), q.name_len = r.u8();
     if (q.name_len > kMaxActivityName || !r.left(q.name_len)) return false;
     for (std::uint8_t i = 0; i < q.name_len; ++i) q.name[i] = static_cast<char>(r.u8());
+  }
+  if (c == Command::Motion) {
+    // Exactly 0 or 1, so that a corrupted byte is not taken for "moving".
+    const std::uint8_t m = r.u8();
+    if (m != kMotionStopped && m != kMotionMoving) return false;
+    q.moving = m == kMotionMoving;
   }
   return r.exact();
 }
@@ -336,7 +355,8 @@ inline bool well_formed(std::uint8_t command, std::span<const std::uint8_t> payl
     }
     case Command::Ping:
     case Command::ActivityStart:
-    case Command::ActivityStop: {
+    case Command::ActivityStop:
+    case Command::Motion: {
       Request q;
       return decode(static_cast<Command>(command), payload, q);
     }
@@ -390,15 +410,22 @@ inline ActivitySummary to_wire(const hal::ActivitySummary& a) noexcept {
   return w;
 }
 
-// An ACTIVITY_START or ACTIVITY_STOP as the daemon takes it; false for a ping.
+// An ACTIVITY_START, ACTIVITY_STOP or MOTION as the daemon takes it; false
+// for a ping (the link's own to answer).
 inline bool to_activity_request(const Request& q, hal::ActivityRequest& out) noexcept {
-  if (q.command != Command::ActivityStart && q.command != Command::ActivityStop) return false;
+  using Kind = hal::ActivityRequest::Kind;
   out = hal::ActivityRequest{};
-  out.kind = q.command == Command::ActivityStart ? hal::ActivityRequest::Kind::Start : hal::ActivityRequest::Kind::Stop;
+  switch (q.command) {
+    case Command::ActivityStart: out.kind = Kind::Start; break;
+    case Command::ActivityStop: out.kind = Kind::Stop; break;
+    case Command::Motion: out.kind = Kind::Motion; break;
+    default: return false;
+  }
   out.tag = q.tag;
   out.number = q.activity;
   out.name_len = q.name_len > kMaxActivityName ? static_cast<std::uint8_t>(kMaxActivityName) : q.name_len;
   std::memcpy(out.name, q.name, out.name_len);
+  out.moving = q.moving;
   return true;
 }
 
@@ -408,13 +435,25 @@ inline hal::RequestResult to_result(AckResult a) noexcept {
                             : (a == AckResult::Refused ? hal::RequestResult::Refused : hal::RequestResult::Busy);
 }
 inline hal::LinkAck::Request to_request(Command c) noexcept {
-  return c == Command::ActivityStart  ? hal::LinkAck::Request::ActivityStart
-         : c == Command::ActivityStop ? hal::LinkAck::Request::ActivityStop
-                                      : hal::LinkAck::Request::Ping;
+  switch (c) {
+    case Command::ActivityStart: return hal::LinkAck::Request::ActivityStart;
+    case Command::ActivityStop: return hal::LinkAck::Request::ActivityStop;
+    case Command::Motion: return hal::LinkAck::Request::Motion;
+    default: return hal::LinkAck::Request::Ping;
+  }
+}
+
+inline Command to_command(hal::ActivityRequest::Kind k) noexcept {
+  switch (k) {
+    case hal::ActivityRequest::Kind::Start: return Command::ActivityStart;
+    case hal::ActivityRequest::Kind::Stop: return Command::ActivityStop;
+    case hal::ActivityRequest::Kind::Motion: return Command::Motion;
+  }
+  return Command::ActivityStop;
 }
 
 inline Ack to_ack(const hal::ActivityRequest& r, hal::RequestResult result) noexcept {
-  const Command c = r.kind == hal::ActivityRequest::Kind::Start ? Command::ActivityStart : Command::ActivityStop;
+  const Command c = to_command(r.kind);
   const AckResult a = result == hal::RequestResult::Done      ? AckResult::Ok
                       : result == hal::RequestResult::Refused ? AckResult::Refused
                                                               : AckResult::Busy;

@@ -33,6 +33,7 @@ inline constexpr std::uint32_t kCanFromController = 0x10;
 inline constexpr std::uint32_t kCanPing = 0x10;
 inline constexpr std::uint32_t kCanActivityStart = 0x11;
 inline constexpr std::uint32_t kCanActivityStop = 0x12;
+inline constexpr std::uint32_t kCanMotion = 0x13;
 inline constexpr std::uint32_t kCanIdSpan = 0x20;
 inline constexpr std::uint32_t kCanMaxBaseId = CAN_SFF_MASK + 1 - kCanIdSpan;  // 0x7E0
 inline constexpr std::uint32_t kCanDefaultBaseId = 0x300;                      // the DBC's ids
@@ -98,6 +99,11 @@ inline constexpr CanSignalSpec kCanActivityStartSignals[] = {
     {"NameLength", 32, 8, false, 1.0, ""}, {"Name0", 40, 8, false, 1.0, ""}, {"Name1", 48, 8, false, 1.0, ""},
     {"Name2", 56, 8, false, 1.0, ""},
 };
+inline constexpr CanSignalSpec kCanMotionSignals[] = {
+    {"Version", 0, 8, false, 1.0, ""},
+    {"Tag", 8, 8, false, 1.0, ""},
+    {"Moving", 16, 8, false, 1.0, ""},
+};
 inline constexpr CanSignalSpec kCanSummarySignals[] = {
     {"Version", 0, 8, false, 1.0, ""}, {"Activity", 8, 16, false, 1.0, ""}, {"Duration", 24, 16, false, 0.1, "s"},
     {"Count", 40, 8, false, 1.0, ""},  {"Total", 48, 8, false, 1.0, ""},
@@ -131,6 +137,7 @@ inline constexpr CanMessageSpec kCanMessages[] = {
     // The longest: a name of kCanMaxActivityName bytes.
     {"RAPPORT_ACTIVITY_START", kCanActivityStart, CAN_MAX_DLEN, false, kCanActivityStartSignals},
     {"RAPPORT_ACTIVITY_STOP", kCanActivityStop, 2, false, kCanTagSignals},
+    {"RAPPORT_MOTION", kCanMotion, static_cast<int>(kMotionBytes), false, kCanMotionSignals},
 };
 
 // ---- Frames ---------------------------------------------------------------------
@@ -200,6 +207,7 @@ enum class CanRx : std::uint8_t {
   Unknown,     // in the controller's range, an id this version does not take
   BadLength,   // a request id with a DLC its message cannot have
   BadVersion,  // a request of another protocol version
+  BadValue,    // the right length, a field out of its range (a MOTION's moving not 0 or 1)
 };
 
 // A data frame (not an error frame) as the robot receives it.
@@ -212,11 +220,14 @@ inline CanRx can_classify(const can_frame& f, std::uint32_t base, Request& q) no
     case kCanPing: c = Command::Ping; break;
     case kCanActivityStart: c = Command::ActivityStart; break;
     case kCanActivityStop: c = Command::ActivityStop; break;
+    case kCanMotion: c = Command::Motion; break;
     default: return CanRx::Unknown;
   }
   const std::size_t dlc = f.can_dlc < CAN_MAX_DLEN ? f.can_dlc : CAN_MAX_DLEN;
   if (dlc >= 1 && f.data[0] != kVersion) return CanRx::BadVersion;
-  return decode(c, {f.data, dlc}, q) ? CanRx::Request : CanRx::BadLength;
+  if (decode(c, {f.data, dlc}, q)) return CanRx::Request;
+  // decode() refuses a MOTION of the right length only for its value.
+  return c == Command::Motion && dlc == kMotionBytes ? CanRx::BadValue : CanRx::BadLength;
 }
 
 // Bits on the wire of one classic frame with an 11-bit id and `bytes` of

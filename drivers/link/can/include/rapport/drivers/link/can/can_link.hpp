@@ -57,11 +57,12 @@ struct CanCounters {
   std::uint64_t acks_sent = 0;
   std::uint64_t summaries_sent = 0;
   std::uint64_t summaries_dropped = 0;  // a frame of it dropped (the rest of it not sent)
-  std::uint64_t requests_busy = 0;      // activity requests answered Busy (inbox full)
-  std::uint64_t pings = 0, activity_starts = 0, activity_stops = 0;
+  std::uint64_t requests_busy = 0;      // activity and motion requests answered Busy (inbox full)
+  std::uint64_t pings = 0, activity_starts = 0, activity_stops = 0, motions = 0;
   std::uint64_t frames_received = 0;  // every record read, errors included
   std::uint64_t foreign = 0;          // another node's traffic, ignored
   std::uint64_t unknown_ids = 0, bad_length = 0, bad_version = 0;
+  std::uint64_t bad_value = 0;     // a MOTION whose moving byte is neither 0 nor 1
   std::uint64_t bad_records = 0;   // a read of another size than struct can_frame
   std::uint64_t error_frames = 0;  // CAN_ERR_FLAG frames, bus-off included
   std::uint64_t error_passive = 0;
@@ -123,8 +124,8 @@ class CanLink final : public hal::RobotLink {
   struct Atomics {
     std::atomic<std::uint64_t> frames_sent{0}, frames_dropped{0}, scores_sent{0}, scores_dropped{0}, heartbeats_sent{0},
         acks_sent{0}, summaries_sent{0}, summaries_dropped{0}, requests_busy{0}, pings{0}, activity_starts{0},
-        activity_stops{0}, frames_received{0}, foreign{0}, unknown_ids{0}, bad_length{0}, bad_version{0},
-        bad_records{0}, error_frames{0}, error_passive{0}, bus_off{0}, opens{0};
+        activity_stops{0}, motions{0}, frames_received{0}, foreign{0}, unknown_ids{0}, bad_length{0}, bad_version{0},
+        bad_value{0}, bad_records{0}, error_frames{0}, error_passive{0}, bus_off{0}, opens{0};
   } c_;
 };
 

@@ -47,8 +47,8 @@ struct SerialCounters {
   std::uint64_t acks_tx_full = 0, heartbeats_tx_full = 0;
   std::uint64_t summaries_sent = 0;
   std::uint64_t summaries_tx_full = 0;  // the transmit buffer had no room: that summary was lost
-  std::uint64_t requests_busy = 0;      // activity requests answered Busy (inbox full)
-  std::uint64_t pings = 0, activity_starts = 0, activity_stops = 0;
+  std::uint64_t requests_busy = 0;      // activity and motion requests answered Busy (inbox full)
+  std::uint64_t pings = 0, activity_starts = 0, activity_stops = 0, motions = 0;
   std::uint64_t unknown_commands = 0;  // well-framed, an id the robot does not take
   // The framing: bytes, frames, garbage, bad count, bad checksum, and
   // bad_message (a right checksum, a known id, a wrong version or length).
@@ -126,7 +126,7 @@ class SerialLink final : public hal::RobotLink {
   struct Atomics {
     std::atomic<std::uint64_t> scores_sent{0}, scores_decimated{0}, scores_tx_full{0}, heartbeats_sent{0}, acks_sent{0},
         acks_tx_full{0}, heartbeats_tx_full{0}, summaries_sent{0}, summaries_tx_full{0}, requests_busy{0}, pings{0},
-        activity_starts{0}, activity_stops{0}, unknown_commands{0}, bytes_written{0}, opens{0};
+        activity_starts{0}, activity_stops{0}, motions{0}, unknown_commands{0}, bytes_written{0}, opens{0};
     std::atomic<std::uint64_t> rx_bytes{0}, rx_frames{0}, rx_frame_bytes{0}, rx_garbage{0}, rx_bad_count{0},
         rx_bad_checksum{0}, rx_bad_message{0};
   } c_;
