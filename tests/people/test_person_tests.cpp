@@ -143,13 +143,46 @@ TEST(PersonTests, ANearerPersonInTheMapIsNoDepthEvidence) {
   std::printf("behind: free %.2f; diff %.2f sd %.2f (%.2f %.2f with nobody in the map) -> SimilarDepth %.2f\n",
               D(m.non_occluded_ratio), D(m.average_difference_m), D(m.depth_sd_m), D(before.average_difference_m),
               D(before.depth_sd_m), D(v.similar_depth));
-  // The nearer person covers a good part of the projection and, unknown,
-  // spoils its depth; once in the map, only the far person's pixels count.
+  // The nearer person covers a good part of the projection: 1.4 m in front,
+  // beyond any body's reach, it is no evidence on the far one's depth, known
+  // or not; once in the map it also hides what it covers.
+  EXPECT_GT(before.non_occluded_ratio, 0.99f);
   EXPECT_LT(m.non_occluded_ratio, 0.85f);
-  EXPECT_GT(before.depth_sd_m, 0.3f);
-  EXPECT_LT(m.depth_sd_m, 0.15f);
-  EXPECT_LT(m.average_difference_m, 0.1f);
+  for (const ProjectionMeasures& x : {before, m}) {
+    EXPECT_LT(x.depth_sd_m, 0.15f);
+    EXPECT_LT(x.average_difference_m, 0.1f);
+  }
   EXPECT_TRUE(v.passed_fst2);
+}
+
+// Within an arm's reach in front of the face a surface is taken for the
+// person's own (an extended arm) and weighs on FST2; farther in front it is
+// something before them, which says nothing of their depth.
+TEST(PersonTests, OnlyWhatIsWithinReachInFrontWeighsOnTheDepth) {
+  const hal::StereoCalibration calib = hal::StereoCalibration::ideal(cv::Size(320, 240), 400.0, 0.12);
+  OcclusionMap occ;
+  ASSERT_TRUE(occ.init(calib.image_size, SilhouetteConfig{}, calib));
+  const float z = 4.0f;
+  const cv::Rect face(150, 80, 17, 17);
+  const PersonProjection p = project_face(face, z, calib);
+  const cv::Mat fg(calib.image_size, CV_8UC1, cv::Scalar(255));
+  const cv::Rect lower(0, calib.image_size.height / 2, calib.image_size.width, calib.image_size.height / 2);
+  auto sd_with_lower_half_at = [&](float dz) {
+    cv::Mat depth(calib.image_size, CV_32FC1, cv::Scalar(z));
+    depth(lower).setTo(z + dz);
+    return measure_projection(p, z, fg, depth, occ);
+  };
+  const ProjectionMeasures flat = sd_with_lower_half_at(0.f);
+  EXPECT_LT(flat.depth_sd_m, 1e-4f);
+  const ProjectionMeasures arm = sd_with_lower_half_at(-0.5f);  // within reach
+  EXPECT_GT(arm.depth_sd_m, 0.2f);
+  EXPECT_GT(arm.average_difference_m, 0.1f);
+  const ProjectionMeasures before = sd_with_lower_half_at(-1.3f);  // beyond 0.6 m + two stereo errors at 4 m
+  EXPECT_LT(before.depth_sd_m, 1e-4f);
+  EXPECT_LT(before.average_difference_m, 1e-4f);
+  EXPECT_GT(before.non_occluded_ratio, 0.99f) << "not in the map: FST1 still counts it";
+  const ProjectionMeasures behind = sd_with_lower_half_at(1.3f);  // behind the face: evidence against
+  EXPECT_GT(behind.depth_sd_m, 0.5f);
 }
 
 TEST(PersonTests, InconsistentDepthFailsFst2) {

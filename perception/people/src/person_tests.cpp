@@ -79,6 +79,11 @@ ProjectionMeasures measure_projection(const PersonProjection& p, float face_dept
   // people a track had briefly lost, and switched identities).
   const float in_front = std::isfinite(face_depth_m) ? face_depth_m - (0.2f + 0.01f * face_depth_m * face_depth_m)
                                                      : -1.f;
+  // A body reaches about 0.6 m in front of its face (an extended arm); a
+  // pixel nearer than that by two stereo errors is something in front that
+  // the map does not hold (a person not accepted yet, an object), and no
+  // evidence on this person's depth either way.
+  const float reach = std::isfinite(face_depth_m) ? face_depth_m - (0.6f + 0.02f * face_depth_m * face_depth_m) : -1.f;
   for (const Ellipse* e : {&p.head, &p.torso}) {
     for (Span s : EllipseSpans(*e, depth.size())) {
       const std::uint8_t* f = foreground.ptr<std::uint8_t>(s.y);
@@ -91,7 +96,7 @@ ProjectionMeasures measure_projection(const PersonProjection& p, float face_dept
         fg += f[x] != 0;
         stereo += has_depth;
         free += !hidden;
-        if (has_depth && f[x] != 0 && !hidden) {
+        if (has_depth && f[x] != 0 && !hidden && d[x] >= reach) {
           // Relative to the face depth, so the sums stay well conditioned.
           const double dz = static_cast<double>(d[x]) - z0;
           sum += dz;

@@ -27,11 +27,12 @@ struct ProjectionMeasures {
   float non_occluded_ratio = 0.f;
   float face_depth_m = NAN;  // FST2 Depth: Z(DF)
   // Eq. 3.11 and the spread, over the foreground pixels with a depth that no
-  // nearer person hides: the distance image the thesis reads is
+  // nearer person hides and that are not farther in front of the face than
+  // a body reaches: the distance image the thesis reads is
   // background-subtracted (its Fig. 3.4e), the background around a person is
-  // no evidence against them, and neither is a nearer person in front (FST1
-  // already weighs how much is hidden). With no such pixel both are 1 m, the
-  // top of their ranges.
+  // no evidence against them, and neither is whatever stands in front, in
+  // the map or not yet (FST1 weighs how much the map hides). With no such
+  // pixel both are 1 m, the top of their ranges.
   float average_difference_m = 1.f;  // FST2 AverageDifference
   float depth_sd_m = 1.f;            // FST2 StandardDeviation
 };
