@@ -153,6 +153,22 @@ TEST(SilhouetteHead, AHeadCutByTheImagesTopIsPlacedFromItsOutline) {
   ASSERT_TRUE(h.has_value());
   EXPECT_NEAR(h->x, top.x, 2.f);
   EXPECT_EQ(h->y, guess.y);
+  // The row the caller knows (the height seen before the cut) is taken, on
+  // either head; the column is still the cut's.
+  const auto known = silhouette_head(guess, 1.4f, w.inputs(), 1, w.body, w.calib, {}, top.y);
+  ASSERT_TRUE(known.has_value());
+  EXPECT_NEAR(known->x, top.x, 2.f);
+  EXPECT_EQ(known->y, top.y);
+  const auto held = silhouette_head(truth + cv::Point2f(12.f, 15.f), 1.4f, s.inputs(), 1, s.body, s.calib, {}, 30.f);
+  ASSERT_TRUE(held.has_value());
+  EXPECT_NEAR(held->x, truth.x, 2.f);
+  EXPECT_EQ(held->y, 30.f);
+  // A whole head is placed from its crown, whatever the caller says.
+  Scene u;
+  const cv::Point2f whole = u.person({160.f, 90.f}, 1.5f);
+  const auto crowned = silhouette_head(whole, 1.5f, u.inputs(), 1, u.body, u.calib, {}, whole.y + 30.f);
+  ASSERT_TRUE(crowned.has_value());
+  EXPECT_NEAR(crowned->y, whole.y, 2.f);
 }
 
 }  // namespace

@@ -405,7 +405,13 @@ StepResult FlpfTracker::step(Track& track, const FrameInputs& in, std::span<cons
     track.depth_m = static_cast<float>(sz / sw);
     track.confidence = r.best_weight;
     if (config_.silhouette_weight > 0.f) {
-      if (const auto h = detail::silhouette_head(track.head_px, track.depth_m, in, track.label, config_.body, calib_))
+      // A head the image's top cuts shows no row of its own, and neither do
+      // the particles (the face is cut too): it keeps the height it had.
+      const float height_row =
+          static_cast<float>(calib_.cy + calib_.fy * static_cast<double>(track.position_m.y) /
+                                             static_cast<double>(head_centre_depth(track.depth_m, config_.body)));
+      if (const auto h = detail::silhouette_head(track.head_px, track.depth_m, in, track.label, config_.body, calib_,
+                                                 {}, height_row))
         track.head_px += config_.silhouette_weight * (*h - track.head_px);
     }
   } else {

@@ -60,8 +60,8 @@ CutHead cut_head(std::span<const int> top, std::span<const int> top_x, float ban
 
 std::optional<cv::Point2f> silhouette_head(cv::Point2f guess, float face_depth_m, const FrameInputs& in,
                                            std::uint8_t self, const BodyModel& body,
-                                           const hal::StereoCalibration& calib,
-                                           const SilhouetteHeadConfig& config) noexcept {
+                                           const hal::StereoCalibration& calib, const SilhouetteHeadConfig& config,
+                                           std::optional<float> cut_row) noexcept {
   if (!in.depth || !in.foreground || !(face_depth_m > 0.f) || !std::isfinite(guess.x) || !std::isfinite(guess.y))
     return std::nullopt;
   const float zc = head_centre_depth(face_depth_m, body);
@@ -147,7 +147,7 @@ std::optional<cv::Point2f> silhouette_head(cv::Point2f guess, float face_depth_m
   cv::Point2f head(sum_x / static_cast<float>(m), static_cast<float>(crown) + 0.5f * head_h);
   if (cut) {
     const CutHead h = cut_head(std::span(top.data(), n), std::span(top_x.data(), n), band, head_w, head_h);
-    head = {h.x, h.y.value_or(guess.y)};
+    head = {h.x, cut_row ? *cut_row : h.y.value_or(guess.y)};
   }
   if (std::fabs(head.x - guess.x) > config.max_shift_heads * head_w ||
       std::fabs(head.y - guess.y) > config.max_shift_heads * head_h)

@@ -31,12 +31,15 @@ struct SilhouetteHeadConfig {
 // the columns whose top lies within a third of a head height of it are the
 // head. Returns the head centre (the crown plus half a head height, at the
 // head centre's depth; x the mean of the head's columns), or nothing when too
-// few columns hold the person. A head the image's top cuts is placed from its
-// outline beside the cut; when none shows, only x is found (y = guess.y).
-// Bounded: at most 3 head widths x 2.5 head heights of pixels.
+// few columns hold the person. A head the image's top cuts: x from the cut,
+// y `cut_row` when the caller knows it (the height the person's head had
+// when it was whole: a head does not rise or sink, and at arm's length the
+// few columns where the outline re-enters the image are mostly holes and
+// hair), else from that outline, else guess.y. Bounded: at most 3 head
+// widths x 2.5 head heights of pixels.
 std::optional<cv::Point2f> silhouette_head(cv::Point2f guess, float face_depth_m, const FrameInputs& in,
                                            std::uint8_t self, const BodyModel& body,
-                                           const hal::StereoCalibration& calib,
-                                           const SilhouetteHeadConfig& config = {}) noexcept;
+                                           const hal::StereoCalibration& calib, const SilhouetteHeadConfig& config = {},
+                                           std::optional<float> cut_row = std::nullopt) noexcept;
 
 }  // namespace rapport::perception::detail
