@@ -50,11 +50,11 @@ path = [[0.0, 0.4, 2.5]]
 }  // namespace
 
 TEST(FaceDepth, MedianOfTheCoreElseNearestMatched) {
-  cv::Mat depth(100, 100, CV_32FC1, cv::Scalar(3.0f));
+  cv::Mat depth(100, 100, CV_32FC1, cv::Scalar(3.0));
   const cv::Rect face(40, 40, 20, 20);
-  depth(cv::Rect(50, 50, 2, 2)).setTo(9.0f);  // an outlier in the core
+  depth(cv::Rect(50, 50, 2, 2)).setTo(9.0);  // an outlier in the core
   EXPECT_FLOAT_EQ(face_depth(face, depth), 3.0f);
-  depth.setTo(std::numeric_limits<float>::quiet_NaN());
+  depth.setTo(std::numeric_limits<double>::quiet_NaN());
   depth.at<float>(50, 30) = 2.0f;  // 20 px from the centre, within one face size
   depth.at<float>(50, 75) = 2.5f;  // 25 px: farther from the centre
   EXPECT_FLOAT_EQ(face_depth(face, depth), 2.0f);
@@ -168,8 +168,8 @@ TEST(PersonTests, OnlyWhatIsWithinReachInFrontWeighsOnTheDepth) {
   const cv::Mat fg(calib.image_size, CV_8UC1, cv::Scalar(255));
   const cv::Rect lower(0, calib.image_size.height / 2, calib.image_size.width, calib.image_size.height / 2);
   auto sd_with_lower_half_at = [&](float dz) {
-    cv::Mat depth(calib.image_size, CV_32FC1, cv::Scalar(z));
-    depth(lower).setTo(z + dz);
+    cv::Mat depth(calib.image_size, CV_32FC1, cv::Scalar(static_cast<double>(z)));
+    depth(lower).setTo(static_cast<double>(z + dz));
     return measure_projection(p, z, fg, depth, occ);
   };
   const ProjectionMeasures flat = sd_with_lower_half_at(0.f);
