@@ -38,8 +38,9 @@ int connect_unix(const std::string& path) {
 }
 
 // Sends `total` bad requests in batches and reads every answer; returns the
-// ERROR lines received.
-long flood(const std::string& path, int total, const std::atomic<bool>& stop) {
+// ERROR lines received. `speaking` turns true once the first bytes are sent:
+// until then the daemon may rightly take this client for a silent one.
+long flood(const std::string& path, int total, const std::atomic<bool>& stop, std::atomic<bool>& speaking) {
   const int fd = connect_unix(path);
   if (fd < 0) return -1;
   const char* const kinds[] = {"?NOPE;",
@@ -64,7 +65,10 @@ long flood(const std::string& path, int total, const std::atomic<bool>& stop) {
       if (::poll(&p, 1, 2000) <= 0) break;
       if (p.revents & POLLOUT) {
         const ssize_t w = ::send(fd, batch.data() + off, batch.size() - off, MSG_NOSIGNAL | MSG_DONTWAIT);
-        if (w > 0) off += static_cast<std::size_t>(w);
+        if (w > 0) {
+          off += static_cast<std::size_t>(w);
+          speaking.store(true);
+        }
       }
       if (p.revents & POLLIN) {
         const ssize_t r = ::recv(fd, buf, sizeof buf, MSG_DONTWAIT);
@@ -113,9 +117,17 @@ TEST(RapportdLoad, BadRequestsStalledWatchersAndSilentClientsLeaveThePipelineAnd
     const std::string w = "?WATCH={\"enable\":true};";
     ASSERT_EQ(::send(watchers.back(), w.data(), w.size(), MSG_NOSIGNAL), static_cast<ssize_t>(w.size()));
   }
-  std::atomic<bool> stop{false};
+  std::atomic<bool> stop{false}, speaking{false};
   long flood_errors = 0;
-  std::thread flooder([&] { flood_errors = flood(sock, 100'000, stop); });
+  std::thread flooder([&] { flood_errors = flood(sock, 100'000, stop, speaking); });
+  // A flooder that has not spoken yet is the oldest silent client, and the
+  // first silent one to connect past the limit would rightly replace it.
+  for (int i = 0; i < 1000 && !speaking.load(); ++i) std::this_thread::sleep_for(10ms);
+  if (!speaking.load()) {
+    stop.store(true);
+    flooder.join();
+    FAIL() << "the flooder never sent\n" << d.log();
+  }
   for (int i = 0; i < 200; ++i) {
     silent.push_back(connect_unix(sock));
     ASSERT_GE(silent.back(), 0) << i;
