@@ -4,6 +4,8 @@
 #include <array>
 #include <cmath>
 
+#include "rapport/hal/calibration.hpp"
+
 namespace rapport::perception {
 
 namespace {
@@ -72,18 +74,18 @@ ProjectionMeasures measure_projection(const PersonProjection& p, float face_dept
   // only if it is in front of the face: one at the face's depth or behind it
   // is this person's own body, which that silhouette (whose depth tolerance
   // grows as Z^2, to most of a metre at 4-5 m) took in. The margin is a body's
-  // front-to-back plus the stereo error, 0.01 m per m^2 as the background's.
+  // front-to-back plus one stereo error.
   // The trackers' silhouettes hide whatever they cover: a track is followed
   // over time, and a face under it is most likely the tracked person's own
   // (rapport-eval track: the depth rule for them too started new tracks on
   // people a track had briefly lost, and switched identities).
-  const float in_front = std::isfinite(face_depth_m) ? face_depth_m - (0.2f + 0.01f * face_depth_m * face_depth_m)
-                                                     : -1.f;
+  const float in_front = std::isfinite(face_depth_m) ? face_depth_m - (0.2f + hal::stereo_error_m(face_depth_m)) : -1.f;
   // A body reaches about 0.6 m in front of its face (an extended arm); a
   // pixel nearer than that by two stereo errors is something in front that
   // the map does not hold (a person not accepted yet, an object), and no
   // evidence on this person's depth either way.
-  const float reach = std::isfinite(face_depth_m) ? face_depth_m - (0.6f + 0.02f * face_depth_m * face_depth_m) : -1.f;
+  const float reach = std::isfinite(face_depth_m) ? face_depth_m - (0.6f + 2.f * hal::stereo_error_m(face_depth_m))
+                                                  : -1.f;
   for (const Ellipse* e : {&p.head, &p.torso}) {
     for (Span s : EllipseSpans(*e, depth.size())) {
       const std::uint8_t* f = foreground.ptr<std::uint8_t>(s.y);

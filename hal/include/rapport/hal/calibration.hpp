@@ -58,4 +58,10 @@ struct StereoCalibration {
   static Result<StereoCalibration> read_yaml(const std::string& path);
 };
 
+// One standard error of stereo depth per m^2 of depth: the error grows as
+// dZ = Z^2 / (f b) * dd, and this is a 0.5 px disparity error at the
+// Bumblebee's f b = 48 px m. Every depth tolerance and margin is built on it.
+inline constexpr float kStereoErrorPerM2 = 0.01f;
+constexpr float stereo_error_m(float z_m) noexcept { return kStereoErrorPerM2 * z_m * z_m; }
+
 }  // namespace rapport::hal

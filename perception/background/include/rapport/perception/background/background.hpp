@@ -23,6 +23,7 @@
 
 #include <opencv2/core.hpp>
 
+#include "rapport/hal/calibration.hpp"
 #include "rapport/hal/status.hpp"
 
 namespace rapport::perception {
@@ -53,9 +54,9 @@ struct BackgroundConfig {
 
   // Depth. The stereo error grows with Z^2 (dZ = Z^2 / (f b) * dd), so the
   // tolerance is depth_sigmas * max(learnt sigma, depth_sigma_per_m2 * Z^2,
-  // depth_floor_m). 0.01 m / m^2 is a 0.5 px disparity error at f b = 48 px m.
+  // depth_floor_m); the default per m^2 is the stereo's own error.
   float depth_sigmas = 3.0f;
-  float depth_sigma_per_m2 = 0.01f;
+  float depth_sigma_per_m2 = hal::kStereoErrorPerM2;
   float depth_floor_m = 0.03f;
   // A pixel's background depth is reliable when it was valid in at least this
   // fraction of the learning frames (textureless surfaces rarely match).

@@ -119,9 +119,8 @@ class PeopleDetector {
   void hold_forgotten(const PersonProjection& p) noexcept;
   float surface_behind(const PersonProjection& p, float face_z, const cv::Mat& depth) noexcept;
   // Depth margin by which a surface behind must be farther than what stands
-  // before it: 0.3 m, or two stereo errors at z (0.01 m per m^2, the
-  // background's model).
-  static float behind_margin(float z) noexcept { return std::max(0.3f, 0.02f * z * z); }
+  // before it: 0.3 m, or two stereo errors at z.
+  static float behind_margin(float z) noexcept { return std::max(0.3f, 2.f * hal::stereo_error_m(z)); }
   void compute_near_field() noexcept;  // moving.cpp
 
   DetectionConfig config_;
