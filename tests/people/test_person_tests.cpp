@@ -185,6 +185,32 @@ TEST(PersonTests, OnlyWhatIsWithinReachInFrontWeighsOnTheDepth) {
   EXPECT_GT(behind.depth_sd_m, 0.5f);
 }
 
+// A person at the image's right edge, where the other camera does not see
+// them: the columns it cannot match have no stereo, and FST1's stereo ratio
+// counts only the columns it can.
+TEST(PersonTests, TheStereoRatioCountsOnlyTheColumnsTheStereoCanMatch) {
+  const hal::StereoCalibration calib = hal::StereoCalibration::ideal(cv::Size(320, 240), 400.0, 0.12);
+  OcclusionMap occ;
+  ASSERT_TRUE(occ.init(calib.image_size, SilhouetteConfig{}, calib));
+  const float z = 2.5f;
+  const PersonProjection p = project_face(cv::Rect(270, 80, 26, 26), z, calib);
+  const cv::Mat fg(calib.image_size, CV_8UC1, cv::Scalar(255));
+  cv::Mat depth(calib.image_size, CV_32FC1, cv::Scalar(static_cast<double>(z)));
+  const cv::Range seen(4, 290);
+  depth.colRange(seen.end, depth.cols).setTo(std::nan(""));
+  const ProjectionMeasures all = measure_projection(p, z, fg, depth, occ);
+  const ProjectionMeasures within = measure_projection(p, z, fg, depth, occ, 255, seen);
+  EXPECT_LT(all.stereo_ratio, 0.8f) << "the thesis' ratio: the unseen columns count as no stereo";
+  EXPECT_GT(within.stereo_ratio, 0.99f);
+  EXPECT_EQ(within.foreground_ratio, all.foreground_ratio);
+  EXPECT_EQ(within.non_occluded_ratio, all.non_occluded_ratio);
+  // With stereo missing inside the columns too, the ratio drops again.
+  depth.colRange(seen).setTo(std::nan(""));
+  EXPECT_LT(measure_projection(p, z, fg, depth, occ, 255, seen).stereo_ratio, 0.01f);
+  EXPECT_EQ(measure_projection(p, z, fg, depth, occ, 255, cv::Range(300, 300)).stereo_ratio, 0.f)
+      << "no column seen: no stereo evidence";
+}
+
 TEST(PersonTests, InconsistentDepthFailsFst2) {
   PersonTests tests = load_tests();
   ProjectionMeasures m;

@@ -184,6 +184,74 @@ TEST(SadMatcher, RecoversSubPixelDisparity) {
   }
 }
 
+// StereoBM leaves the last num_disparities columns of the right image
+// unmatched, a quarter of the image at 320 px: the left image holds only part
+// of their range. Sad matches them over the part it holds, as accurately as
+// elsewhere, and a column whose part stops short of the true disparity finds
+// no match rather than a wrong one.
+TEST(SadMatcher, MatchesTheEdgeBandOverTheDisparitiesItHolds) {
+  const cv::Mat right = texture({320, 240}, 3);
+  const StereoConfig c = sad_config();
+  const int r = c.block_size / 2, full = right.cols - 1 - r - (c.num_disparities - 1);
+  for (float d : {7.25f, 30.5f}) {
+    const cv::Mat left = shifted(right, static_cast<double>(d));
+    StereoMatcher sm;
+    ASSERT_TRUE(sm.init(c, hal::StereoCalibration::ideal(right.size(), 400, 0.12)));
+    ASSERT_TRUE(sm.compute(left, right));
+    // Columns that hold the true disparity with a margin, and those that do not.
+    const int holds_last = right.cols - 1 - r - static_cast<int>(std::ceil(d)) - 2;
+    int held = 0, held_close = 0, short_n = 0, short_matched = 0;
+    for (int y = r; y < right.rows - r; ++y)
+      for (int x = full + 1; x < right.cols; ++x) {
+        const float m = sm.disparity().at<float>(y, x);
+        if (x <= holds_last) {
+          ++held;
+          held_close += std::fabs(m - d) < 0.5f ? 1 : 0;            // NaN counts as not close
+        } else if (x > right.cols - 1 - r - static_cast<int>(d)) {  // holds less than d
+          ++short_n;
+          short_matched += std::isnan(m) ? 0 : 1;
+        }
+      }
+    std::printf("disparity %.2f: band columns that hold it matched within 0.5 px %.1f%%; beyond, matched %d of %d\n",
+                static_cast<double>(d), 100.0 * held_close / held, short_matched, short_n);
+    EXPECT_GT(held_close, held * 9 / 10) << d;
+    EXPECT_LT(short_matched, short_n / 50 + 1) << d;
+  }
+}
+
+// columns_seen() is where each matcher can match a given depth: every match
+// of a plane at that depth lies inside, and most of the inside matches.
+TEST(StereoMatcher, ColumnsSeenHoldEveryMatchAtTheirDepth) {
+  const cv::Mat right = texture({320, 240}, 5);
+  const auto calib = hal::StereoCalibration::ideal(right.size(), 400, 0.12);
+  for (const float d : {7.25f, 30.5f}) {
+    const cv::Mat left = shifted(right, static_cast<double>(d));
+    for (auto matcher : {StereoConfig::Matcher::Sad, StereoConfig::Matcher::BlockMatching}) {
+      StereoConfig c = sad_config();
+      c.matcher = matcher;
+      StereoMatcher sm;
+      ASSERT_TRUE(sm.init(c, calib));
+      ASSERT_TRUE(sm.compute(left, right));
+      const cv::Range seen = sm.columns_seen(48.0 / static_cast<double>(d));
+      int outside = 0, inside = 0, inside_matched = 0;
+      for (int y = c.block_size; y < right.rows - c.block_size; ++y)
+        for (int x = 0; x < right.cols; ++x) {
+          const bool matched = !std::isnan(sm.disparity().at<float>(y, x));
+          if (x < seen.start || x >= seen.end) outside += matched ? 1 : 0;
+          else {
+            ++inside;
+            inside_matched += matched ? 1 : 0;
+          }
+        }
+      EXPECT_EQ(outside, 0) << to_string(matcher) << " " << d;
+      EXPECT_GT(inside_matched, inside * 95 / 100) << to_string(matcher) << " " << d;
+      if (matcher == StereoConfig::Matcher::Sad)
+        EXPECT_EQ(seen.end, right.cols - c.block_size / 2 - static_cast<int>(d) - 1) << d;
+      else EXPECT_EQ(seen.end, right.cols - c.block_size / 2 - (c.num_disparities - 1)) << d;
+    }
+  }
+}
+
 // Flat windows fail the texture test; a period shorter than the search range
 // fails the uniqueness test, unless uniqueness_ratio is 0. (The left-right
 // check is off for the latter: its tie-break would reject the ties as well.)
@@ -213,7 +281,8 @@ TEST(SadMatcher, RejectsTexturelessAndAmbiguousWindows) {
 
 // Rapport measures in the right image. Each left-reference match, carried to
 // the right image, must find the same disparity there (where the right
-// reference can search: not its last num_disparities + block_size/2 columns).
+// reference can search: not its last block_size/2 + 2 columns, which hold
+// fewer than three disparities).
 TEST(SadMatcher, RightAndLeftReferencesAgree) {
   test::SyntheticPair pair;
   const std::string err = test::render_default_pair(320, pair);
@@ -226,7 +295,7 @@ TEST(SadMatcher, RightAndLeftReferencesAgree) {
   const cv::Mat& dl = left_ref.disparity();
   const cv::Mat& dr = right_ref.disparity();
   const StereoConfig c = sad_config();
-  const int last_right_column = dl.cols - 1 - c.block_size / 2 - (c.num_disparities - 1);
+  const int last_right_column = dl.cols - 1 - c.block_size / 2 - 2;
   int valid = 0, both = 0, agree = 0;
   for (int y = 0; y < dl.rows; ++y)
     for (int x = 0; x < dl.cols; ++x) {

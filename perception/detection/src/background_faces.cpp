@@ -117,7 +117,8 @@ void PeopleDetector::unlearn_background_people() noexcept {
           m[x] = !std::isfinite(d[x]) || (std::fabs(d[x] - z) <= tol && d[x] < near_limit) ? 255 : 0;
       }
     }
-    const ProjectionMeasures measures = measure_projection(p, z, depth_foreground_, depth, occlusion_, kFirstNewLabel);
+    const ProjectionMeasures measures = measure_projection(p, z, depth_foreground_, depth, occlusion_, kFirstNewLabel,
+                                                           stereo_.columns_seen(static_cast<double>(z)));
     if (!tests_.evaluate(measures).passed()) continue;
     // Only a person the mask mostly misses is one the model learnt. Someone
     // it sees (a face with a hole in the mask) is left to the usual path:

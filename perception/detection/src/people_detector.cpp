@@ -185,7 +185,8 @@ const DetectionFrame& PeopleDetector::verify(std::span<const cv::Rect> faces, co
       hold_forgotten(r.projection);
       continue;
     }
-    r.measures = measure_projection(r.projection, r.depth_m, fg, depth, occlusion, kFirstNewLabel);
+    r.measures = measure_projection(r.projection, r.depth_m, fg, depth, occlusion, kFirstNewLabel,
+                                    stereo_.columns_seen(static_cast<double>(r.depth_m)));
     r.verdict = tests_.evaluate(r.measures);
     // The near field holds whatever is near, a wall with a poster too: the
     // person must stand out in depth from what is beside them, a depth

@@ -60,14 +60,14 @@ float face_depth(const cv::Rect& face, const cv::Mat& depth) noexcept {
 
 ProjectionMeasures measure_projection(const PersonProjection& p, float face_depth_m, const cv::Mat& foreground,
                                       const cv::Mat& depth, const OcclusionMap& occlusion,
-                                      std::uint8_t first_depth_checked_label) noexcept {
+                                      std::uint8_t first_depth_checked_label, cv::Range stereo_columns) noexcept {
   ProjectionMeasures m;
   m.face_depth_m = face_depth_m;
   const cv::Mat& labels = occlusion.labels();
   if (foreground.type() != CV_8UC1 || depth.type() != CV_32FC1 || foreground.size() != depth.size() ||
       labels.size() != depth.size())
     return m;
-  std::int64_t total = 0, fg = 0, stereo = 0, free = 0, n = 0;
+  std::int64_t total = 0, fg = 0, stereo = 0, seen = 0, free = 0, n = 0;
   double sum = 0.0, sum2 = 0.0;
   const double z0 = std::isfinite(face_depth_m) ? static_cast<double>(face_depth_m) : 0.0;
   // A pixel a just-accepted nearer person's silhouette took hides this one
@@ -92,11 +92,12 @@ ProjectionMeasures measure_projection(const PersonProjection& p, float face_dept
       const std::uint8_t* l = labels.ptr<std::uint8_t>(s.y);
       const float* d = depth.ptr<float>(s.y);
       total += s.x1 - s.x0;
+      seen += std::max(0, std::min(s.x1, stereo_columns.end) - std::max(s.x0, stereo_columns.start));
       for (int x = s.x0; x < s.x1; ++x) {
         const bool has_depth = std::isfinite(d[x]);
         const bool hidden = l[x] != 0 && (l[x] < first_depth_checked_label || !(has_depth && d[x] >= in_front));
         fg += f[x] != 0;
-        stereo += has_depth;
+        stereo += has_depth && x >= stereo_columns.start && x < stereo_columns.end;
         free += !hidden;
         if (has_depth && f[x] != 0 && !hidden && d[x] >= reach) {
           // Relative to the face depth, so the sums stay well conditioned.
@@ -112,7 +113,7 @@ ProjectionMeasures measure_projection(const PersonProjection& p, float face_dept
   if (total == 0) return m;
   const auto t = static_cast<float>(total);
   m.foreground_ratio = static_cast<float>(fg) / t;
-  m.stereo_ratio = static_cast<float>(stereo) / t;
+  m.stereo_ratio = seen > 0 ? static_cast<float>(stereo) / static_cast<float>(seen) : 0.f;
   m.non_occluded_ratio = static_cast<float>(free) / t;
   if (n > 0 && std::isfinite(face_depth_m)) {
     const double mean = sum / static_cast<double>(n);

@@ -187,16 +187,52 @@ RAPPORT_KERNEL Winner pick(const Lanes& lanes) noexcept {
 }
 
 // The winning disparity index, or -1 when the range's edge or the
-// uniqueness test rejects it.
-RAPPORT_KERNEL int choose(const Lanes& lanes, int ndisp, int uniqueness_ratio) noexcept {
+// uniqueness test rejects it. `last`: the largest disparity index searched.
+RAPPORT_KERNEL int choose(const Lanes& lanes, int last, int uniqueness_ratio) noexcept {
   const Winner w = pick(lanes);
   // A winner at either end of the range may only be where a cost still
-  // falling beyond it was cut off (a person nearer than the range reaches).
-  if (w.d == 0 || w.d == ndisp - 1) return -1;
+  // falling beyond it was cut off (a person nearer than the range reaches,
+  // or whose match lies past the target image's edge).
+  if (w.d == 0 || w.d == last) return -1;
   // StereoBM's uniqueness test: no sum away from the winner's neighbours
   // within uniqueness_ratio % of the best.
   if (uniqueness_ratio > 0 && w.runner_up <= w.cost + w.cost * uniqueness_ratio / 100) return -1;
   return w.d;
+}
+
+// The lanes of a pixel near the image's edge, where the target image holds
+// only disparities 0 .. dmax of the range: slide()'s over those. The window
+// sums beyond dmax pair with pixels past the target's edge, and count as
+// the largest cost.
+RAPPORT_KERNEL void lanes_within(const Cost* __restrict window, const Cost* __restrict iota, int dmax, int ndisp,
+                                 Lanes& out) noexcept {
+  // Locals, not `out`'s arrays: GCC keeps them in registers and vectorises.
+  Cost mn[kLanes], arg[kLanes], second[kLanes];
+  for (int k = 0; k < kLanes; ++k) {
+    mn[k] = second[k] = kMaxCost;
+    arg[k] = 0;
+  }
+  const auto last = static_cast<Cost>(dmax);
+  for (int d0 = 0; d0 < ndisp; d0 += kLanes)
+    for (int k = 0; k < kLanes; ++k) {
+      const int d = d0 + k;
+      const Cost di = iota[d], w = window[d];
+      // All ones past dmax, else 0: bit operations, which GCC vectorises
+      // where a select on the comparison stays a branch.
+      const auto past = static_cast<Cost>((last - di) >> 15);
+      const auto s = static_cast<Cost>((w & ~past) | (kMaxCost & past));
+      const Cost lm = mn[k], la = arg[k], l2 = second[k];
+      const Cost displaced = s < lm ? lm : s;
+      second[k] = displaced < l2 ? displaced : l2;
+      const Cost lane_key = s < lm ? di : Cost{0};
+      arg[k] = lane_key > la ? lane_key : la;
+      mn[k] = s < lm ? s : lm;
+    }
+  for (int k = 0; k < kLanes; ++k) {
+    out.min[k] = mn[k];
+    out.arg[k] = arg[k];
+    out.second[k] = second[k];
+  }
 }
 
 // Sub-pixel offset of the winner, x16 and rounded, from the costs either side:
@@ -224,11 +260,16 @@ Status SadMatcher::init(const StereoConfig& config, cv::Size size, Reference ref
   ndisp_ = config.num_disparities;
   const int min_d = config.min_disparity;
   x_first_ = radius_ + std::max(0, -min_d);
-  const int x_last = width_ - 1 - radius_ - std::max(0, min_d + ndisp_ - 1);
-  x_count_ = x_last - x_first_ + 1;
-  // x_count_ >= 1 also gives the width >= 18 the prefilter needs.
-  if (x_count_ < 1 || height_ < config.block_size)
+  const int x_full = width_ - 1 - radius_ - std::max(0, min_d + ndisp_ - 1);
+  x_full_ = x_full - x_first_ + 1;
+  // x_full_ >= 1 also gives the width >= 18 the prefilter needs.
+  if (x_full_ < 1 || height_ < config.block_size)
     return Status::error("image too small for num_disparities, min_disparity and block_size");
+  // Past x_full the target holds only part of the range; a pixel is matched
+  // while it holds disparities 0 .. 2 at least (a winner needs both
+  // neighbours).
+  const int x_last = std::max(x_full, std::min(width_ - 1 - radius_, width_ - 3 - radius_ - min_d));
+  x_count_ = x_last - x_first_ + 1;
   if ((min_d + ndisp_) * 16 > kMaxCost || (min_d - 1) * 16 < std::numeric_limits<std::int16_t>::min())
     return Status::error("min_disparity out of range");
   col_count_ = x_count_ + 2 * radius_;
@@ -241,9 +282,12 @@ Status SadMatcher::init(const StereoConfig& config, cv::Size size, Reference ref
     mirror_tgt_.create(size, CV_8UC1);
   }
   pre_ref_.assign(area, 0);
-  pre_tgt_.assign(area, 0);
+  // The edge columns' kernels read up to a block of disparities past a row's
+  // end (the next row's start, or this padding after the last row);
+  // lanes_within() drops what those bytes pair with.
+  pre_tgt_.assign(area + nd, 0);
   // |cap - cap| = 0 for SAD and for texture alike.
-  neutral_row_.assign(static_cast<std::size_t>(width_), static_cast<std::uint8_t>(config.prefilter_cap));
+  neutral_row_.assign(static_cast<std::size_t>(width_) + nd, static_cast<std::uint8_t>(config.prefilter_cap));
   col_sums_.assign(static_cast<std::size_t>(col_count_) * nd, 0);
   zero_col_.assign(nd, 0);
   window_.assign(nd, 0);
@@ -320,8 +364,10 @@ void SadMatcher::match_row(int y, std::int16_t* out) noexcept {
   require_addressable(b_in + x0, span);
   require_addressable(b_out + x0, span);
   require_addressable(cols, cost_bytes(static_cast<std::size_t>(col_count_) * static_cast<std::size_t>(nd)));
-  require_addressable(target_min_.data(), cost_bytes(static_cast<std::size_t>(x_count_ - 1 + nd)));
-  require_addressable(target_key_.data(), cost_bytes(static_cast<std::size_t>(x_count_ - 1 + nd)));
+  require_addressable(target_min_.data(),
+                      cost_bytes(static_cast<std::size_t>(x_count_) - 1 + static_cast<std::size_t>(nd)));
+  require_addressable(target_key_.data(),
+                      cost_bytes(static_cast<std::size_t>(x_count_) - 1 + static_cast<std::size_t>(nd)));
   for (const Cost* v : {window_.data(), zero_col_.data(), iota_.data(), down_.data()})
     require_addressable(v, cost_bytes(static_cast<std::size_t>(nd)));
   const auto column = [&](int k) { return cols + static_cast<std::ptrdiff_t>(k) * nd; };
@@ -345,13 +391,31 @@ void SadMatcher::match_row(int y, std::int16_t* out) noexcept {
   for (int i = 0; i < x_count_; ++i) {
     const int k_in = i + 2 * r, x = x0 + k_in;
     const Cost* col_out = i > 0 ? column(i - 1) : zero_col_.data();
+    // Past x_full_ the target's edge cuts the range at `last`. The entering
+    // column's first pixel is this one, and the window's pixels to come hold
+    // less: neither needs the sums beyond, so the kernels stop at the block
+    // that holds `last` (and lanes_within() drops the rest of that block).
+    int last = nd - 1, reach = nd;
+    if (i >= x_full_) {
+      last = width_ - 1 - r - x_first_ - i - shift;
+      reach = std::min(nd, (last + kLanes) / kLanes * kLanes);
+    }
     Lanes lanes;
-    slide(column(k_in), col_out, win, target_min_.data() + i, target_key_.data() + i, iota_.data(), down_.data(),
-          a_in[x], b_in + x, a_out[x], b_out + x, nd, lanes);
+    // Two calls: one whose range is the same on every column keeps the
+    // kernel as GCC vectorises it best (one call for both was slower on the
+    // full columns too; bench_stereo).
+    if (i < x_full_) {
+      slide(column(k_in), col_out, win, target_min_.data() + i, target_key_.data() + i, iota_.data(), down_.data(),
+            a_in[x], b_in + x, a_out[x], b_out + x, nd, lanes);
+    } else {
+      slide(column(k_in), col_out, win, target_min_.data() + i, target_key_.data() + i, iota_.data(), down_.data(),
+            a_in[x], b_in + x, a_out[x], b_out + x, reach, lanes);
+      lanes_within(win, iota_.data(), last, reach, lanes);
+    }
     const auto ki = static_cast<std::size_t>(k_in);
     tex_cols_[ki] += texture_in(x);
     texture += tex_cols_[ki] - (i > 0 ? tex_cols_[static_cast<std::size_t>(i - 1)] : 0);
-    const int d = texture < config_.texture_threshold ? -1 : choose(lanes, nd, config_.uniqueness_ratio);
+    const int d = texture < config_.texture_threshold ? -1 : choose(lanes, last, config_.uniqueness_ratio);
     row_arg_[static_cast<std::size_t>(i)] = static_cast<std::int16_t>(d);
     if (d >= 0)
       row_disp16_[static_cast<std::size_t>(i)] = static_cast<std::int16_t>((config_.min_disparity + d) * 16 +

@@ -11,7 +11,9 @@
 // best match of the target pixel over ALL reference pixels (the cost volume's
 // other diagonal, kept as a running minimum), not only over the winners; a
 // winner at either end of the disparity range is rejected; speckle_range is
-// in pixels (StereoBM reads 1/16 px).
+// in pixels (StereoBM reads 1/16 px); and the band at the image's edge where
+// the target holds only part of the range (StereoBM leaves it unmatched,
+// num_disparities wide) is matched over the disparities it holds.
 #pragma once
 
 #include <cstdint>
@@ -44,7 +46,8 @@ class SadMatcher {
   bool mirrored_ = false;  // Reference::Left: matched as the mirror image
   int width_ = 0, height_ = 0;
   int radius_ = 0, ndisp_ = 0;
-  int x_first_ = 0, x_count_ = 0;  // reference columns with a full window and range
+  int x_first_ = 0, x_count_ = 0;  // reference columns with a full window and at least 3 disparities
+  int x_full_ = 0;                 // the first x_full_ of them have the whole range
   int col_count_ = 0;              // columns the window sums span
   std::int16_t invalid_ = 0;
 

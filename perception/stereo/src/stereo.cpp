@@ -1,5 +1,6 @@
 #include "rapport/perception/stereo/stereo.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
@@ -113,6 +114,26 @@ Status StereoMatcher::init(const StereoConfig& config, const hal::StereoCalibrat
   depth_.create(size, CV_32FC1);
   impl_->ready = true;
   return Status::ok();
+}
+
+cv::Range StereoMatcher::columns_seen(double depth_m) const noexcept {
+  const int w = disparity_.cols, r = config_.block_size / 2, shift = config_.min_disparity;
+  const int nd = config_.num_disparities;
+  // Counted from the side the target's matches lie towards (+x for the
+  // right reference): OpenCV's matchers leave the whole range's band.
+  int far_side = r + std::max(0, shift + nd - 1);
+  if (config_.matcher == StereoConfig::Matcher::Sad) {
+    // SadMatcher takes a winner only with a neighbour on both sides within
+    // what the target holds; the winner is the whole disparity at or next
+    // to d, and the columns are those of the smaller.
+    const double d = depth_m > 0.0 ? fb_ / depth_m - static_cast<double>(shift) : 0.0;
+    const int need = d < static_cast<double>(nd) ? static_cast<int>(std::floor(d)) + 1 : nd - 1;
+    far_side = r + std::max(0, shift + std::clamp(need, 2, nd - 1));
+  }
+  const int near_side = r + std::max(0, -shift);
+  const int first = reference_ == Reference::Right ? near_side : far_side;
+  const int end = w - (reference_ == Reference::Right ? far_side : near_side);
+  return end > first ? cv::Range(first, end) : cv::Range(0, 0);
 }
 
 Status StereoMatcher::compute(const cv::Mat& left, const cv::Mat& right) {

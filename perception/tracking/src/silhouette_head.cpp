@@ -77,9 +77,9 @@ std::optional<cv::Point2f> silhouette_head(cv::Point2f guess, float face_depth_m
   const int step = std::max(1, (x1 - x0 + kMaxColumns) / kMaxColumns);
   const cv::Mat* labels = in.occlusion ? &in.occlusion->labels() : nullptr;
   // The surface seen spans the face to the back of the head and the shoulders.
-  // In a column without any depth (the band at the image's side that only
-  // one camera sees, num_disparities wide) foreground alone counts; elsewhere
-  // the pixel must be matched at the person's depth.
+  // In a column without any depth (at the image's side, where the other
+  // camera does not see what stands at the person's depth) foreground alone
+  // counts; elsewhere the pixel must be matched at the person's depth.
   const float z_ref = face_depth_m + 0.05f;
   bool blind = false;
   const auto unclaimed = [&](int x, int y) {

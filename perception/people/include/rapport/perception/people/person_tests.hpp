@@ -21,7 +21,11 @@ namespace rapport::perception {
 struct ProjectionMeasures {
   std::int32_t pixels = 0;       // in-image pixels of the head and torso ellipses
   float foreground_ratio = 0.f;  // FST1 ForegroundPixels
-  float stereo_ratio = 0.f;      // FST1 StereoPixels
+  // FST1 StereoPixels, of the pixels in the columns the stereo can match at
+  // the face's depth (measure_projection's stereo_columns): the thesis'
+  // ratio over the whole projection reads a person at the image's side,
+  // where the other camera does not see them, as one without stereo.
+  float stereo_ratio = 0.f;
   // FST1 NonOccludedPixels: not in the occlusion map, or (labels from
   // first_depth_checked_label) in it at the face's depth or behind.
   float non_occluded_ratio = 0.f;
@@ -45,10 +49,12 @@ float face_depth(const cv::Rect& face, const cv::Mat& depth) noexcept;
 
 // Occlusion-map labels from first_depth_checked_label up hide a pixel only
 // when it is in front of the face (person_tests.cpp says why); lower labels
-// hide whatever they cover.
+// hide whatever they cover. stereo_columns: StereoMatcher::columns_seen at
+// the face's depth.
 ProjectionMeasures measure_projection(const PersonProjection& p, float face_depth_m, const cv::Mat& foreground,
                                       const cv::Mat& depth, const OcclusionMap& occlusion,
-                                      std::uint8_t first_depth_checked_label = 255) noexcept;
+                                      std::uint8_t first_depth_checked_label = 255,
+                                      cv::Range stereo_columns = cv::Range::all()) noexcept;
 
 struct TestVerdict {
   float visible_person = 0.f;  // FST1 output

@@ -16,7 +16,9 @@ namespace rapport::perception {
 struct StereoConfig {
   // BlockMatching = cv::StereoBM, SemiGlobal = cv::StereoSGBM, Sad = our SAD
   // block matcher: StereoBM's method with no heap use per frame, as accurate
-  // (tests/stereo) and as fast (tests/bench/stereo), hence the default.
+  // (tests/stereo), and matching the band at the image's edge that StereoBM
+  // leaves empty (a quarter of the image at 320 px), hence the default.
+  // tests/bench/stereo prints its cost beside StereoBM's.
   enum class Matcher : std::uint8_t { BlockMatching, SemiGlobal, Sad };
   Matcher matcher = Matcher::Sad;
   int num_disparities = 80;  // multiple of 16; 80 px at f=400, b=0.12 reaches 0.6 m
@@ -65,6 +67,12 @@ class StereoMatcher {
   const cv::Mat& depth() const noexcept { return depth_; }
   // Fraction of pixels with a valid disparity in the last frame.
   double density() const noexcept { return density_; }
+  // The reference image's columns that can be matched at depth_m: where the
+  // other camera sees what stands there, less the window's margins (and,
+  // for StereoBM and SGBM, the band they leave unmatched). Nothing outside
+  // holds stereo at that depth, so a ratio of pixels with stereo counts
+  // only these.
+  cv::Range columns_seen(double depth_m) const noexcept;
 
   const StereoConfig& config() const noexcept { return config_; }
   Reference reference() const noexcept { return reference_; }
